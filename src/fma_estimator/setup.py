@@ -1,0 +1,24 @@
+from setuptools import find_packages, setup
+
+package_name = 'fma_estimator'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='fma maintainers',
+    maintainer_email='fma@example.org',
+    description='State estimation of fma: mocap estimator, attitude Kalman filters (P5), UWB estimator (P6).',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'mocap_estimator=fma_estimator.nodes.mocap_estimator:main',
+        ],
+    },
+)

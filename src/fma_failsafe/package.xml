@@ -1,0 +1,21 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>fma_failsafe</name>
+  <version>0.1.0</version>
+  <description>Failsafes of fma: relaxed hover after propeller loss (P3), blind-hover watchdog (P4).</description>
+  <maintainer email="fma@example.org">fma maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>fma_msgs_py</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,23 @@
+from setuptools import find_packages, setup
+
+package_name = 'fma_failsafe'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='fma maintainers',
+    maintainer_email='fma@example.org',
+    description='Failsafes of fma: relaxed hover after propeller loss (P3), blind-hover watchdog (P4).',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+        ],
+    },
+)

@@ -1,0 +1,259 @@
+"""Conversions between fma records / numpy arrays and standard ROS messages."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from builtin_interfaces.msg import Duration, Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import (Point, PointStamped, PoseStamped, Quaternion, Transform, Twist,
+                               Vector3)
+from nav_msgs.msg import Odometry
+from numpy.typing import ArrayLike, NDArray
+from scipy.spatial.transform import Rotation
+from sensor_msgs.msg import Imu, JointState, Joy
+from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
+
+from fma_msgs_py import frames
+from fma_msgs_py.quaternion import yaw_from_quaternion_xyzw, yaw_quaternion_xyzw
+from fma_msgs_py.records import (ArenaEvent, BodyState, ImuSample, RadioCommand, RotorState,
+                                 Trajectory, TrajectoryPoint)
+
+
+class MessageError(ValueError):
+    """A message that cannot be used (NaN, wrong size, ...); the text says why."""
+
+
+# --- time ---------------------------------------------------------------------------------
+def time_msg(t: float) -> Time:
+    sec = math.floor(t)
+    nsec = int(round((t - sec) * 1e9))
+    if nsec >= 1_000_000_000:
+        sec, nsec = sec + 1, nsec - 1_000_000_000
+    return Time(sec=int(sec), nanosec=nsec)
+
+
+def seconds(stamp: Time | Duration) -> float:
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def duration_msg(t: float) -> Duration:
+    m = time_msg(t)
+    return Duration(sec=m.sec, nanosec=m.nanosec)
+
+
+# --- small vectors ------------------------------------------------------------------------
+def vector3(v: ArrayLike) -> Vector3:
+    x, y, z = (float(a) for a in np.asarray(v, dtype=float))
+    return Vector3(x=x, y=y, z=z)
+
+
+def point(v: ArrayLike) -> Point:
+    x, y, z = (float(a) for a in np.asarray(v, dtype=float))
+    return Point(x=x, y=y, z=z)
+
+
+def quaternion_msg(q_xyzw: ArrayLike) -> Quaternion:
+    x, y, z, w = (float(a) for a in np.asarray(q_xyzw, dtype=float))
+    return Quaternion(x=x, y=y, z=z, w=w)
+
+
+def xyz(msg: Vector3 | Point) -> NDArray[np.float64]:
+    return np.array([msg.x, msg.y, msg.z])
+
+
+def xyzw(msg: Quaternion) -> NDArray[np.float64]:
+    return np.array([msg.x, msg.y, msg.z, msg.w])
+
+
+# --- commands -----------------------------------------------------------------------------
+def command_to_joy(cmd: RadioCommand) -> Joy:
+    msg = Joy()
+    msg.header.stamp = time_msg(cmd.stamp)
+    msg.axes = [float(cmd.thrust), *(float(r) for r in cmd.rates)]
+    msg.buttons = [int(cmd.armed), int(cmd.mocap_lost)]
+    return msg
+
+
+def joy_to_command(msg: Joy) -> RadioCommand:
+    """Decode a command; raises :class:`MessageError` on a malformed or non-finite one."""
+    if len(msg.axes) != 4:
+        raise MessageError(f'command needs axes [thrust, p, q, r], got {len(msg.axes)} axes')
+    buttons = list(msg.buttons) + [0, 0]
+    try:
+        return RadioCommand(stamp=seconds(msg.header.stamp), thrust=float(msg.axes[0]),
+                            rates=(float(msg.axes[1]), float(msg.axes[2]), float(msg.axes[3])),
+                            armed=bool(buttons[0]), mocap_lost=bool(buttons[1]))
+    except ValueError as exc:
+        raise MessageError(str(exc)) from None
+
+
+# --- states -------------------------------------------------------------------------------
+def _cov36(c: NDArray[np.float64]) -> list[float]:
+    return [float(a) for a in np.asarray(c, dtype=float).reshape(36)]
+
+
+def state_to_odometry(state: BodyState, body: str) -> Odometry:
+    """World-frame velocity is rotated into the body frame (twist is in child_frame_id)."""
+    msg = Odometry()
+    msg.header.stamp = time_msg(state.stamp)
+    msg.header.frame_id = frames.WORLD
+    msg.child_frame_id = frames.base_link(body)
+    msg.pose.pose.position = point(state.position)
+    msg.pose.pose.orientation = quaternion_msg(state.quaternion)
+    v_body = Rotation.from_quat(state.quaternion).inv().apply(state.velocity)
+    msg.twist.twist = Twist(linear=vector3(v_body), angular=vector3(state.angular_velocity))
+    msg.pose.covariance = _cov36(state.pose_covariance)
+    msg.twist.covariance = _cov36(state.twist_covariance)
+    return msg
+
+
+def odometry_to_state(msg: Odometry) -> BodyState:
+    """Decode an Odometry; raises :class:`MessageError` on NaN or a zero quaternion."""
+    q = xyzw(msg.pose.pose.orientation)
+    norm = float(np.linalg.norm(q))
+    if not np.isfinite(norm) or norm < 1e-6:
+        raise MessageError(f'odometry has an invalid orientation {q.tolist()}')
+    q = q / norm
+    v_body = xyz(msg.twist.twist.linear)
+    state = BodyState(stamp=seconds(msg.header.stamp), position=xyz(msg.pose.pose.position),
+                      quaternion=q, velocity=Rotation.from_quat(q).apply(v_body),
+                      angular_velocity=xyz(msg.twist.twist.angular),
+                      pose_covariance=np.array(msg.pose.covariance).reshape(6, 6),
+                      twist_covariance=np.array(msg.twist.covariance).reshape(6, 6))
+    if not state.is_finite():
+        raise MessageError('odometry has non-finite values')
+    return state
+
+
+def pose_stamped(stamp: float, position: ArrayLike, q_xyzw: ArrayLike,
+                 frame_id: str = frames.WORLD) -> PoseStamped:
+    msg = PoseStamped()
+    msg.header.stamp = time_msg(stamp)
+    msg.header.frame_id = frame_id
+    msg.pose.position = point(position)
+    msg.pose.orientation = quaternion_msg(q_xyzw)
+    return msg
+
+
+def pose_to_arrays(msg: PoseStamped) -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
+    """(stamp, position, unit quaternion xyzw); raises :class:`MessageError` if unusable."""
+    p = xyz(msg.pose.position)
+    q = xyzw(msg.pose.orientation)
+    n = float(np.linalg.norm(q))
+    if not (np.all(np.isfinite(p)) and np.isfinite(n) and n > 1e-6):
+        raise MessageError(f'pose is not finite or has a zero quaternion: p={p.tolist()} '
+                           f'q={q.tolist()}')
+    return seconds(msg.header.stamp), p, q / n
+
+
+def point_stamped(stamp: float, position: ArrayLike) -> PointStamped:
+    msg = PointStamped()
+    msg.header.stamp = time_msg(stamp)
+    msg.header.frame_id = frames.WORLD
+    msg.point = point(position)
+    return msg
+
+
+def setpoint_to_arrays(msg: PoseStamped) -> tuple[NDArray[np.float64], float]:
+    """(position, yaw) of a setpoint; raises :class:`MessageError` on NaN."""
+    p = xyz(msg.pose.position)
+    q = xyzw(msg.pose.orientation)
+    if not np.all(np.isfinite(p)) or not np.all(np.isfinite(q)):
+        raise MessageError(f'setpoint has non-finite values: p={p.tolist()} q={q.tolist()}')
+    yaw = yaw_from_quaternion_xyzw(q) if np.linalg.norm(q) > 1e-6 else 0.0
+    return p, yaw
+
+
+def setpoint_msg(stamp: float, position: ArrayLike, yaw: float = 0.0) -> PoseStamped:
+    return pose_stamped(stamp, position, yaw_quaternion_xyzw(yaw))
+
+
+# --- sensors ------------------------------------------------------------------------------
+def imu_to_msg(sample: ImuSample, vehicle: str) -> Imu:
+    msg = Imu()
+    msg.header.stamp = time_msg(sample.stamp)
+    msg.header.frame_id = frames.imu_link(vehicle)
+    msg.orientation_covariance[0] = -1.0          # no orientation estimate (REP 145)
+    msg.angular_velocity = vector3(sample.gyro)
+    msg.linear_acceleration = vector3(sample.accel)
+    for i in (0, 4, 8):
+        msg.angular_velocity_covariance[i] = sample.gyro_variance
+        msg.linear_acceleration_covariance[i] = sample.accel_variance
+    return msg
+
+
+def msg_to_imu(msg: Imu) -> ImuSample:
+    accel, gyro = xyz(msg.linear_acceleration), xyz(msg.angular_velocity)
+    if not (np.all(np.isfinite(accel)) and np.all(np.isfinite(gyro))):
+        raise MessageError('IMU sample has non-finite values')
+    return ImuSample(stamp=seconds(msg.header.stamp), accel=tuple(accel), gyro=tuple(gyro),
+                     accel_variance=float(msg.linear_acceleration_covariance[0]),
+                     gyro_variance=float(msg.angular_velocity_covariance[0]))
+
+
+def rotors_to_msg(state: RotorState, vehicle: str) -> JointState:
+    msg = JointState()
+    msg.header.stamp = time_msg(state.stamp)
+    msg.name = [frames.rotor_joint(vehicle, i + 1) for i in range(len(state.speeds))]
+    msg.velocity = [float(s) for s in state.speeds]
+    msg.effort = [float(f) for f in state.thrusts]
+    return msg
+
+
+# --- trajectories -------------------------------------------------------------------------
+def trajectory_to_msg(traj: Trajectory, vehicle: str) -> MultiDOFJointTrajectory:
+    msg = MultiDOFJointTrajectory()
+    msg.header.stamp = time_msg(traj.start)
+    msg.header.frame_id = frames.WORLD
+    msg.joint_names = [vehicle]
+    for p in traj.points:
+        pt = MultiDOFJointTrajectoryPoint()
+        pt.transforms = [Transform(translation=vector3(p.position),
+                                   rotation=quaternion_msg(yaw_quaternion_xyzw(p.yaw)))]
+        pt.velocities = [Twist(linear=vector3(p.velocity))]
+        pt.accelerations = [Twist(linear=vector3(p.acceleration))]
+        pt.time_from_start = duration_msg(p.time)
+        msg.points.append(pt)
+    return msg
+
+
+def msg_to_trajectory(msg: MultiDOFJointTrajectory) -> Trajectory:
+    """Decode a trajectory; raises :class:`MessageError` on empty, NaN or unordered points."""
+    points = []
+    for i, pt in enumerate(msg.points):
+        if not pt.transforms:
+            raise MessageError(f'trajectory point {i} has no transform')
+        vel = xyz(pt.velocities[0].linear) if pt.velocities else np.zeros(3)
+        acc = xyz(pt.accelerations[0].linear) if pt.accelerations else np.zeros(3)
+        q = xyzw(pt.transforms[0].rotation)
+        yaw = yaw_from_quaternion_xyzw(q) if np.linalg.norm(q) > 1e-6 else 0.0
+        points.append(TrajectoryPoint(time=seconds(pt.time_from_start),
+                                      position=tuple(xyz(pt.transforms[0].translation)),
+                                      velocity=tuple(vel), acceleration=tuple(acc), yaw=yaw))
+    try:
+        return Trajectory(start=seconds(msg.header.stamp), points=tuple(points))
+    except ValueError as exc:
+        raise MessageError(str(exc)) from None
+
+
+# --- events and diagnostics ---------------------------------------------------------------
+def event_to_msg(event: ArenaEvent) -> DiagnosticArray:
+    msg = DiagnosticArray()
+    msg.header.stamp = time_msg(event.stamp)
+    status = DiagnosticStatus(level=bytes([event.level]), name=f'{event.source}/{event.kind}',
+                              message=event.message, hardware_id=event.body)
+    status.values = [KeyValue(key=str(k), value=str(v)) for k, v in event.values.items()]
+    msg.status = [status]
+    return msg
+
+
+def msg_to_events(msg: DiagnosticArray) -> list[ArenaEvent]:
+    out = []
+    for s in msg.status:
+        source, _, kind = s.name.partition('/')
+        level = s.level[0] if isinstance(s.level, (bytes, bytearray)) else int(s.level)
+        out.append(ArenaEvent(stamp=seconds(msg.header.stamp), source=source, kind=kind,
+                              body=s.hardware_id, level=level, message=s.message,
+                              values={kv.key: kv.value for kv in s.values}))
+    return out

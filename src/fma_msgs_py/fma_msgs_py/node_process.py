@@ -1,0 +1,115 @@
+"""Process entry point and parameter helpers shared by every fma node.
+
+:func:`run_node` follows the pattern known to exit cleanly with the PyPI rclpy:
+own SIGINT/SIGTERM handling, ``spin_once`` loop, a "ready" line for harnesses,
+a watchdog against rare hangs in ``destroy_node``. A node whose constructor
+rejects its parameters or config exits with status 2 and a one-line reason
+instead of a traceback.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import threading
+from typing import Any, Callable, Sequence
+
+EXIT_BAD_CONFIG = 2
+
+
+class ParameterError(ValueError):
+    """A node parameter with an unusable value; the message names it."""
+
+
+def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
+             shutdown_grace_s: float = 3.0) -> int:
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
+
+    from fma_msgs_py.config import ConfigError
+
+    argv = list(sys.argv if args is None else args)
+    try:
+        rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    except Exception as exc:  # rcl rejects malformed --ros-args / params files here
+        print(f'error: cannot start ROS node: {exc}'.splitlines()[0], file=sys.stderr)
+        print(f'  (arguments: {" ".join(argv[1:])})', file=sys.stderr)
+        return EXIT_BAD_CONFIG
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+    try:
+        node = factory()
+    except (ConfigError, ParameterError) as exc:
+        print(f'error: {exc}', file=sys.stderr)
+        rclpy.try_shutdown()
+        return EXIT_BAD_CONFIG
+    except Exception as exc:
+        from rclpy.exceptions import ParameterException
+        if isinstance(exc, ParameterException) or type(exc).__name__.startswith('Parameter'):
+            print(f'error: bad parameter: {exc}', file=sys.stderr)
+            rclpy.try_shutdown()
+            return EXIT_BAD_CONFIG
+        raise
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    print(f'{node.get_name()} ready', flush=True)
+    try:
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=0.1)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        try:
+            node.get_logger().info('shutting down')
+            closer = getattr(node, 'close', None)
+            if callable(closer):
+                closer()
+        finally:
+            watchdog = threading.Timer(shutdown_grace_s, lambda: os._exit(0))
+            watchdog.daemon = True
+            watchdog.start()
+            executor.shutdown()
+            node.destroy_node()
+            rclpy.try_shutdown()
+            watchdog.cancel()
+    return 0
+
+
+def declare(node: Any, name: str, default: Any, description: str, *,
+            minimum: float | None = None, maximum: float | None = None,
+            read_only: bool = False) -> Any:
+    """Declare a parameter with a description (and range), return its value, validated."""
+    from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+
+    descriptor = ParameterDescriptor(description=description, read_only=read_only)
+    if minimum is not None or maximum is not None:
+        lo = -1e300 if minimum is None else minimum
+        hi = 1e300 if maximum is None else maximum
+        if isinstance(default, bool):
+            pass
+        elif isinstance(default, int):
+            descriptor.integer_range = [IntegerRange(from_value=int(max(lo, -2**62)),
+                                                     to_value=int(min(hi, 2**62)), step=0)]
+        elif isinstance(default, float):
+            descriptor.floating_point_range = [FloatingPointRange(from_value=float(lo),
+                                                                  to_value=float(hi), step=0.0)]
+    try:
+        value = node.declare_parameter(name, default, descriptor).value
+    except Exception as exc:  # wrong type or out of range in a params file
+        raise ParameterError(f'parameter {node.get_name()}.{name}: {exc}') from None
+    return value
+
+
+def string_list(node: Any, name: str, default: list[str], description: str) -> list[str]:
+    """A string-array parameter (ROS cannot infer the type of an empty default)."""
+    from rcl_interfaces.msg import ParameterDescriptor
+    from rclpy.parameter import Parameter
+
+    try:
+        value = node.declare_parameter(name, Parameter.Type.STRING_ARRAY,
+                                       ParameterDescriptor(description=description)).value
+    except Exception as exc:
+        raise ParameterError(f'parameter {node.get_name()}.{name}: {exc}') from None
+    return list(default if value is None else value)

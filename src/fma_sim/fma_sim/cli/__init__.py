@@ -1,0 +1,1 @@
+"""The `fma` command-line tool: one module per subcommand."""

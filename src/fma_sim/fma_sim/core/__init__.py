@@ -1,0 +1,1 @@
+"""ROS-free algorithms (never import rclpy here)."""

@@ -1,0 +1,22 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>fma_sim</name>
+  <version>0.1.0</version>
+  <description>MuJoCo arena of fma: vehicles, onboard firmware, IMU, motion capture, command radio, clock; and the fma command-line tool.</description>
+  <maintainer email="fma@example.org">fma maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>fma_msgs_py</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,28 @@
+from setuptools import find_packages, setup
+
+package_name = 'fma_sim'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='fma maintainers',
+    maintainer_email='fma@example.org',
+    description='MuJoCo arena of fma: vehicles, onboard firmware, IMU, motion capture, command radio, clock; and the fma command-line tool.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'arena=fma_sim.nodes.arena:main',
+            'mocap=fma_sim.nodes.mocap:main',
+            'radio=fma_sim.nodes.radio:main',
+            'recorder=fma_sim.nodes.recorder:main',
+            'fma=fma_sim.cli.main:main',
+        ],
+    },
+)
