@@ -87,9 +87,7 @@ REFERENCE = TopicSpec('/{vehicle}/controller/reference', 'nav_msgs/msg/Odometry'
                       50.0, 'reference state the controller is tracking right now')
 COMMAND = TopicSpec('/{vehicle}/cmd', 'sensor_msgs/msg/Joy', QosKind.COMMAND, 50.0,
                     'offboard command (thrust, body rates, flags) into the radio')
-RADIO_REFERENCE = TopicSpec('/{vehicle}/controller/reference', 'nav_msgs/msg/Odometry', QosKind.RELIABLE,
-                      50.0, 'reference state the controller is tracking right now')
-COMMAND = TopicSpec('/{vehicle}/radio/cmd', 'sensor_msgs/msg/Joy', QosKind.COMMAND, 50.0,
+RADIO_COMMAND = TopicSpec('/{vehicle}/radio/cmd', 'sensor_msgs/msg/Joy', QosKind.COMMAND, 50.0,
                           'command as delivered to the vehicle by the radio')
 RADIO_DATA = TopicSpec('/{vehicle}/radio/data', 'nav_msgs/msg/Odometry', QosKind.RELIABLE, 10.0,
                        'offboard estimate delivered to the vehicle over the data channel')
@@ -101,8 +99,8 @@ EVENTS = TopicSpec('/fma/events', 'diagnostic_msgs/msg/DiagnosticArray', QosKind
                    'faults injected, throws, catches, mission progress')
 
 ALL_TOPICS: tuple[TopicSpec, ...] = (
-    CLOCK, TRUTH_ODOM, IMU, ROTORS, MOCAP_POSE, MOCAP_POINT, ESTIMATE_ODOM, SETPOINT, TRAJECTORY, REFERENCE,
-    COMMAND, RADIO_COMMAND, RADIO_DATA, FAILSAFE_STATE, DIAGNOSTICS, EVENTS,
+    CLOCK, TRUTH_ODOM, IMU, ROTORS, MOCAP_POSE, MOCAP_POINT, ESTIMATE_ODOM, SETPOINT, TRAJECTORY,
+    REFERENCE,    COMMAND, RADIO_COMMAND, RADIO_DATA, FAILSAFE_STATE, DIAGNOSTICS, EVENTS,
 )
 
 
