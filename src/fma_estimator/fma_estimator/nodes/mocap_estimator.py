@@ -1,0 +1,157 @@
+"""mocap_estimator: /mocap/<v>/pose (200 Hz) -> /<v>/estimate/odom, one estimate per accepted pose.
+
+The filter is :class:`fma_estimator.core.mocap_filter.MocapFilter`. Every estimate is stamped
+with the capture time of the pose it used. After ``timeout`` seconds (node clock, sim time)
+without a pose the node reports ``mocap lost`` on /diagnostics (it publishes nothing while no
+poses arrive); the next pose after more than ``reset_after`` restarts the filter.
+"""
+from __future__ import annotations
+
+import math
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PoseStamped
+from rclpy.node import Node
+
+from fma_estimator.core.mocap_filter import MocapFilter, MocapFilterParams, PoseVerdict
+from fma_msgs_py import topics
+from fma_msgs_py.conversions import MessageError, pose_to_arrays, state_to_odometry, time_msg
+from fma_msgs_py.node_process import ParameterError, declare, run_node
+from fma_msgs_py.records import BodyState
+
+_OK, _WARN, _ERROR = 0, 1, 2
+
+
+class MocapEstimatorNode(Node):
+    """Thin adapter around :class:`MocapFilter` for one vehicle."""
+
+    def __init__(self) -> None:
+        super().__init__('mocap_estimator')
+        self.vehicle = declare(self, 'vehicle', 'cf1', 'vehicle whose mocap poses are filtered')
+        defaults = MocapFilterParams()
+        try:
+            params = MocapFilterParams(
+                position_noise=declare(self, 'position_noise', defaults.position_noise,
+                                       'std of a mocap position (m)', minimum=1e-9),
+                attitude_noise=declare(self, 'attitude_noise', defaults.attitude_noise,
+                                       'std of a mocap attitude per axis (rad)', minimum=1e-9),
+                accel_psd=declare(self, 'accel_psd', defaults.accel_psd,
+                                  'white-acceleration process noise density (m^2/s^3)',
+                                  minimum=1e-9),
+                angular_accel_psd=declare(self, 'angular_accel_psd', defaults.angular_accel_psd,
+                                          'white angular-acceleration density (rad^2/s^3)',
+                                          minimum=1e-9),
+                initial_velocity_std=declare(self, 'initial_velocity_std',
+                                             defaults.initial_velocity_std,
+                                             'velocity std at (re)initialisation (m/s)',
+                                             minimum=1e-9),
+                initial_rate_std=declare(self, 'initial_rate_std', defaults.initial_rate_std,
+                                         'body-rate std at (re)initialisation (rad/s)',
+                                         minimum=1e-9),
+                reset_after=declare(self, 'reset_after', defaults.reset_after,
+                                    'a gap between poses longer than this restarts the filter (s)',
+                                    minimum=1e-3))
+        except ValueError as exc:
+            raise ParameterError(str(exc)) from None
+        self.timeout = float(declare(self, 'timeout', 0.05,
+                                     'no pose for this long (s) = mocap lost', minimum=1e-3))
+        try:
+            pose_topic = topics.MOCAP_POSE.name(vehicle=self.vehicle)
+            odom_topic = topics.ESTIMATE_ODOM.name(vehicle=self.vehicle)
+        except ValueError as exc:
+            raise ParameterError(f'parameter vehicle: {exc}') from None
+        self.filter = MocapFilter(params)
+        self.odom_pub = self.create_publisher(
+            topics.message_class(topics.ESTIMATE_ODOM.msg_type), odom_topic,
+            topics.qos_profile(topics.ESTIMATE_ODOM.qos))
+        self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS.name(),
+                                              topics.qos_profile(topics.DIAGNOSTICS.qos))
+        self.create_subscription(PoseStamped, pose_topic, self._on_pose,
+                                 topics.qos_profile(topics.MOCAP_POSE.qos))
+        self.last_receipt: float | None = None      # node clock (sim time) of the last good pose
+        self.last_stamp: float | None = None
+        self.status = 'waiting for mocap'
+        self.published = 0
+        self._window_count, self._window_start = 0, self._now()
+        self._rate_hz = 0.0
+        self._last_diag = -math.inf
+        self._last_warn: dict[str, float] = {}
+        self.create_timer(0.01, self._check_timeout)
+        self.get_logger().info(f'filtering {pose_topic} -> {odom_topic}')
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _warn(self, key: str, text: str, period: float = 2.0) -> None:
+        now = self._now()
+        if now - self._last_warn.get(key, -math.inf) >= period or now < self._last_warn[key]:
+            self._last_warn[key] = now
+            self.get_logger().warning(text)
+
+    def _on_pose(self, msg: PoseStamped) -> None:
+        try:
+            stamp, position, quat = pose_to_arrays(msg)
+        except MessageError as exc:
+            self.filter.rejected += 1
+            self._warn('invalid', f'ignoring mocap pose: {exc}')
+            return
+        verdict, est = self.filter.update(stamp, position, quat)
+        if est is None:
+            self._warn(verdict.name, f'ignoring mocap pose at t={stamp:.4f}: {verdict.value}')
+            return
+        if verdict is PoseVerdict.RESET:
+            self.get_logger().warning(f'mocap filter restarted at t={stamp:.3f} after an outage')
+        state = BodyState(stamp=est.stamp, position=est.position, quaternion=est.quaternion,
+                          velocity=est.velocity, angular_velocity=est.angular_velocity,
+                          pose_covariance=est.pose_covariance,
+                          twist_covariance=est.twist_covariance)
+        self.odom_pub.publish(state_to_odometry(state, self.vehicle))
+        self.published += 1
+        self._window_count += 1
+        self.last_receipt, self.last_stamp = self._now(), stamp
+        self._set_status('tracking')
+
+    def _check_timeout(self) -> None:
+        now = self._now()
+        if now - self._window_start >= 1.0 or now < self._window_start:
+            span = now - self._window_start
+            self._rate_hz = self._window_count / span if span > 0 else 0.0
+            self._window_count, self._window_start = 0, now
+        if self.last_receipt is not None and now - self.last_receipt > self.timeout:
+            self._set_status('mocap lost')
+        if now - self._last_diag >= 1.0 or now < self._last_diag:
+            self._publish_diagnostics()
+
+    def _set_status(self, status: str) -> None:
+        if status != self.status:
+            previous, self.status = self.status, status
+            if status == 'mocap lost':
+                self.get_logger().warning(f'mocap lost for {self.vehicle} (no pose for '
+                                          f'{self.timeout:g} s)')
+            elif previous == 'mocap lost':
+                self.get_logger().info(f'mocap back for {self.vehicle}')
+            self._publish_diagnostics()
+
+    def _publish_diagnostics(self) -> None:
+        now = self._now()
+        self._last_diag = now
+        level = {'tracking': _OK, 'waiting for mocap': _WARN, 'mocap lost': _ERROR}[self.status]
+        age = '' if self.last_receipt is None else f'{now - self.last_receipt:.3f}'
+        status = DiagnosticStatus(level=bytes([level]), name=f'{self.get_name()}/{self.vehicle}',
+                                  message=self.status, hardware_id=self.vehicle)
+        status.values = [KeyValue(key='rate_hz', value=f'{self._rate_hz:.1f}'),
+                         KeyValue(key='last_pose_age_s', value=age),
+                         KeyValue(key='accepted', value=str(self.filter.accepted)),
+                         KeyValue(key='rejected', value=str(self.filter.rejected)),
+                         KeyValue(key='published', value=str(self.published))]
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = time_msg(now)
+        self.diag_pub.publish(msg)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(lambda: MocapEstimatorNode(), args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
