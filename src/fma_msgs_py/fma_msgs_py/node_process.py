@@ -112,4 +112,5 @@ def string_list(node: Any, name: str, default: list[str], description: str) -> l
                                        ParameterDescriptor(description=description)).value
     except Exception as exc:
         raise ParameterError(f'parameter {node.get_name()}.{name}: {exc}') from None
-    return list(default if value is None else value)
+    # '' entries are dropped: a YAML file can say [''] for "none" (ROS cannot type an empty list)
+    return [v for v in (default if value is None else value) if v]

@@ -1,0 +1,69 @@
+"""The command radio and the data channel of the arena (P4 §2.2).
+
+The command channel is slotted: at every slot (50 Hz by default) the newest
+command not yet sent goes on air, is lost with a probability, and arrives after
+the latency. A channel that is down sends nothing, which is what the vehicle sees
+when the radio fails. The data channel works the same way at its own rate and
+carries the offboard state estimate to the vehicle (10 Hz in P4 §5.1).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Generic, TypeVar
+
+import numpy as np
+
+from fma_sim.core.delay_line import DelayLine
+
+T = TypeVar('T')
+
+
+@dataclass
+class ChannelSettings:
+    rate_hz: float = 50.0
+    latency: float = 0.005              # s
+    loss_probability: float = 0.0
+    down: bool = False
+
+    def validate(self, name: str) -> None:
+        if not np.isfinite(self.rate_hz) or self.rate_hz <= 0:
+            raise ValueError(f'{name} rate must be > 0 Hz, got {self.rate_hz}')
+        if not np.isfinite(self.latency) or self.latency < 0:
+            raise ValueError(f'{name} latency must be >= 0 s, got {self.latency}')
+        if not 0.0 <= self.loss_probability <= 1.0:
+            raise ValueError(f'{name} loss probability must be in [0, 1], got '
+                             f'{self.loss_probability}')
+
+
+class RadioChannel(Generic[T]):
+    """One slotted, lossy, delayed simplex channel."""
+
+    def __init__(self, name: str, settings: ChannelSettings, rng: np.random.Generator) -> None:
+        settings.validate(name)
+        self.name = name
+        self.settings = settings
+        self.rng = rng
+        self._pending: T | None = None
+        self._next_slot = -np.inf
+        self.queue: DelayLine[T] = DelayLine()
+        self.sent = 0
+        self.lost = 0
+
+    def offer(self, item: T) -> None:
+        """The newest item to send; replaces an older one not sent yet."""
+        self._pending = item
+
+    def update(self, now: float) -> list[T]:
+        """Run the slots due by ``now``; return the items that arrive by ``now``."""
+        if now >= self._next_slot:
+            period = 1.0 / self.settings.rate_hz
+            # align slots to the rate grid; skip slots missed while the clock jumped
+            self._next_slot = (np.floor(now / period + 1e-9) + 1.0) * period
+            item, self._pending = self._pending, None
+            if item is not None and not self.settings.down:
+                if self.rng.random() < self.settings.loss_probability:
+                    self.lost += 1
+                else:
+                    self.queue.push(now + self.settings.latency, item)
+                    self.sent += 1
+        return self.queue.pop_due(now)

@@ -1,0 +1,167 @@
+"""The arena simulation: MuJoCo physics, propulsion, onboard firmware and IMU of every vehicle.
+
+Pure Python + MuJoCo (no ROS), so it runs inside the arena node, in benchmarks and in
+single-process experiments alike::
+
+    world = load_world('config/worlds/single.yaml')
+    sim = ArenaSimulation(world, seed=1)
+    sim.send_command('cf1', RadioCommand(stamp=sim.time, thrust=9.81, rates=(0, 0, 0)))
+    sim.step(800)                      # one second at the 800 Hz physics/firmware rate
+    state = sim.truth('cf1')           # BodyState: world position/velocity, body rates
+    imu = sim.imu('cf1')               # latest ImuSample (noise and bias applied)
+
+One physics step is one firmware cycle (``world.physics_rate_hz``, 800 Hz by default):
+each step reads the IMU, runs the firmware on the gyro, advances the motors and
+applies per-propeller thrust and reaction torque through MuJoCo site actuators, and
+the drag and rotor-momentum torques through ``xfrc_applied``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from fma_msgs_py.config import ConfigError, VehicleSpawn, WorldConfig
+from fma_msgs_py.quaternion import ros_from_mujoco
+from fma_msgs_py.records import BodyState, ImuSample, RadioCommand, RotorState
+from fma_sim.core.firmware import Firmware
+from fma_sim.core.imu_model import ImuModel
+from fma_sim.core.propulsion import Propulsion
+from fma_sim.core.world_model import build_world_xml
+
+
+@dataclass
+class _Vehicle:
+    spawn: VehicleSpawn
+    body_id: int
+    qpos: slice
+    qvel: slice
+    thrust_ctrl: NDArray[np.intp]
+    torque_ctrl: NDArray[np.intp]
+    gyro_adr: int
+    accel_adr: int
+    firmware: Firmware
+    propulsion: Propulsion
+    imu_model: ImuModel
+    gyro: NDArray[np.float64]
+    accel: NDArray[np.float64]
+
+
+class ArenaSimulation:
+    """All vehicles of one world, stepped together."""
+
+    def __init__(self, world: WorldConfig, seed: int = 0) -> None:
+        self.world = world
+        self.model = mujoco.MjModel.from_xml_string(build_world_xml(world))
+        self.data = mujoco.MjData(self.model)
+        self.dt = float(self.model.opt.timestep)
+        self.rng = np.random.default_rng(seed)
+        self.steps = 0
+        self._vehicles: dict[str, _Vehicle] = {}
+        for spawn in world.vehicles:
+            self._vehicles[spawn.name] = self._bind(spawn)
+        mujoco.mj_forward(self.model, self.data)
+        for v in self._vehicles.values():
+            self._read_imu(v)
+
+    def _bind(self, spawn: VehicleSpawn) -> _Vehicle:
+        m, name = self.model, spawn.name
+        body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)
+        joint = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f'{name}_root')
+        qadr, vadr = int(m.jnt_qposadr[joint]), int(m.jnt_dofadr[joint])
+
+        def actuator(kind: str, i: int) -> int:
+            return mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f'{name}_{kind}{i}')
+
+        n = spawn.model.num_propellers
+        return _Vehicle(
+            spawn=spawn, body_id=body, qpos=slice(qadr, qadr + 7), qvel=slice(vadr, vadr + 6),
+            thrust_ctrl=np.array([actuator('thrust', i) for i in range(1, n + 1)]),
+            torque_ctrl=np.array([actuator('torque', i) for i in range(1, n + 1)]),
+            gyro_adr=int(m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR,
+                                                        f'{name}_gyro')]),
+            accel_adr=int(m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR,
+                                                         f'{name}_accel')]),
+            firmware=Firmware(spawn.model), propulsion=Propulsion(spawn.model),
+            imu_model=ImuModel(spawn.model.imu, self.rng),
+            gyro=np.zeros(3), accel=np.zeros(3))
+
+    # --- queries --------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    @property
+    def vehicle_names(self) -> list[str]:
+        return list(self._vehicles)
+
+    def _vehicle(self, name: str) -> _Vehicle:
+        try:
+            return self._vehicles[name]
+        except KeyError:
+            raise ConfigError(f'unknown vehicle {name!r} (the arena has: '
+                              f'{", ".join(self._vehicles)})') from None
+
+    def truth(self, name: str) -> BodyState:
+        """Ground truth: world position/velocity, attitude (xyzw), body angular velocity."""
+        v = self._vehicle(name)
+        qpos, qvel = self.data.qpos[v.qpos], self.data.qvel[v.qvel]
+        return BodyState(stamp=self.time, position=qpos[:3].copy(),
+                         quaternion=ros_from_mujoco(qpos[3:7]), velocity=qvel[:3].copy(),
+                         angular_velocity=qvel[3:6].copy())
+
+    def imu(self, name: str) -> ImuSample:
+        """The IMU sample the firmware used in the last step."""
+        v = self._vehicle(name)
+        cfg = v.imu_model
+        return ImuSample(stamp=self.time, accel=tuple(v.accel), gyro=tuple(v.gyro),
+                         accel_variance=cfg.accel_std ** 2, gyro_variance=cfg.gyro_std ** 2)
+
+    def rotors(self, name: str) -> RotorState:
+        p = self._vehicle(name).propulsion
+        return RotorState(stamp=self.time, speeds=tuple(p.speeds), thrusts=tuple(p.thrusts))
+
+    def motors_on(self, name: str) -> bool:
+        return self._vehicle(name).firmware.motors_on
+
+    # --- inputs ---------------------------------------------------------------------------
+    def send_command(self, name: str, command: RadioCommand) -> None:
+        """A radio command reaches the vehicle's firmware now."""
+        self._vehicle(name).firmware.receive(command, self.time)
+
+    def cut_propeller(self, name: str, index: int) -> None:
+        self._vehicle(name).propulsion.cut(index)
+
+    def set_pose(self, name: str, position, yaw: float = 0.0) -> None:
+        """Teleport a vehicle (at rest) – for tests and scenario resets."""
+        v = self._vehicle(name)
+        self.data.qpos[v.qpos] = [*position, np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)]
+        self.data.qvel[v.qvel] = 0.0
+        mujoco.mj_forward(self.model, self.data)
+
+    # --- stepping -------------------------------------------------------------------------
+    def _read_imu(self, v: _Vehicle) -> None:
+        s = self.data.sensordata
+        v.gyro, v.accel = v.imu_model.measure(s[v.gyro_adr:v.gyro_adr + 3],
+                                              s[v.accel_adr:v.accel_adr + 3])
+
+    def step(self, n: int = 1) -> None:
+        """Advance ``n`` physics/firmware steps."""
+        data, dt = self.data, self.dt
+        for _ in range(n):
+            now = float(data.time)
+            for v in self._vehicles.values():
+                thrust_cmd = v.firmware.update(v.gyro, now)
+                omega = data.qvel[v.qvel.start + 3:v.qvel.stop]
+                p = v.propulsion
+                p.step(p.speed_for_thrust(thrust_cmd, float(v.gyro[2])), omega, dt)
+                data.ctrl[v.thrust_ctrl] = p.thrusts
+                data.ctrl[v.torque_ctrl] = p.torques
+                rot = data.xmat[v.body_id].reshape(3, 3)
+                data.xfrc_applied[v.body_id, 3:] = rot @ p.body_torque(omega)
+            mujoco.mj_step(self.model, data)
+            for v in self._vehicles.values():
+                self._read_imu(v)
+        self.steps += n

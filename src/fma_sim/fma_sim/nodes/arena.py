@@ -1,0 +1,167 @@
+"""arena: the MuJoCo world of the arena, the onboard firmware of every vehicle, and /clock.
+
+The only /clock publisher. Physics runs at the world's rate (800 Hz = one firmware
+cycle per step), paced to wall time x ``rate`` (``rate`` <= 0: as fast as possible).
+Publishes per vehicle ``/<v>/truth/odom``, ``/<v>/imu`` (every step), ``/<v>/rotors``;
+takes commands from ``/<v>/radio/cmd``.
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import Joy
+
+from fma_msgs_py import topics
+from fma_msgs_py.config import ConfigError, load_world
+from fma_msgs_py.conversions import (MessageError, event_to_msg, imu_to_msg, joy_to_command,
+                                     rotors_to_msg, state_to_odometry, time_msg)
+from fma_msgs_py.node_process import ParameterError, declare, run_node
+from fma_msgs_py.records import ArenaEvent
+from fma_sim.core.simulation import ArenaSimulation
+
+
+def _every(rate_hz: float, physics_hz: float, name: str) -> int:
+    if rate_hz <= 0 or rate_hz > physics_hz:
+        raise ParameterError(f'{name} must be in (0, {physics_hz:g}] Hz, got {rate_hz:g}')
+    return max(1, round(physics_hz / rate_hz))
+
+
+class ArenaNode(Node):
+    def __init__(self) -> None:
+        super().__init__('arena')
+        if self.get_parameter('use_sim_time').value:
+            # the clock source cannot run on its own clock
+            self.set_parameters([Parameter('use_sim_time', value=False)])
+        world_file = declare(self, 'world_file', 'config/worlds/single.yaml',
+                             'world file: arena size and vehicles (see config/worlds/)')
+        self.rate = declare(self, 'rate', 1.0, 'target real-time factor; <= 0 runs as fast as '
+                            'possible', minimum=-1.0, maximum=1000.0)
+        clock_hz = declare(self, 'clock_rate_hz', 400.0, '/clock publication rate (sim time)')
+        truth_hz = declare(self, 'truth_rate_hz', 200.0, 'ground truth and rotor state rate')
+        self.publish_imu = declare(self, 'publish_imu', True, 'publish /<v>/imu every step')
+        seed = declare(self, 'seed', 0, 'random seed (IMU noise)', minimum=0)
+        self.tick_period = declare(self, 'tick_period', 0.0025,
+                                   'wall-clock period of the stepping loop (s)',
+                                   minimum=1e-4, maximum=0.1)
+        path = Path(world_file)
+        if not path.is_file():
+            raise ConfigError(f'world_file {world_file!r} not found (cwd {Path.cwd()})')
+        self.world = load_world(path)
+        self.sim = ArenaSimulation(self.world, seed=seed)
+        hz = self.world.physics_rate_hz
+        self.clock_every = _every(clock_hz, hz, 'clock_rate_hz')
+        self.truth_every = _every(truth_hz, hz, 'truth_rate_hz')
+
+        self.clock_pub = self.create_publisher(ClockMsg, topics.CLOCK.pattern,
+                                               topics.qos_profile(topics.CLOCK.qos))
+        self.event_pub = self.create_publisher(DiagnosticArray, topics.EVENTS.pattern,
+                                               topics.qos_profile(topics.EVENTS.qos))
+        self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS.pattern,
+                                              topics.qos_profile(topics.DIAGNOSTICS.qos))
+        self.pubs: dict[str, tuple] = {}
+        self.bad_commands = {name: 0 for name in self.sim.vehicle_names}
+        for name in self.sim.vehicle_names:
+            odom = self._publisher(topics.TRUTH_ODOM, body=name)
+            imu = self._publisher(topics.IMU, vehicle=name)
+            rotors = self._publisher(topics.ROTORS, vehicle=name)
+            self.pubs[name] = (odom, imu, rotors)
+            self.create_subscription(
+                Joy, topics.RADIO_COMMAND.name(vehicle=name),
+                lambda msg, n=name: self._on_command(n, msg),
+                topics.qos_profile(topics.RADIO_COMMAND.qos))
+
+        self.wall_clock = Clock(clock_type=ClockType.STEADY_TIME)
+        self.wall_start = time.monotonic()
+        self.sim_start = self.sim.time
+        self.slipped = 0.0
+        self._publish_clock()
+        self.create_timer(self.tick_period, self._tick, clock=self.wall_clock)
+        self.create_timer(1.0, self._diagnostics, clock=self.wall_clock)
+        self._event('start', message=f'world {path.name}',
+                    values={'vehicles': ','.join(self.sim.vehicle_names),
+                            'physics_rate_hz': f'{hz:g}', 'rate': f'{self.rate:g}'})
+        self.get_logger().info(f'arena: {len(self.sim.vehicle_names)} vehicle(s) '
+                               f'({", ".join(self.sim.vehicle_names)}), physics {hz:g} Hz, '
+                               f'rate x{self.rate:g}')
+
+    def _publisher(self, spec: topics.TopicSpec, **names: str):
+        return self.create_publisher(topics.message_class(spec.msg_type), spec.name(**names),
+                                     topics.qos_profile(spec.qos))
+
+    def _event(self, kind: str, body: str = '', level: int = 0, message: str = '',
+               values: dict[str, str] | None = None) -> None:
+        self.event_pub.publish(event_to_msg(ArenaEvent(
+            stamp=self.sim.time, source='arena', kind=kind, body=body, level=level,
+            message=message, values=values or {})))
+
+    def _on_command(self, name: str, msg: Joy) -> None:
+        try:
+            command = joy_to_command(msg)
+        except MessageError as exc:
+            self.bad_commands[name] += 1
+            self.get_logger().warn(f'{name}: ignoring command: {exc}',
+                                   throttle_duration_sec=1.0)
+            return
+        self.sim.send_command(name, command)
+
+    def _publish_clock(self) -> None:
+        self.clock_pub.publish(ClockMsg(clock=time_msg(self.sim.time)))
+
+    def _tick(self) -> None:
+        sim = self.sim
+        if self.rate > 0:
+            target = self.sim_start + (time.monotonic() - self.wall_start) * self.rate
+            steps = int((target - sim.time) / sim.dt + 1e-9)
+            max_steps = max(1, int(0.05 / sim.dt))
+            if steps > max_steps:         # cannot keep up: slip the schedule, do not burst
+                self.slipped += (steps - max_steps) * sim.dt
+                self.get_logger().warn(f'behind the x{self.rate:g} schedule by '
+                                       f'{self.slipped:.2f} s of sim time so far (CPU busy?)',
+                                       throttle_duration_sec=5.0)
+                self.sim_start += (steps - max_steps) * sim.dt
+                steps = max_steps
+        else:
+            steps = max(1, int(0.01 / sim.dt))
+        for _ in range(steps):
+            sim.step(1)
+            k = sim.steps
+            for name, (odom, imu, rotors) in self.pubs.items():
+                if self.publish_imu:
+                    imu.publish(imu_to_msg(sim.imu(name), name))
+                if k % self.truth_every == 0:
+                    odom.publish(state_to_odometry(sim.truth(name), name))
+                    rotors.publish(rotors_to_msg(sim.rotors(name), name))
+            if k % self.clock_every == 0:
+                self._publish_clock()
+
+    def _diagnostics(self) -> None:
+        wall = time.monotonic() - self.wall_start
+        factor = (self.sim.time - 0.0) / wall if wall > 0 else 0.0
+        status = DiagnosticStatus(level=bytes([0]), name='arena/physics', hardware_id='arena',
+                                  message=f'sim {self.sim.time:.2f} s, x{factor:.2f} real time')
+        status.values = [KeyValue(key='sim_time', value=f'{self.sim.time:.3f}'),
+                         KeyValue(key='real_time_factor', value=f'{factor:.3f}'),
+                         KeyValue(key='steps', value=str(self.sim.steps)),
+                         KeyValue(key='slipped_sim_time', value=f'{self.slipped:.3f}')]
+        for name in self.sim.vehicle_names:
+            status.values.append(KeyValue(key=f'{name}.motors_on',
+                                          value=str(self.sim.motors_on(name)).lower()))
+            status.values.append(KeyValue(key=f'{name}.bad_commands',
+                                          value=str(self.bad_commands[name])))
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = time_msg(self.sim.time)
+        self.diag_pub.publish(msg)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(ArenaNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

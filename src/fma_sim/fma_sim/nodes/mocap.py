@@ -1,0 +1,163 @@
+"""mocap: the motion-capture system (200 Hz poses with noise, latency, occlusion, outage).
+
+Captures the arena's ground truth of every tracked body, adds noise and latency and
+publishes ``/mocap/<v>/pose`` (vehicles) and ``/mocap/<b>/point`` (balls), stamped
+at capture time. Faults are parameters, settable while running
+(``ros2 param set /mocap outage true``, ``occluded: [cf1]``, ``dropout_probability``);
+every change is announced on /fma/events.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PointStamped, PoseStamped
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.node import Node
+
+from fma_msgs_py import topics
+from fma_msgs_py.conversions import (MessageError, event_to_msg, odometry_to_state,
+                                     point_stamped, pose_stamped)
+from fma_msgs_py.node_process import ParameterError, declare, run_node, string_list
+from fma_msgs_py.records import ArenaEvent
+from fma_sim.core.mocap_model import MocapModel, MocapSettings
+
+_FAULT_PARAMS = ('occluded', 'outage', 'dropout_probability', 'latency', 'position_noise_std',
+                 'attitude_noise_std_deg')
+
+
+class MocapNode(Node):
+    def __init__(self) -> None:
+        super().__init__('mocap')
+        self.vehicles = string_list(self, 'vehicles', ['cf1'], 'vehicles tracked with full pose')
+        self.points = string_list(self, 'points', [], 'bodies tracked as points (balls)')
+        self.rate_hz = declare(self, 'rate_hz', 200.0, 'capture rate (Hz)', minimum=1.0,
+                               maximum=1000.0)
+        settings = MocapSettings(
+            position_std=declare(self, 'position_noise_std', 1.0e-4,
+                                 'position noise std (m)', minimum=0.0),
+            attitude_std=math.radians(declare(self, 'attitude_noise_std_deg', 0.1,
+                                              'attitude noise std per axis (deg)',
+                                              minimum=0.0)),
+            latency=declare(self, 'latency', 0.005, 'capture-to-publication latency (s)',
+                            minimum=0.0, maximum=1.0),
+            dropout_probability=declare(self, 'dropout_probability', 0.0,
+                                        'probability that a frame of a body is lost',
+                                        minimum=0.0, maximum=1.0))
+        occluded = string_list(self, 'occluded', [], 'bodies currently hidden from the cameras')
+        outage = declare(self, 'outage', False, 'whole mocap system out (no data at all)')
+        seed = declare(self, 'seed', 1, 'random seed', minimum=0)
+        bodies = self.vehicles + self.points
+        if not bodies:
+            raise ParameterError('mocap: no bodies to track (set vehicles and/or points)')
+        self.model = MocapModel(settings, np.random.default_rng(seed))
+        self._check_bodies(occluded)
+        self.model.occluded = set(occluded)
+        self.model.outage = outage
+        self.next_capture = {b: -math.inf for b in bodies}
+        self.pubs = {}
+        for name in self.vehicles:
+            self.pubs[name] = self.create_publisher(
+                PoseStamped, topics.MOCAP_POSE.name(vehicle=name),
+                topics.qos_profile(topics.MOCAP_POSE.qos))
+        for name in self.points:
+            self.pubs[name] = self.create_publisher(
+                PointStamped, topics.MOCAP_POINT.name(body=name),
+                topics.qos_profile(topics.MOCAP_POINT.qos))
+        for name in bodies:
+            self.create_subscription(Odometry, topics.TRUTH_ODOM.name(body=name),
+                                     lambda msg, n=name: self._on_truth(n, msg),
+                                     topics.qos_profile(topics.TRUTH_ODOM.qos))
+        self.event_pub = self.create_publisher(DiagnosticArray, topics.EVENTS.pattern,
+                                               topics.qos_profile(topics.EVENTS.qos))
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.create_timer(0.001, self._release)
+        self.get_logger().info(f'mocap: tracking {", ".join(bodies)} at {self.rate_hz:g} Hz, '
+                               f'latency {settings.latency * 1e3:.1f} ms')
+
+    def _check_bodies(self, names: list[str]) -> None:
+        known = self.vehicles + self.points
+        unknown = [n for n in names if n not in known]
+        if unknown:
+            raise ParameterError(f'unknown body {", ".join(map(repr, unknown))} '
+                                 f'(mocap tracks: {", ".join(known)})')
+
+    def _on_truth(self, name: str, msg: Odometry) -> None:
+        try:
+            state = odometry_to_state(msg)
+        except MessageError as exc:
+            self.get_logger().warn(f'{name}: bad ground truth: {exc}', throttle_duration_sec=1.0)
+            return
+        if state.stamp + 1e-9 < self.next_capture[name]:
+            return
+        period = 1.0 / self.rate_hz
+        self.next_capture[name] = (math.floor(state.stamp / period + 1e-6) + 1) * period
+        q = state.quaternion if name in self.vehicles else None
+        self.model.capture(name, state.stamp, state.position, q)
+        self._release()
+
+    def _release(self) -> None:
+        now = self.get_clock().now().nanoseconds * 1e-9
+        for sample in self.model.due(now):
+            if sample.quaternion is not None:
+                self.pubs[sample.body].publish(pose_stamped(sample.stamp, sample.position,
+                                                            sample.quaternion))
+            else:
+                self.pubs[sample.body].publish(point_stamped(sample.stamp, sample.position))
+
+    def _on_set_parameters(self, params) -> SetParametersResult:
+        s = self.model.settings
+        changes = {}
+        for p in params:
+            if p.name not in _FAULT_PARAMS:
+                continue
+            value = p.value
+            try:
+                if p.name == 'occluded':
+                    self._check_bodies(list(value or []))
+                elif p.name == 'outage':
+                    if not isinstance(value, bool):
+                        raise ParameterError('outage must be true or false')
+                elif p.name == 'dropout_probability' and not 0.0 <= float(value) <= 1.0:
+                    raise ParameterError(f'dropout_probability must be in [0, 1], got {value}')
+                elif p.name in ('latency', 'position_noise_std', 'attitude_noise_std_deg') \
+                        and not float(value) >= 0.0:
+                    raise ParameterError(f'{p.name} must be >= 0, got {value}')
+            except (ParameterError, TypeError, ValueError) as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+            changes[p.name] = value
+        for name, value in changes.items():
+            if name == 'occluded':
+                self.model.occluded = set(value or [])
+            elif name == 'outage':
+                self.model.outage = bool(value)
+            elif name == 'dropout_probability':
+                s.dropout_probability = float(value)
+            elif name == 'latency':
+                s.latency = float(value)
+            elif name == 'position_noise_std':
+                s.position_std = float(value)
+            elif name == 'attitude_noise_std_deg':
+                s.attitude_std = math.radians(float(value))
+            self._announce(name, value)
+        return SetParametersResult(successful=True)
+
+    def _announce(self, name: str, value) -> None:
+        now = self.get_clock().now().nanoseconds * 1e-9
+        text = ','.join(value) if isinstance(value, (list, tuple)) else str(value).lower()
+        level = 1 if (name == 'outage' and value) or (name == 'occluded' and value) else 0
+        self.event_pub.publish(event_to_msg(ArenaEvent(
+            stamp=now, source='mocap', kind=name, level=level,
+            body=','.join(value) if name == 'occluded' else '',
+            message=f'mocap {name} = {text}', values={name: text})))
+        self.get_logger().info(f'mocap {name} = {text}')
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(MocapNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

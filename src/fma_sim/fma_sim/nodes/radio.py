@@ -1,0 +1,120 @@
+"""radio: the command radio (50 Hz, latency, loss) and the 10 Hz data channel (P4 §2.2).
+
+Carries ``/<v>/cmd`` (offboard controller) to ``/<v>/radio/cmd`` (the vehicle) and
+``/<v>/estimate/odom`` to ``/<v>/radio/data`` (offboard estimate updates for the
+onboard failsafe). Faults are parameters settable while running:
+``command_down`` / ``data_down`` (channel off), ``command_loss_probability``,
+``data_loss_probability``, latencies; every change is announced on /fma/events.
+"""
+from __future__ import annotations
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.node import Node
+from sensor_msgs.msg import Joy
+
+from fma_msgs_py import topics
+from fma_msgs_py.conversions import MessageError, event_to_msg, joy_to_command
+from fma_msgs_py.node_process import ParameterError, declare, run_node, string_list
+from fma_msgs_py.records import ArenaEvent
+from fma_sim.core.radio_link import ChannelSettings, RadioChannel
+
+_CHANNELS = ('command', 'data')
+
+
+class RadioNode(Node):
+    def __init__(self) -> None:
+        super().__init__('radio')
+        self.vehicles = string_list(self, 'vehicles', ['cf1'], 'vehicles with a radio link')
+        if not self.vehicles:
+            raise ParameterError('radio: parameter vehicles is empty')
+        defaults = {'command': (50.0, 0.005), 'data': (10.0, 0.02)}
+        self.settings: dict[str, ChannelSettings] = {}
+        for ch in _CHANNELS:
+            rate, latency = defaults[ch]
+            self.settings[ch] = ChannelSettings(
+                rate_hz=declare(self, f'{ch}_rate_hz', rate, f'{ch} channel slot rate (Hz)',
+                                minimum=0.1, maximum=1000.0),
+                latency=declare(self, f'{ch}_latency', latency, f'{ch} channel latency (s)',
+                                minimum=0.0, maximum=5.0),
+                loss_probability=declare(self, f'{ch}_loss_probability', 0.0,
+                                         f'probability that a {ch} packet is lost',
+                                         minimum=0.0, maximum=1.0),
+                down=declare(self, f'{ch}_down', False, f'{ch} channel out (nothing arrives)'))
+        seed = declare(self, 'seed', 2, 'random seed', minimum=0)
+        rng = np.random.default_rng(seed)
+        self.links: dict[str, dict[str, RadioChannel]] = {}
+        self.out: dict[str, dict[str, object]] = {}
+        for v in self.vehicles:
+            self.links[v] = {ch: RadioChannel(f'{v} {ch}', self.settings[ch], rng)
+                             for ch in _CHANNELS}
+            self.out[v] = {
+                'command': self.create_publisher(Joy, topics.RADIO_COMMAND.name(vehicle=v),
+                                                 topics.qos_profile(topics.RADIO_COMMAND.qos)),
+                'data': self.create_publisher(Odometry, topics.RADIO_DATA.name(vehicle=v),
+                                              topics.qos_profile(topics.RADIO_DATA.qos))}
+            self.create_subscription(Joy, topics.COMMAND.name(vehicle=v),
+                                     lambda msg, n=v: self._on_command(n, msg),
+                                     topics.qos_profile(topics.COMMAND.qos))
+            self.create_subscription(Odometry, topics.ESTIMATE_ODOM.name(vehicle=v),
+                                     lambda msg, n=v: self.links[n]['data'].offer(msg),
+                                     topics.qos_profile(topics.ESTIMATE_ODOM.qos))
+        self.event_pub = self.create_publisher(DiagnosticArray, topics.EVENTS.pattern,
+                                               topics.qos_profile(topics.EVENTS.qos))
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.create_timer(0.001, self._update)
+        c = self.settings['command']
+        self.get_logger().info(f'radio: {", ".join(self.vehicles)}; commands {c.rate_hz:g} Hz, '
+                               f'{c.latency * 1e3:.1f} ms')
+
+    def _on_command(self, vehicle: str, msg: Joy) -> None:
+        try:
+            joy_to_command(msg)        # validate here so a bad packet never goes on air
+        except MessageError as exc:
+            self.get_logger().warn(f'{vehicle}: dropping malformed command: {exc}',
+                                   throttle_duration_sec=1.0)
+            return
+        self.links[vehicle]['command'].offer(msg)
+
+    def _update(self) -> None:
+        now = self.get_clock().now().nanoseconds * 1e-9
+        if now <= 0.0:
+            return
+        for v, links in self.links.items():
+            for ch, link in links.items():
+                for msg in link.update(now):
+                    self.out[v][ch].publish(msg)
+
+    def _on_set_parameters(self, params) -> SetParametersResult:
+        updates = []
+        for p in params:
+            ch, _, field = p.name.partition('_')
+            if ch not in _CHANNELS or field not in ('rate_hz', 'latency', 'loss_probability',
+                                                    'down'):
+                continue
+            trial = ChannelSettings(**vars(self.settings[ch]))
+            try:
+                setattr(trial, field, bool(p.value) if field == 'down' else float(p.value))
+                trial.validate(ch)
+            except (TypeError, ValueError) as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+            updates.append((ch, field, getattr(trial, field)))
+        for ch, field, value in updates:
+            setattr(self.settings[ch], field, value)   # shared by every vehicle's channel
+            now = self.get_clock().now().nanoseconds * 1e-9
+            bad = (field == 'down' and value) or (field == 'loss_probability' and value > 0)
+            self.event_pub.publish(event_to_msg(ArenaEvent(
+                stamp=now, source='radio', kind=f'{ch}_{field}', level=1 if bad else 0,
+                message=f'radio {ch} {field} = {value}', values={f'{ch}_{field}': str(value)})))
+            self.get_logger().info(f'radio {ch}_{field} = {value}')
+        return SetParametersResult(successful=True)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(RadioNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
