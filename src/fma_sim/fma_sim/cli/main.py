@@ -1,0 +1,46 @@
+"""``fma``: the command-line tool of fma (launch, nodes, demo, summary, ...).
+
+Each subcommand is a module of :mod:`fma_sim.cli` with ``register(subparsers)``, which adds
+its parser and sets ``func`` to a ``run(args) -> int``. Add new subcommands to SUBCOMMANDS.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from fma_msgs_py.config import ConfigError
+from fma_sim.cli.errors import EXIT_USAGE, CliError
+
+SUBCOMMANDS = ('launch', 'nodes', 'demo', 'summary')
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog='fma', description='fma: a ROS 2 simulation of the Flying Machine Arena. '
+        "Run 'fma <command> --help' for the options of a command.")
+    sub = parser.add_subparsers(title='commands', metavar='<command>')
+    for name in SUBCOMMANDS:
+        importlib.import_module(f'fma_sim.cli.{name}').register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    if not hasattr(args, 'func'):
+        parser.print_help(sys.stderr)
+        return EXIT_USAGE
+    try:
+        return int(args.func(args) or 0)
+    except (CliError, ConfigError) as exc:
+        print(f'error: {exc}', file=sys.stderr)
+        return getattr(exc, 'code', EXIT_USAGE)
+    except KeyboardInterrupt:
+        return 130
+    except BrokenPipeError:
+        return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,132 @@
+"""Recorder: writes every (or the selected) topic to a rosbag2 v9 MCAP bag, like ``ros2 bag record``.
+
+Topics are discovered every ``discovery_period`` seconds (wall clock) and subscribed raw, with
+the QoS matched to their publishers (best effort if any publisher is, transient local if all
+are). Log time = receive time on the node clock: sim time under ``use_sim_time`` once ``/clock``
+runs, wall time before that. The bag's ``custom_data`` keeps the wall and sim time span
+(``fma.wall_start_ns`` ... ``fma.sim_end_ns``) so ``fma summary`` can give a real-time factor.
+"""
+from __future__ import annotations
+
+import re
+import time
+from datetime import datetime
+from pathlib import Path
+
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from fma_msgs_py.node_process import ParameterError, declare, run_node, string_list
+from fma_msgs_py.topics import message_class
+from fma_sim.bag.writer import BagWriter, QosSpec
+
+RECORD_DEPTH = 100
+
+
+def _nanoseconds(duration) -> int:
+    return int(getattr(duration, 'nanoseconds', 0))
+
+
+def offered_qos(endpoint) -> QosSpec:
+    """QoS of one publisher (rclpy ``TopicEndpointInfo``) as plain values."""
+    q = endpoint.qos_profile
+    return QosSpec(reliability=int(q.reliability), durability=int(q.durability),
+                   history=int(q.history), depth=int(q.depth),
+                   deadline_ns=_nanoseconds(q.deadline), lifespan_ns=_nanoseconds(q.lifespan),
+                   liveliness=int(q.liveliness),
+                   liveliness_lease_ns=_nanoseconds(q.liveliness_lease_duration))
+
+
+def matching_qos(offers: list[QosSpec]) -> QoSProfile:
+    """Subscription QoS compatible with every publisher that receives everything it can."""
+    best_effort = any(o.reliability == int(ReliabilityPolicy.BEST_EFFORT) for o in offers)
+    latched = bool(offers) and all(o.durability == int(DurabilityPolicy.TRANSIENT_LOCAL)
+                                   for o in offers)
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=RECORD_DEPTH,
+                      reliability=ReliabilityPolicy.BEST_EFFORT if best_effort
+                      else ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL if latched
+                      else DurabilityPolicy.VOLATILE)
+
+
+class Recorder(Node):
+    def __init__(self) -> None:
+        super().__init__('recorder')
+        stamp = datetime.now().strftime('%Y%m%d-%H%M%S')
+        output = declare(self, 'output', '', 'bag directory to create (must not exist); '
+                         "'' = out/bag-<timestamp>")
+        self.topics = string_list(self, 'topics', [], 'topics to record; empty = all')
+        exclude = declare(self, 'exclude', '', 'regular expression: matching topics are not '
+                          "recorded ('' = none)")
+        period = declare(self, 'discovery_period', 0.5, 'seconds between topic discoveries '
+                         '(wall clock)', minimum=0.01, maximum=60.0)
+        try:
+            self.exclude = re.compile(exclude) if exclude else None
+        except re.error as exc:
+            raise ParameterError(f'parameter recorder.exclude: invalid regex {exclude!r}: '
+                                 f'{exc}') from None
+        path = Path(output or f'out/bag-{stamp}')
+        try:
+            self.bag = BagWriter(path)
+        except (FileExistsError, OSError) as exc:
+            raise ParameterError(f'parameter {self.get_name()}.output: {exc}') from None
+        self._use_sim_time = bool(self.get_parameter('use_sim_time').value)
+        self._recorded: dict[str, object] = {}
+        self._skipped: set[str] = set()
+        self._discover()
+        self.create_timer(period, self._discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.get_logger().info(f'recording to {path} '
+                               f'({", ".join(self.topics) if self.topics else "all topics"})')
+
+    def _wanted(self, topic: str) -> bool:
+        if self.topics and topic not in self.topics:
+            return False
+        return not (self.exclude and self.exclude.search(topic))
+
+    def _discover(self) -> None:
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self._recorded or topic in self._skipped or not self._wanted(topic):
+                continue
+            publishers = self.get_publishers_info_by_topic(topic)
+            if not publishers:
+                continue          # only subscribers so far: the offered QoS is unknown
+            msgtype = types[0]
+            if len(types) > 1:
+                self.get_logger().warning(f'{topic} has several types {types}: recording {msgtype}')
+            try:
+                msg_class = message_class(msgtype)
+                offers = [offered_qos(p) for p in publishers]
+                self.bag.add_topic(topic, msgtype, offers)
+            except (ValueError, KeyError) as exc:
+                self.get_logger().warning(f'not recording {topic}: {exc}')
+                self._skipped.add(topic)
+                continue
+            self._recorded[topic] = self.create_subscription(
+                msg_class, topic, lambda data, t=topic: self._on_message(t, data),
+                matching_qos(offers), raw=True)
+            self.get_logger().info(f'recording {topic} [{msgtype}]')
+
+    def _on_message(self, topic: str, data: bytes) -> None:
+        wall = time.time_ns()
+        sim = self.get_clock().now().nanoseconds
+        on_sim = self._use_sim_time and sim > 0
+        self.bag.write(topic, sim if on_sim else wall, data)
+        self.bag.span.add(wall, sim if on_sim else None)
+
+    def close(self) -> None:
+        """Finish the bag and print the message count per topic."""
+        self.bag.time_base = 'sim' if self.bag.span.sim_start is not None else 'wall'
+        counts = self.bag.close()
+        width = max([len(t) for t in counts] + [5])
+        lines = [f'bag {self.bag.path}: {sum(counts.values())} messages on {len(counts)} topics']
+        lines += [f'  {t:<{width}}  {n:>8}' for t, n in sorted(counts.items())]
+        print('\n'.join(lines), flush=True)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(Recorder, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
