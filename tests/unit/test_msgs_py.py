@@ -1,0 +1,120 @@
+"""Unit tests of fma_msgs_py: config validation, quaternion order, message conversions."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+from sensor_msgs.msg import Joy
+
+from fma_msgs_py import conversions as cv
+from fma_msgs_py import topics
+from fma_msgs_py.config import ConfigError, load_vehicle_model, load_world
+from fma_msgs_py.quaternion import mujoco_from_ros, ros_from_mujoco
+from fma_msgs_py.records import BodyState, RadioCommand, Trajectory, TrajectoryPoint
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _write(tmp_path: Path, name: str, text: str) -> Path:
+    path = tmp_path / name
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+    return path
+
+
+def test_shipped_configs_load():
+    model = load_vehicle_model(ROOT / 'config/vehicles/hummingbird.yaml')
+    assert model.mass == 0.5 and model.arm_length == 0.17
+    assert load_world(ROOT / 'config/worlds/pair.yaml').vehicle_names == ['cf1', 'cf2']
+
+
+def test_malformed_yaml_names_file_and_line(tmp_path):
+    path = _write(tmp_path, 'w.yaml', 'arena:\n  size: [10, 10\nvehicles: []\n')
+    with pytest.raises(ConfigError, match=r'w\.yaml:\d+:\d+: YAML syntax error'):
+        load_world(path)
+
+
+def test_unknown_key_suggests_the_right_one(tmp_path):
+    text = (ROOT / 'config/vehicles/hummingbird.yaml').read_text().replace('mass:', 'mas:')
+    path = _write(tmp_path, 'vehicles/bad.yaml', text)
+    with pytest.raises(ConfigError, match=r"mas: unknown key \(did you mean 'mass'\?\)|mass: "
+                                          r"missing"):
+        load_vehicle_model(path)
+
+
+def test_bad_values_are_named(tmp_path):
+    base = (ROOT / 'config/vehicles/hummingbird.yaml').read_text()
+    path = _write(tmp_path, 'vehicles/neg.yaml', base.replace('mass: 0.50', 'mass: -0.5'))
+    with pytest.raises(ConfigError, match=r'neg\.yaml: mass: must be > 0, got -0.5'):
+        load_vehicle_model(path)
+    path = _write(tmp_path, 'vehicles/weak.yaml', base.replace('thrust_max: 3.8', 'thrust_max: 1.0'))
+    with pytest.raises(ConfigError, match='cannot lift'):
+        load_vehicle_model(path)
+
+
+def test_unknown_vehicle_model_and_name(tmp_path):
+    _write(tmp_path, 'vehicles/hummingbird.yaml',
+           (ROOT / 'config/vehicles/hummingbird.yaml').read_text())
+    path = _write(tmp_path, 'w.yaml', 'vehicles:\n  - {name: cf1, model: nosuch}\n')
+    with pytest.raises(ConfigError, match=r"vehicles\[0\]\.model: unknown vehicle model "
+                                          r"'nosuch' \(known: hummingbird"):
+        load_world(path)
+    world = load_world(ROOT / 'config/worlds/single.yaml')
+    with pytest.raises(ConfigError, match=r"unknown vehicle 'cf9' \(this world has: cf1\)"):
+        world.vehicle('cf9')
+    path = _write(tmp_path, 'd.yaml', 'vehicles:\n  - {name: cf1, model: hummingbird}\n'
+                                      '  - {name: cf1, model: hummingbird}\n')
+    with pytest.raises(ConfigError, match='duplicate vehicle names: cf1'):
+        load_world(path)
+
+
+def test_quaternion_orders_round_trip():
+    q_ros = Rotation.from_euler('xyz', [0.1, -0.2, 0.3]).as_quat()
+    q_mj = mujoco_from_ros(q_ros)
+    assert q_mj[0] == pytest.approx(q_ros[3])
+    assert ros_from_mujoco(q_mj) == pytest.approx(q_ros)
+
+
+def test_odometry_twist_is_in_body_frame():
+    q = Rotation.from_euler('z', 90, degrees=True).as_quat()
+    state = BodyState(stamp=12.25, position=np.array([1.0, 2, 3]), quaternion=q,
+                      velocity=np.array([1.0, 0, 0]), angular_velocity=np.array([0, 0, 0.5]))
+    msg = cv.state_to_odometry(state, 'cf1')
+    assert msg.child_frame_id == 'cf1/base_link' and msg.header.frame_id == 'map'
+    assert msg.twist.twist.linear.y == pytest.approx(-1.0)      # world +x is body -y
+    back = cv.odometry_to_state(msg)
+    assert back.velocity == pytest.approx([1.0, 0, 0]) and back.stamp == pytest.approx(12.25)
+
+
+def test_command_round_trip_and_nan_rejected():
+    cmd = RadioCommand(stamp=1.5, thrust=9.81, rates=(0.1, -0.2, 0.3), mocap_lost=True)
+    back = cv.joy_to_command(cv.command_to_joy(cmd))
+    assert (back.stamp, back.armed, back.mocap_lost) == (1.5, True, True)
+    assert back.thrust == pytest.approx(9.81)
+    assert back.rates == pytest.approx((0.1, -0.2, 0.3))
+    bad = Joy(axes=[9.81, float('nan'), 0.0, 0.0], buttons=[1, 0])
+    with pytest.raises(cv.MessageError, match='non-finite'):
+        cv.joy_to_command(bad)
+    with pytest.raises(cv.MessageError, match='axes'):
+        cv.joy_to_command(Joy(axes=[1.0]))
+
+
+def test_trajectory_round_trip():
+    traj = Trajectory(start=3.0, points=(TrajectoryPoint(0.0, (0, 0, 1), yaw=0.5),
+                                         TrajectoryPoint(0.5, (1, 0, 1), (2, 0, 0), (0, 0, 1))))
+    back = cv.msg_to_trajectory(cv.trajectory_to_msg(traj, 'cf1'))
+    assert back.start == pytest.approx(3.0)
+    assert back.points[1].velocity == pytest.approx((2, 0, 0))
+    assert back.points[0].yaw == pytest.approx(0.5)
+
+
+def test_time_conversion_and_topic_names():
+    assert cv.seconds(cv.time_msg(1.9999999999)) == pytest.approx(2.0)
+    assert topics.MOCAP_POSE.name(vehicle='cf1') == '/mocap/cf1/pose'
+    with pytest.raises(ValueError, match='invalid vehicle name'):
+        topics.IMU.name(vehicle='cf 1')
+    assert all(t.msg_type.count('/') == 2 for t in topics.ALL_TOPICS)
+    assert math.isfinite(topics.IMU.rate_hz)
