@@ -116,6 +116,8 @@ def read_messages(path: str | Path, topics: Iterable[str] | None = None
             for c in conns:
                 ensure_type(c.msgtype)
                 out.setdefault(c.topic, [])
+            if not conns:            # an empty filter would mean "all" to rosbags
+                return out
             for conn, stamp, raw in reader.messages(connections=conns):
                 out[conn.topic].append((stamp, store.deserialize_cdr(raw, conn.msgtype)))
     except (KeyError, OSError) as exc:

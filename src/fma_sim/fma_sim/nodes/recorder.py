@@ -3,7 +3,9 @@
 Topics are discovered every ``discovery_period`` seconds (wall clock) and subscribed raw, with
 the QoS matched to their publishers (best effort if any publisher is, transient local if all
 are). Log time = receive time on the node clock: sim time under ``use_sim_time`` once ``/clock``
-runs, wall time before that. The bag's ``custom_data`` keeps the wall and sim time span
+runs. Under ``use_sim_time``, messages that arrive before the first ``/clock`` are held
+(at most ``clock_wait`` wall seconds) and stamped with the first sim time, so a bag never mixes
+time bases; without any ``/clock`` in that time the whole bag falls back to wall time. The bag's ``custom_data`` keeps the wall and sim time span
 (``fma.wall_start_ns`` ... ``fma.sim_end_ns``) so ``fma summary`` can give a real-time factor.
 """
 from __future__ import annotations
@@ -61,6 +63,9 @@ class Recorder(Node):
                           "recorded ('' = none)")
         period = declare(self, 'discovery_period', 0.5, 'seconds between topic discoveries '
                          '(wall clock)', minimum=0.01, maximum=60.0)
+        self.clock_wait = declare(self, 'clock_wait', 5.0, 'under use_sim_time: wall seconds to '
+                                  'wait for /clock before recording in wall time', minimum=0.0,
+                                  maximum=600.0)
         try:
             self.exclude = re.compile(exclude) if exclude else None
         except re.error as exc:
@@ -72,6 +77,9 @@ class Recorder(Node):
         except (FileExistsError, OSError) as exc:
             raise ParameterError(f'parameter {self.get_name()}.output: {exc}') from None
         self._use_sim_time = bool(self.get_parameter('use_sim_time').value)
+        self._time_base: str | None = None if self._use_sim_time else 'wall'
+        self._held: list[tuple[str, int, bytes]] = []     # waiting for the first /clock
+        self._started_ns = time.time_ns()
         self._recorded: dict[str, object] = {}
         self._skipped: set[str] = set()
         self._discover()
@@ -85,6 +93,8 @@ class Recorder(Node):
         return not (self.exclude and self.exclude.search(topic))
 
     def _discover(self) -> None:
+        if self._time_base is None:
+            self._decide_time_base(time.time_ns(), self.get_clock().now().nanoseconds)
         for topic, types in self.get_topic_names_and_types():
             if topic in self._recorded or topic in self._skipped or not self._wanted(topic):
                 continue
@@ -107,16 +117,39 @@ class Recorder(Node):
                 matching_qos(offers), raw=True)
             self.get_logger().info(f'recording {topic} [{msgtype}]')
 
+    def _decide_time_base(self, wall: int, sim: int) -> None:
+        if sim > 0:
+            self._time_base = 'sim'
+            for topic, _, data in self._held:
+                self.bag.write(topic, sim, data)
+        elif wall - self._started_ns > self.clock_wait * 1e9:
+            self._time_base = 'wall'
+            self.get_logger().warning(f'no /clock within {self.clock_wait:g} s: recording in '
+                                      f'wall time')
+            for topic, held_wall, data in self._held:
+                self.bag.write(topic, held_wall, data)
+        else:
+            return
+        self._held.clear()
+
     def _on_message(self, topic: str, data: bytes) -> None:
         wall = time.time_ns()
-        sim = self.get_clock().now().nanoseconds
-        on_sim = self._use_sim_time and sim > 0
+        sim = self.get_clock().now().nanoseconds if self._use_sim_time else 0
+        if self._time_base is None:
+            self._decide_time_base(wall, sim)
+            if self._time_base is None:
+                self._held.append((topic, wall, data))
+                return
+        on_sim = self._time_base == 'sim'
         self.bag.write(topic, sim if on_sim else wall, data)
         self.bag.span.add(wall, sim if on_sim else None)
 
     def close(self) -> None:
         """Finish the bag and print the message count per topic."""
-        self.bag.time_base = 'sim' if self.bag.span.sim_start is not None else 'wall'
+        for topic, held_wall, data in self._held:      # never saw /clock
+            self.bag.write(topic, held_wall, data)
+        self._held.clear()
+        self.bag.time_base = self._time_base or 'wall'
         counts = self.bag.close()
         width = max([len(t) for t in counts] + [5])
         lines = [f'bag {self.bag.path}: {sum(counts.values())} messages on {len(counts)} topics']
