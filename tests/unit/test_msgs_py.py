@@ -118,3 +118,17 @@ def test_time_conversion_and_topic_names():
         topics.IMU.name(vehicle='cf 1')
     assert all(t.msg_type.count('/') == 2 for t in topics.ALL_TOPICS)
     assert math.isfinite(topics.IMU.rate_hz)
+
+
+def test_fast_quaternion_paths_match_scipy():
+    from fma_msgs_py.quaternion import from_rotvec_xyzw, multiply_xyzw, rotate_xyzw
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        a, b = Rotation.random(2, random_state=rng)
+        v = rng.standard_normal(3)
+        assert multiply_xyzw(a.as_quat(), b.as_quat()) == pytest.approx((a * b).as_quat(), abs=1e-12) \
+            or multiply_xyzw(a.as_quat(), b.as_quat()) == pytest.approx(-(a * b).as_quat(), abs=1e-12)
+        assert rotate_xyzw(a.as_quat(), v) == pytest.approx(a.apply(v))
+        assert rotate_xyzw(a.as_quat(), v, inverse=True) == pytest.approx(a.inv().apply(v))
+        r = rng.standard_normal(3)
+        assert Rotation.from_quat(from_rotvec_xyzw(r)).as_rotvec() == pytest.approx(r)

@@ -15,7 +15,7 @@ from sensor_msgs.msg import Imu, JointState, Joy
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
 from fma_msgs_py import frames
-from fma_msgs_py.quaternion import yaw_from_quaternion_xyzw, yaw_quaternion_xyzw
+from fma_msgs_py.quaternion import rotate_xyzw, yaw_from_quaternion_xyzw, yaw_quaternion_xyzw
 from fma_msgs_py.records import (ArenaEvent, BodyState, ImuSample, RadioCommand, RotorState,
                                  Trajectory, TrajectoryPoint)
 
@@ -89,8 +89,8 @@ def joy_to_command(msg: Joy) -> RadioCommand:
 
 
 # --- states -------------------------------------------------------------------------------
-def _cov36(c: NDArray[np.float64]) -> list[float]:
-    return [float(a) for a in np.asarray(c, dtype=float).reshape(36)]
+def _cov36(c: NDArray[np.float64]) -> NDArray[np.float64]:
+    return np.ascontiguousarray(c, dtype=np.float64).reshape(36)
 
 
 def state_to_odometry(state: BodyState, body: str) -> Odometry:
@@ -101,7 +101,7 @@ def state_to_odometry(state: BodyState, body: str) -> Odometry:
     msg.child_frame_id = frames.base_link(body)
     msg.pose.pose.position = point(state.position)
     msg.pose.pose.orientation = quaternion_msg(state.quaternion)
-    v_body = Rotation.from_quat(state.quaternion).inv().apply(state.velocity)
+    v_body = rotate_xyzw(state.quaternion, state.velocity, inverse=True)
     msg.twist.twist = Twist(linear=vector3(v_body), angular=vector3(state.angular_velocity))
     msg.pose.covariance = _cov36(state.pose_covariance)
     msg.twist.covariance = _cov36(state.twist_covariance)
@@ -117,7 +117,7 @@ def odometry_to_state(msg: Odometry) -> BodyState:
     q = q / norm
     v_body = xyz(msg.twist.twist.linear)
     state = BodyState(stamp=seconds(msg.header.stamp), position=xyz(msg.pose.pose.position),
-                      quaternion=q, velocity=Rotation.from_quat(q).apply(v_body),
+                      quaternion=q, velocity=rotate_xyzw(q, v_body),
                       angular_velocity=xyz(msg.twist.twist.angular),
                       pose_covariance=np.array(msg.pose.covariance).reshape(6, 6),
                       twist_covariance=np.array(msg.twist.covariance).reshape(6, 6))
@@ -171,15 +171,17 @@ def setpoint_msg(stamp: float, position: ArrayLike, yaw: float = 0.0) -> PoseSta
 
 # --- sensors ------------------------------------------------------------------------------
 def imu_to_msg(sample: ImuSample, vehicle: str) -> Imu:
+    # fields are filled in place: this runs at the IMU rate (800 Hz per vehicle)
     msg = Imu()
     msg.header.stamp = time_msg(sample.stamp)
     msg.header.frame_id = frames.imu_link(vehicle)
     msg.orientation_covariance[0] = -1.0          # no orientation estimate (REP 145)
-    msg.angular_velocity = vector3(sample.gyro)
-    msg.linear_acceleration = vector3(sample.accel)
-    for i in (0, 4, 8):
-        msg.angular_velocity_covariance[i] = sample.gyro_variance
-        msg.linear_acceleration_covariance[i] = sample.accel_variance
+    w, a = msg.angular_velocity, msg.linear_acceleration
+    w.x, w.y, w.z = (float(c) for c in sample.gyro)
+    a.x, a.y, a.z = (float(c) for c in sample.accel)
+    gv, av = float(sample.gyro_variance), float(sample.accel_variance)
+    msg.angular_velocity_covariance[[0, 4, 8]] = gv
+    msg.linear_acceleration_covariance[[0, 4, 8]] = av
     return msg
 
 

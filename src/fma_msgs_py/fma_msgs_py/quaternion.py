@@ -39,3 +39,41 @@ def yaw_from_quaternion_xyzw(q: ArrayLike) -> float:
     """Yaw (ZYX Euler, rad) of a ROS-order quaternion."""
     x, y, z, w = np.asarray(q, dtype=float)
     return float(np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)))
+
+
+# --- fast paths for per-sample work ------------------------------------------------------------
+# scipy.spatial.transform.Rotation is the reference implementation used everywhere else; these
+# few numpy one-liners replace it only where it runs hundreds of times per second per body
+# (message conversion, sensor noise), where Rotation's ~20 us of validation per call dominated.
+
+def multiply_xyzw(a: ArrayLike, b: ArrayLike) -> NDArray[np.float64]:
+    """Hamilton product a * b of ROS-order quaternions (same as Rotation(a) * Rotation(b))."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return np.array([aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx,
+                     aw * bz + ax * by - ay * bx + az * bw,
+                     aw * bw - ax * bx - ay * by - az * bz])
+
+
+def from_rotvec_xyzw(rotvec: ArrayLike) -> NDArray[np.float64]:
+    """Quaternion (x, y, z, w) of a rotation vector (axis * angle, rad)."""
+    v = np.asarray(rotvec, dtype=float)
+    angle = float(np.sqrt(v @ v))
+    if angle < 1e-12:
+        return np.array([0.5 * v[0], 0.5 * v[1], 0.5 * v[2], 1.0])
+    s = np.sin(angle / 2.0) / angle
+    return np.array([v[0] * s, v[1] * s, v[2] * s, np.cos(angle / 2.0)])
+
+
+def rotate_xyzw(q: ArrayLike, v: ArrayLike, inverse: bool = False) -> NDArray[np.float64]:
+    """R(q) v (or R(q)^T v): rotate a 3-vector by a unit ROS-order quaternion."""
+    x, y, z, w = q
+    if inverse:
+        x, y, z = -x, -y, -z
+    vx, vy, vz = v
+    # v' = v + 2 w (u x v) + 2 u x (u x v), u = (x, y, z)
+    cx, cy, cz = y * vz - z * vy, z * vx - x * vz, x * vy - y * vx
+    return np.array([vx + 2.0 * (w * cx + y * cz - z * cy),
+                     vy + 2.0 * (w * cy + z * cx - x * cz),
+                     vz + 2.0 * (w * cz + x * cy - y * cx)])

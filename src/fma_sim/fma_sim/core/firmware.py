@@ -39,6 +39,9 @@ class Firmware:
         self.inertia = np.array(model.inertia, dtype=float)
         self.inertia[2, 2] += model.num_propellers * model.rotor_inertia
         self.mix_inverse = np.linalg.inv(mixer_matrix(model))
+        self._mix_rows = [tuple(float(v) for v in row) for row in self.mix_inverse]
+        self._inertia = [tuple(float(v) for v in row) for row in self.inertia]
+        self._gains = tuple(float(k) for k in self.gains)
         self.command: RadioCommand | None = None
         self.command_time = -np.inf
         self.thrust_command = np.zeros(model.num_propellers)
@@ -58,28 +61,33 @@ class Firmware:
             self.thrust_command[:] = 0.0
             return self.thrust_command
         self.motors_on = True
+        # plain floats: this runs every physics step, where numpy's per-call cost dominates
         lim = fw.max_rate
-        g = gyro
-        error = np.array([min(max(r, -lim), lim) for r in cmd.rates]) - g
-        omega_dot = self.gains * error
-        i_omega = self.inertia @ g
-        gyroscopic = np.array([g[1] * i_omega[2] - g[2] * i_omega[1],
-                               g[2] * i_omega[0] - g[0] * i_omega[2],
-                               g[0] * i_omega[1] - g[1] * i_omega[0]])   # omega x I omega
-        torque = self.inertia @ omega_dot + gyroscopic
+        gx, gy, gz = float(gyro[0]), float(gyro[1]), float(gyro[2])
+        kp, kq, kr = self._gains
+        rp, rq, rr = (min(max(float(r), -lim), lim) for r in cmd.rates)
+        ax, ay, az = kp * (rp - gx), kq * (rq - gy), kr * (rr - gz)     # desired omega_dot
+        (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = self._inertia
+        hx = i00 * gx + i01 * gy + i02 * gz                               # I omega
+        hy = i10 * gx + i11 * gy + i12 * gz
+        hz = i20 * gx + i21 * gy + i22 * gz
+        torque = (i00 * ax + i01 * ay + i02 * az + gy * hz - gz * hy,     # I omega_dot
+                  i10 * ax + i11 * ay + i12 * az + gz * hx - gx * hz,     #  + omega x I omega
+                  i20 * ax + i21 * ay + i22 * az + gx * hy - gy * hx)
         total = self.model.mass * max(cmd.thrust, 0.0)
         self.thrust_command = self.mix(total, torque)
         return self.thrust_command
 
-    def mix(self, total: float, torque: NDArray[np.float64]) -> NDArray[np.float64]:
+    def mix(self, total: float, torque) -> NDArray[np.float64]:
         """Thrusts for a collective force and body torque, within [f_min, f_max]."""
         lo, hi = self.model.thrust_min, self.model.thrust_max
         n = self.model.num_propellers
         total = min(max(total, n * lo), n * hi)
-        base = self.mix_inverse @ np.array([total, torque[0], torque[1], 0.0])
-        yaw = self.mix_inverse[:, 3] * torque[2]
-        f = base + yaw
-        if f.min() < lo or f.max() > hi:
+        tx, ty, tz = float(torque[0]), float(torque[1]), float(torque[2])
+        base = [r[0] * total + r[1] * tx + r[2] * ty for r in self._mix_rows]
+        yaw = [r[3] * tz for r in self._mix_rows]
+        f = [b + y for b, y in zip(base, yaw)]
+        if min(f) < lo or max(f) > hi:
             # keep as much of the yaw torque as fits, then clip (roll/pitch first)
             scale = 1.0
             for b, y in zip(base, yaw):
@@ -87,5 +95,5 @@ class Firmware:
                     scale = min(scale, max(hi - b, 0.0) / y)
                 elif y < 0.0:
                     scale = min(scale, min(lo - b, 0.0) / y)
-            f = base + scale * yaw
-        return f.clip(lo, hi)
+            f = [min(max(b + scale * y, lo), hi) for b, y in zip(base, yaw)]
+        return np.array(f)

@@ -11,8 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial.transform import Rotation
 
+from fma_msgs_py.quaternion import from_rotvec_xyzw, multiply_xyzw
 from fma_sim.core.delay_line import DelayLine
 
 
@@ -68,8 +68,8 @@ class MocapModel:
         noisy_p = position + s.position_std * self.rng.standard_normal(3)
         noisy_q = None
         if quaternion is not None:
-            kick = Rotation.from_rotvec(s.attitude_std * self.rng.standard_normal(3))
-            noisy_q = (Rotation.from_quat(quaternion) * kick).as_quat()
+            kick = from_rotvec_xyzw(s.attitude_std * self.rng.standard_normal(3))
+            noisy_q = multiply_xyzw(quaternion, kick)     # error in the body frame
         self.queue.push(stamp + s.latency, MocapSample(body, stamp, noisy_p, noisy_q))
         self.captured += 1
         return True

@@ -1,0 +1,74 @@
+"""Start an fma node graph with `fma launch` for benchmarks and tests, and stop it cleanly.
+
+    with NodeGraph(['arena', 'mocap'], overrides={'arena': {'rate': 0.0}}) as graph:
+        ...   # the graph is up (every node printed its ready line)
+"""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parent.parent
+NODES = {
+    'arena': 'fma_sim', 'mocap': 'fma_sim', 'radio': 'fma_sim',
+    'mocap_estimator': 'fma_estimator', 'controller': 'fma_planner', 'mission': 'fma_planner',
+}
+
+
+class NodeGraph:
+    """A temporary launch file + `fma launch` child process."""
+
+    def __init__(self, nodes: list[str], overrides: dict[str, dict] | None = None,
+                 ready_timeout: float = 60.0) -> None:
+        self.tmp = Path(tempfile.mkdtemp(prefix='fma_graph_'))
+        params = [str(ROOT / 'config/params/sim.yaml'), str(ROOT / 'config/params/control.yaml')]
+        if overrides:
+            extra = self.tmp / 'overrides.yaml'
+            extra.write_text(yaml.safe_dump({n: {'ros__parameters': p}
+                                             for n, p in overrides.items()}))
+            params.append(str(extra))
+        launch = {'params': params,
+                  'nodes': [{'package': NODES[n], 'executable': n} for n in nodes]}
+        self.launch_file = self.tmp / 'graph.yaml'
+        self.launch_file.write_text(yaml.safe_dump(launch))
+        self.log = (self.tmp / 'launch.log').open('w+')
+        self.ready_timeout = ready_timeout
+        self.nodes = nodes
+        self.proc: subprocess.Popen | None = None
+
+    def __enter__(self) -> 'NodeGraph':
+        fma = Path(sys.executable).parent / 'fma'
+        self.proc = subprocess.Popen([str(fma), 'launch', str(self.launch_file)], cwd=ROOT,
+                                     stdout=self.log, stderr=subprocess.STDOUT,
+                                     env=dict(os.environ), start_new_session=True)
+        deadline = time.monotonic() + self.ready_timeout
+        while time.monotonic() < deadline:
+            text = self.output()
+            if all(f'{n} ready' in text for n in self.nodes):
+                return self
+            if self.proc.poll() is not None:
+                break
+            time.sleep(0.1)
+        self.__exit__(None, None, None)
+        raise RuntimeError(f'node graph did not come up:\n{self.output()[-3000:]}')
+
+    def output(self) -> str:
+        self.log.flush()
+        return (self.tmp / 'launch.log').read_text(errors='replace')
+
+    def __exit__(self, *exc) -> None:
+        if self.proc is None or self.proc.poll() is not None:
+            return
+        self.proc.send_signal(signal.SIGINT)
+        try:
+            self.proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            os.killpg(self.proc.pid, signal.SIGKILL)
+            self.proc.wait(timeout=5)
