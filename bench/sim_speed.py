@@ -27,7 +27,6 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 
 def bench_core(sim_seconds: float, messages: bool, offboard_filter: bool) -> dict:
@@ -94,12 +93,12 @@ def _probe(name: str):
 
 
 def bench_arena_node(wall_seconds: float) -> dict:
-    from graph_runner import NodeGraph
+    from fma_sim.graph import NodeGraph
     from rosgraph_msgs.msg import Clock
 
     from fma_msgs_py import topics
     from fma_msgs_py.conversions import seconds
-    with NodeGraph(['arena', 'mocap'], overrides={'arena': {'rate': 0.0}}):
+    with NodeGraph(['arena', 'mocap'], overrides={'arena': {'rate': 0.0}}, workdir=ROOT):
         rclpy, node = _probe('bench_clock_probe')
         samples = []
         node.create_subscription(Clock, '/clock',
@@ -120,14 +119,14 @@ def bench_arena_node(wall_seconds: float) -> dict:
 
 def bench_live_graph(wall_seconds: float) -> dict:
     from geometry_msgs.msg import PoseStamped
-    from graph_runner import NodeGraph
+    from fma_sim.graph import NodeGraph
     from nav_msgs.msg import Odometry
     from sensor_msgs.msg import Joy
 
     from fma_msgs_py import topics
     from fma_msgs_py.conversions import seconds, setpoint_msg
     nodes = ['arena', 'mocap', 'radio', 'mocap_estimator', 'controller']
-    with NodeGraph(nodes):
+    with NodeGraph(nodes, workdir=ROOT):
         rclpy, node = _probe('bench_latency_probe')
         pose_arrival: dict[float, float] = {}
         est_delay, cmd_age = [], []

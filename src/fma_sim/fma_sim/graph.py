@@ -1,7 +1,10 @@
-"""Start an fma node graph with `fma launch` for benchmarks and tests, and stop it cleanly.
+"""Run an fma node graph from Python (experiments, benchmarks, tests) with `fma launch`.
+
+Every node is its own process, exactly as on the command line; parameters come from the
+project's ``config/params`` files plus optional per-node overrides::
 
     with NodeGraph(['arena', 'mocap'], overrides={'arena': {'rate': 0.0}}) as graph:
-        ...   # the graph is up (every node printed its ready line)
+        ...   # every node has printed its ready line; graph.output() is the launch log
 """
 from __future__ import annotations
 
@@ -15,7 +18,6 @@ from pathlib import Path
 
 import yaml
 
-ROOT = Path(__file__).resolve().parent.parent
 NODES = {
     'arena': 'fma_sim', 'mocap': 'fma_sim', 'radio': 'fma_sim',
     'mocap_estimator': 'fma_estimator', 'controller': 'fma_planner', 'mission': 'fma_planner',
@@ -26,9 +28,15 @@ class NodeGraph:
     """A temporary launch file + `fma launch` child process."""
 
     def __init__(self, nodes: list[str], overrides: dict[str, dict] | None = None,
-                 ready_timeout: float = 60.0) -> None:
+                 ready_timeout: float = 60.0, workdir: str | Path | None = None) -> None:
+        """``workdir``: the project directory holding ``config/`` (default: the cwd)."""
+        self.workdir = Path.cwd() if workdir is None else Path(workdir)
+        unknown = [n for n in nodes if n not in NODES]
+        if unknown:
+            raise ValueError(f'unknown node(s) {unknown} (known: {", ".join(NODES)})')
         self.tmp = Path(tempfile.mkdtemp(prefix='fma_graph_'))
-        params = [str(ROOT / 'config/params/sim.yaml'), str(ROOT / 'config/params/control.yaml')]
+        params = [str(self.workdir / 'config/params/sim.yaml'),
+                  str(self.workdir / 'config/params/control.yaml')]
         if overrides:
             extra = self.tmp / 'overrides.yaml'
             extra.write_text(yaml.safe_dump({n: {'ros__parameters': p}
@@ -45,7 +53,7 @@ class NodeGraph:
 
     def __enter__(self) -> 'NodeGraph':
         fma = Path(sys.executable).parent / 'fma'
-        self.proc = subprocess.Popen([str(fma), 'launch', str(self.launch_file)], cwd=ROOT,
+        self.proc = subprocess.Popen([str(fma), 'launch', str(self.launch_file)], cwd=self.workdir,
                                      stdout=self.log, stderr=subprocess.STDOUT,
                                      env=dict(os.environ), start_new_session=True)
         deadline = time.monotonic() + self.ready_timeout
