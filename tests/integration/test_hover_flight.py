@@ -33,7 +33,7 @@ def test_takeoff_hover_ten_seconds_and_land(repo_root):
             probe.wait_for(lambda: len(probe.messages(estimate)) > 20, 30, 'mocap estimates')
 
             def flying() -> bool:
-                return any(e.source == 'controller' and e.values.get('to') == 'flying'
+                return any(e.source == 'controller' and e.values.get('to', '').upper() == 'FLYING'
                            for m in probe.messages(events) for e in msg_to_events(m))
 
             def publish_until_flying() -> bool:
