@@ -171,6 +171,7 @@ class Supervisor:
         """
         clean = True
         for group in groups:
+            gone = {id(c) for c in group if c.proc is not None and c.proc.poll() is not None}
             for c in group:
                 c.stopping = True
             steps = ((signal.SIGINT, sigint_timeout), (signal.SIGTERM, sigterm_timeout),
@@ -192,7 +193,7 @@ class Supervisor:
                         break
                     time.sleep(0.02)
             for c in group:
-                if c.proc is not None:
+                if c.proc is not None and id(c) not in gone:   # died earlier: reported then
                     try:
                         c.proc.wait(timeout=kill_timeout)
                     except subprocess.TimeoutExpired:
