@@ -202,6 +202,10 @@ def test_stop_on_event_ends_the_launch(tmp_path, launches):
     try:
         node = rclpy.create_node('event_source', context=context)
         pub = node.create_publisher(DiagnosticArray, EVENTS.name(), qos_profile(EVENTS.qos))
+        deadline = time.monotonic() + 20          # the launcher's monitor and rec_a
+        while pub.get_subscription_count() < 2:
+            assert time.monotonic() < deadline, 'nobody subscribed to /fma/events'
+            time.sleep(0.05)
         pub.publish(DiagnosticArray(status=[DiagnosticStatus(name='mission/hover',
                                                              hardware_id='cf1')]))
         pub.publish(DiagnosticArray(status=[DiagnosticStatus(name='mission/done',
