@@ -9,7 +9,7 @@ mocap_estimator:
     vehicle: cf1                   # filters /mocap/<vehicle>/pose -> /<vehicle>/estimate/odom
     position_noise: 1.0e-4         # m, std of one mocap position (P4 §2.3: ~0.1 mm)
     attitude_noise: 1.745e-3       # rad, std of one mocap attitude per axis (~0.1 deg)
-    accel_psd: 10.0                # m^2/s^3, white-acceleration process noise density
+    accel_psd: 2.0                 # m^2/s^3, white-acceleration process noise density
     angular_accel_psd: 50.0        # rad^2/s^3, white angular-acceleration density
     initial_velocity_std: 1.0      # m/s, velocity uncertainty when the filter (re)starts
     initial_rate_std: 2.0          # rad/s, body-rate uncertainty when the filter (re)starts

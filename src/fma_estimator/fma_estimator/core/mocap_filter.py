@@ -60,7 +60,7 @@ class MocapFilterParams:
 
     position_noise: float = 1.0e-4          # m, std of a mocap position (P4 §2.3: ~0.1 mm)
     attitude_noise: float = math.radians(0.1)   # rad, std of a mocap attitude (~0.1 deg)
-    accel_psd: float = 10.0                 # m^2/s^3, white acceleration density
+    accel_psd: float = 2.0                  # m^2/s^3, white acceleration density
     angular_accel_psd: float = 50.0         # rad^2/s^3, white angular acceleration density
     initial_velocity_std: float = 1.0       # m/s, velocity uncertainty at (re)initialisation
     initial_rate_std: float = 2.0           # rad/s, body-rate uncertainty at (re)initialisation

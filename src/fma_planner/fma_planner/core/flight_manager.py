@@ -10,6 +10,8 @@ what goes into every command:
 * **LANDING**: hold the x-y of the estimate at the landing request and move the reference
   height down at ``land_speed``; once the estimate is below ``touchdown_height`` and nearly
   still the motors go off (-> IDLE).
+* The estimate is predicted forward from its capture stamp to the command time
+  (``p + v * age``, age clipped to ``estimate_timeout``) to compensate the mocap latency.
 * **Mocap lost** (no estimate for ``estimate_timeout`` while FLYING/LANDING): the commands keep
   flowing with ``mocap_lost=True``, ``c = g / (cos theta cos phi)`` of the last estimated
   attitude (P4 (4.30); ``g`` without one) and zero body rates. This is the hand-over point to
@@ -79,6 +81,7 @@ class _Estimate:
     position: NDArray[np.float64]
     velocity: NDArray[np.float64]
     quaternion: NDArray[np.float64]
+    stamp: float                       # capture time of the measurement it is based on
 
 
 class FlightManager:
@@ -99,13 +102,17 @@ class FlightManager:
 
     # --- inputs ---------------------------------------------------------------------------
     def set_estimate(self, t: float, position: ArrayLike, velocity: ArrayLike,
-                     quaternion: ArrayLike) -> str | None:
+                     quaternion: ArrayLike, stamp: float | None = None) -> str | None:
+        """A state estimate received at ``t``; ``stamp`` is its capture time (default ``t``):
+        the controller predicts the position forward over the age ``t_now - stamp``."""
         p, v, q = (np.asarray(a, dtype=float) for a in (position, velocity, quaternion))
         if not (np.all(np.isfinite(p)) and np.all(np.isfinite(v)) and np.all(np.isfinite(q))
                 and p.shape == (3,) and v.shape == (3,) and q.shape == (4,)
                 and np.linalg.norm(q) > 1e-6):
             return 'estimate is not finite (or has a zero quaternion): ignored'
-        self.estimate = _Estimate(t, p, v, q / np.linalg.norm(q))
+        if stamp is None or not math.isfinite(stamp):
+            stamp = t
+        self.estimate = _Estimate(t, p, v, q / np.linalg.norm(q), float(stamp))
         return None
 
     def set_setpoint(self, t: float, position: ArrayLike, yaw: float) -> str | None:
@@ -187,7 +194,10 @@ class FlightManager:
             thrust = blind_hover_thrust(q, self.controller.gains.gravity)
             return Command(thrust, (0.0, 0.0, 0.0), True, True, self.mode, ref, None)
         est = self.estimate
-        out = self.controller.update(est.position, est.velocity, est.quaternion, ref, dt)
+        # compensate the estimate's age (mocap latency + transport), at most estimate_timeout
+        age = float(np.clip(t - est.stamp, 0.0, self.params.estimate_timeout))
+        position = est.position + est.velocity * age
+        out = self.controller.update(position, est.velocity, est.quaternion, ref, dt)
         if self.mode is Mode.LANDING and self._touched_down():
             self._set_mode(t, Mode.IDLE)
             return Command(0.0, (0.0, 0.0, 0.0), False, False, Mode.IDLE, ref, out)

@@ -148,7 +148,7 @@ class ControllerNode(Node):
             self._warn('estimate', f'ignoring estimate: {exc}')
             return
         problem = self.manager.set_estimate(self._now(), state.position, state.velocity,
-                                            state.quaternion)
+                                            state.quaternion, stamp=state.stamp)
         if problem:
             self._warn('estimate', problem)
 
