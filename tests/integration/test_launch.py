@@ -124,7 +124,7 @@ def test_two_recorders_record_and_stop_after_the_duration(tmp_path, launches):
     assert launch.wait() == 0, launch.stderr
     assert time.monotonic() - t0 >= 1.0
     assert '1.5 s done (wall time, no /clock)' in launch.stderr
-    assert '3 nodes stopped cleanly' in launch.stderr
+    assert '3 nodes down after' in launch.stderr and 'shutdown clean' in launch.stderr
     assert any(line.startswith('[rec_a] rec_a ready') for line in launch.out)
     assert any(line.startswith('[recorder] bag main_bag') for line in launch.out)
     assert not alive(children)
@@ -150,7 +150,7 @@ def test_node_rejecting_its_params_is_reported_and_the_others_stop(tmp_path, lau
     err = launch.stderr
     assert "node 'rec_b' (fma_sim/recorder" in err and 'died: exit code 2' in err
     assert 'discovery_period' in err                       # its last stderr lines
-    assert '2 nodes stopped cleanly' in err       # rec_a got SIGINT and exited 0
+    assert 'shutdown clean' in err       # rec_a got SIGINT and exited 0
     assert bag_info(tmp_path / 'bag_a').version == 9
     assert 'Traceback' not in err
 
@@ -182,7 +182,7 @@ def test_sigint_shuts_everything_down_cleanly_without_orphans(tmp_path, launches
     launch.proc.send_signal(signal.SIGINT)
     assert launch.wait(30) == 128 + signal.SIGINT, launch.stderr
     assert 'SIGINT received: shutting down' in launch.stderr
-    assert '3 nodes stopped cleanly' in launch.stderr
+    assert '3 nodes down after' in launch.stderr and 'shutdown clean' in launch.stderr
     assert not alive([p.pid for p in tree])
     assert set(bag_info(tmp_path / 'rec_bag').topics) == {'/rosout'}
 

@@ -123,9 +123,9 @@ class Launcher:
             for s, handler in old.items():
                 signal.signal(s, handler)
             n = len(self.sup.children)
-            self.sup.say(f'{n} node{"s" if n != 1 else ""} stopped '
-                         f'{"cleanly" if clean else "(not all cleanly)"} after '
-                         f'{time.monotonic() - started:.1f} s')
+            self.sup.say(f'{n} node{"s" if n != 1 else ""} down after '
+                         f'{time.monotonic() - started:.1f} s; shutdown '
+                         f'{"clean" if clean else "NOT clean (see above)"}')
             if recorder is not None and recorder.proc is not None:
                 self.sup.say(f'bag: {self._bag_path(recorder)}')
             if status == EXIT_OK and not clean:
