@@ -118,13 +118,16 @@ class ArenaNode(Node):
         if self.rate > 0:
             target = self.sim_start + (time.monotonic() - self.wall_start) * self.rate
             steps = int((target - sim.time) / sim.dt + 1e-9)
-            max_steps = max(1, int(0.05 / sim.dt))
-            if steps > max_steps:         # cannot keep up: slip the schedule, do not burst
+            # at most two ticks' worth per tick: when the CPU cannot keep up, sim time slips
+            # (the real-time factor drops) instead of bursting ahead of the other nodes,
+            # which would turn into command latency in sim time
+            max_steps = max(1, int(round(2 * self.tick_period * max(self.rate, 1.0) / sim.dt)))
+            if steps > max_steps:
                 self.slipped += (steps - max_steps) * sim.dt
                 self.get_logger().warn(f'behind the x{self.rate:g} schedule by '
                                        f'{self.slipped:.2f} s of sim time so far (CPU busy?)',
                                        throttle_duration_sec=5.0)
-                self.sim_start += (steps - max_steps) * sim.dt
+                self.sim_start -= (steps - max_steps) * sim.dt     # slip the schedule back
                 steps = max_steps
         else:
             steps = max(1, int(0.01 / sim.dt))
