@@ -384,3 +384,20 @@ def test_arm_service_semantics():
     assert f.cmd.mode is Mode.IDLE and not f.cmd.armed and f.cmd.thrust == 0.0
     stale = FlightManager()
     assert stale.arm(1.0, True) == (False, 'no fresh estimate: cannot arm')
+
+
+def test_trajectory_arms_and_is_tracked_then_setpoint_takes_over():
+    f = Flight(vehicle=Vehicle(position=(0, 0, 1.0)))
+    f.run(0.2)
+    # a 2 m straight line at 0.5 m/s starting now
+    pts = tuple(TrajectoryPoint(0.1 * k, (0.05 * k, 0.0, 1.0), (0.5, 0.0, 0.0))
+                for k in range(41))
+    assert f.fm.set_trajectory(f.t, Trajectory(start=f.t, points=pts)) is None
+    f.run(2.0)
+    assert f.cmd.mode is Mode.FLYING and f.fm.reference.source == 'trajectory'
+    assert abs(f.veh.p[0] - f.cmd.reference.position[0]) < 0.05
+    f.run(6.0)                                         # past the end (t = 4 s): hold the last point
+    np.testing.assert_allclose(f.veh.p, [2.0, 0.0, 1.0], atol=0.02)
+    f.fm.set_setpoint(f.t, [2.0, 0.5, 1.0], 0.0)
+    f.run(3.0)
+    np.testing.assert_allclose(f.veh.p, [2.0, 0.5, 1.0], atol=0.01)
