@@ -115,33 +115,41 @@ class ArenaNode(Node):
 
     def _tick(self) -> None:
         sim = self.sim
-        if self.rate > 0:
-            target = self.sim_start + (time.monotonic() - self.wall_start) * self.rate
-            steps = int((target - sim.time) / sim.dt + 1e-9)
-            # at most two ticks' worth per tick: when the CPU cannot keep up, sim time slips
-            # (the real-time factor drops) instead of bursting ahead of the other nodes,
-            # which would turn into command latency in sim time
-            max_steps = max(1, int(round(2 * self.tick_period * max(self.rate, 1.0) / sim.dt)))
-            if steps > max_steps:
-                self.slipped += (steps - max_steps) * sim.dt
-                self.get_logger().warn(f'behind the x{self.rate:g} schedule by '
-                                       f'{self.slipped:.2f} s of sim time so far (CPU busy?)',
-                                       throttle_duration_sec=5.0)
-                self.sim_start -= (steps - max_steps) * sim.dt     # slip the schedule back
-                steps = max_steps
-        else:
-            steps = max(1, int(0.01 / sim.dt))
+        if self.rate <= 0:                # as fast as possible, in slices of wall time
+            deadline = time.monotonic() + self.tick_period
+            while time.monotonic() < deadline:
+                for _ in range(4):
+                    self._step_and_publish()
+            return
+        target = self.sim_start + (time.monotonic() - self.wall_start) * self.rate
+        steps = int((target - sim.time) / sim.dt + 1e-9)
+        # at most two ticks' worth per tick: when the CPU cannot keep up, sim time slips (the
+        # real-time factor drops) instead of bursting ahead of the other nodes, which would
+        # turn into command latency in sim time
+        max_steps = max(1, int(round(2 * self.tick_period * self.rate / sim.dt)))
+        if steps > max_steps:
+            self.slipped += (steps - max_steps) * sim.dt
+            self.get_logger().warn(f'behind the x{self.rate:g} schedule by '
+                                   f'{self.slipped:.2f} s of sim time so far (CPU busy?)',
+                                   throttle_duration_sec=5.0)
+            self.sim_start -= (steps - max_steps) * sim.dt     # slip the schedule back
+            steps = max_steps
         for _ in range(steps):
-            sim.step(1)
-            k = sim.steps
-            for name, (odom, imu, rotors) in self.pubs.items():
-                if self.publish_imu:
-                    imu.publish(imu_to_msg(sim.imu(name), name))
-                if k % self.truth_every == 0:
-                    odom.publish(state_to_odometry(sim.truth(name), name))
-                    rotors.publish(rotors_to_msg(sim.rotors(name), name))
-            if k % self.clock_every == 0:
-                self._publish_clock()
+            self._step_and_publish()
+
+    def _step_and_publish(self) -> None:
+        """One physics/firmware step and whatever is due for publication after it."""
+        sim = self.sim
+        sim.step(1)
+        k = sim.steps
+        for name, (odom, imu, rotors) in self.pubs.items():
+            if self.publish_imu:
+                imu.publish(imu_to_msg(sim.imu(name), name))
+            if k % self.truth_every == 0:
+                odom.publish(state_to_odometry(sim.truth(name), name))
+                rotors.publish(rotors_to_msg(sim.rotors(name), name))
+        if k % self.clock_every == 0:
+            self._publish_clock()
 
     def _diagnostics(self) -> None:
         wall = time.monotonic() - self.wall_start
