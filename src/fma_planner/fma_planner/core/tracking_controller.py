@@ -46,8 +46,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fma_msgs_py.quaternion import multiply_xyzw
+
 GRAVITY = 9.81
 _E3 = np.array([0.0, 0.0, 1.0])
+_CONJUGATE = np.array([-1.0, -1.0, -1.0, 1.0])   # q * _CONJUGATE = q^-1 for a unit q
 
 
 @dataclass(frozen=True)
@@ -148,21 +151,6 @@ def quaternion_from_matrix(m: NDArray[np.float64]) -> NDArray[np.float64]:
     return q / np.linalg.norm(q)
 
 
-def quaternion_multiply(a: ArrayLike, b: ArrayLike) -> NDArray[np.float64]:
-    """Hamilton product a * b, both (x, y, z, w)."""
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
-    return np.array([aw * bx + ax * bw + ay * bz - az * by,
-                     aw * by - ax * bz + ay * bw + az * bx,
-                     aw * bz + ax * by - ay * bx + az * bw,
-                     aw * bw - ax * bx - ay * by - az * bz])
-
-
-def conjugate(q: ArrayLike) -> NDArray[np.float64]:
-    x, y, z, w = q
-    return np.array([-x, -y, -z, w])
-
-
 def desired_attitude(thrust_axis: NDArray[np.float64], yaw: float) -> NDArray[np.float64]:
     """Rotation matrix with body z = ``thrust_axis`` and heading ``yaw`` (body x in the
     vertical plane of (cos yaw, sin yaw, 0))."""
@@ -242,7 +230,7 @@ class TrackingController:
 
         q_now = quaternion_from_matrix(rot)
         q_des = quaternion_from_matrix(desired_attitude(z_des, reference.yaw))
-        tilt_vec, yaw_err = split_tilt_yaw(quaternion_multiply(conjugate(q_now), q_des))
+        tilt_vec, yaw_err = split_tilt_yaw(multiply_xyzw(q_now * _CONJUGATE, q_des))
         rates = np.array([tilt_vec[0] / g.tilt_time_constant, tilt_vec[1] / g.tilt_time_constant,
                           yaw_err / g.yaw_time_constant])
         if g.feedforward_rates:
