@@ -109,7 +109,7 @@ def bench_arena_node(wall_seconds: float) -> dict:
             rclpy.spin_once(node, timeout_sec=0.05)
         node.destroy_node()
         rclpy.try_shutdown()
-    samples = [s for s in samples if s[0] > samples[0][0] + 1.0] if samples else []
+    samples = [s for s in samples if s[1] > 0.5]      # once the physics runs (start_delay)
     if len(samples) < 2:
         return {'error': 'no /clock received'}
     (w0, s0), (w1, s1) = samples[0], samples[-1]

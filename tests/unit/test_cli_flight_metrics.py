@@ -48,7 +48,8 @@ def synthetic_flight(seed: int = 0):
               (6.0, 'mission/waypoint', 'cf1'), (10.0, 'mission/land', 'cf1'),
               (11.5, 'mission/done', 'cf1')]
     setpoints_t, setpoints_p = [0.0], [[0.0, 0.0, 1.0]]
-    return t, truth, setpoints_t, setpoints_p, ref_t, ref_p, events, noise[hover]
+    scored = hover & (t >= 2 + fm.HOVER_SETTLE)       # the hover error skips the settling second
+    return t, truth, setpoints_t, setpoints_p, ref_t, ref_p, events, noise[scored]
 
 
 def test_vehicle_metrics_recover_the_known_errors():
@@ -58,7 +59,7 @@ def test_vehicle_metrics_recover_the_known_errors():
     expected_axes = np.sqrt(np.mean(hover_noise ** 2, axis=0))
     assert m.hover.rms_axes == pytest.approx(expected_axes, rel=1e-9)
     assert m.hover.rms_3d == pytest.approx(np.sqrt(np.sum(expected_axes ** 2)), rel=1e-9)
-    assert m.hover.samples == 800 and m.hover.duration == pytest.approx(3.995)
+    assert m.hover.samples == 600 and m.hover.duration == pytest.approx(2.995)
     # tracking: constant offset (-0.01, 0.02, 0) wherever the reference exists (6..9.98 s)
     assert m.tracking.rms_axes == pytest.approx((0.01, 0.02, 0.0), abs=1e-9)
     assert m.tracking.rms_3d == pytest.approx(math.hypot(0.01, 0.02), abs=1e-9)
@@ -68,15 +69,16 @@ def test_vehicle_metrics_recover_the_known_errors():
 
 
 def test_missing_data_gives_empty_stats_not_a_crash():
-    t = np.arange(0, 1, 0.01)
+    t = np.arange(0, 3, 0.01)
     truth = np.zeros((len(t), 3))
     m = fm.vehicle_metrics('cf1', t, truth, [], np.zeros((0, 3)), [], np.zeros((0, 3)), [])
     assert m.hover.samples == 0 and math.isnan(m.hover.rms_3d)
     assert m.flight_time is None and math.isnan(m.max_error)
-    truth[5] = np.nan                       # a NaN sample is skipped, not propagated
+    truth[150] = np.nan                     # a NaN sample is skipped, not propagated
     phases = [fm.Phase('hover', 0.0, math.inf)]
     m = fm.vehicle_metrics('cf1', t, truth, [0.0], [[0, 0, 0]], [], np.zeros((0, 3)), phases)
-    assert m.hover.samples == len(t) - 1 and m.hover.rms_3d == 0.0
+    settled = int(np.sum(t >= fm.HOVER_SETTLE))
+    assert m.hover.samples == settled - 1 and m.hover.rms_3d == 0.0
     assert m.flight_time is None            # no takeoff event
 
 

@@ -3,7 +3,9 @@
 Mission phases come from ``/fma/events`` statuses named ``mission/<kind>`` (hardware_id =
 vehicle); each event marks the START of its phase, which lasts until the next mission event of
 the same vehicle. Hover error = truth position - setpoint (zero-order hold, the setpoint is
-published on change) during ``hover``; tracking error = truth - controller reference
+published on change) during ``hover`` after its first ``HOVER_SETTLE`` seconds (the mission
+enters ``hover`` as soon as the vehicle is within tolerance, so that second still holds the end
+of the take-off transient); tracking error = truth - controller reference
 (linearly interpolated, 50 Hz) during ``waypoint`` phases.
 """
 from __future__ import annotations
@@ -15,6 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 PHASE_KINDS = ('takeoff', 'hover', 'waypoint', 'land', 'done')
+HOVER_SETTLE = 1.0   # s at the start of the hover phase left out of the hover error
 MISSION_SOURCE = 'mission'
 
 
@@ -112,11 +115,13 @@ def error_stats(t: ArrayLike, error: ArrayLike, mask: ArrayLike) -> ErrorStats:
                       max_3d=float(norms.max()))
 
 
-def phase_mask(t: NDArray[np.float64], phases: list[Phase], kind: str) -> NDArray[np.bool_]:
+def phase_mask(t: NDArray[np.float64], phases: list[Phase], kind: str,
+               skip: float = 0.0) -> NDArray[np.bool_]:
+    """Samples inside every phase of ``kind``, leaving out the first ``skip`` seconds of each."""
     mask = np.zeros(len(t), dtype=bool)
     for p in phases:
         if p.kind == kind:
-            mask |= p.contains(t)
+            mask |= p.contains(t) & (t >= p.start + skip)
     return mask
 
 
@@ -137,7 +142,8 @@ def vehicle_metrics(vehicle: str, truth_t: ArrayLike, truth_p: ArrayLike,
     truth_t = np.asarray(truth_t, float)
     truth_p = np.asarray(truth_p, float).reshape(-1, 3)
     hover = error_stats(truth_t, truth_p - hold(setpoint_t, np.reshape(setpoint_p, (-1, 3)),
-                                                truth_t), phase_mask(truth_t, phases, 'hover'))
+                                                truth_t),
+                        phase_mask(truth_t, phases, 'hover', skip=HOVER_SETTLE))
     tracking = error_stats(truth_t, truth_p - interpolate(reference_t,
                                                           np.reshape(reference_p, (-1, 3)),
                                                           truth_t),

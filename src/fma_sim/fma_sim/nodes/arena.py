@@ -46,6 +46,10 @@ class ArenaNode(Node):
         truth_hz = declare(self, 'truth_rate_hz', 200.0, 'ground truth and rotor state rate')
         self.publish_imu = declare(self, 'publish_imu', True, 'publish /<v>/imu every step')
         seed = declare(self, 'seed', 0, 'random seed (IMU noise)', minimum=0)
+        self.start_delay = declare(self, 'start_delay', 2.0,
+                                   'wall seconds to hold sim time at 0 after start-up, so that '
+                                   'the other nodes and a recorder are connected before the '
+                                   'physics runs', minimum=0.0, maximum=60.0)
         self.tick_period = declare(self, 'tick_period', 0.0025,
                                    'wall-clock period of the stepping loop (s)',
                                    minimum=1e-4, maximum=0.1)
@@ -77,7 +81,8 @@ class ArenaNode(Node):
                 topics.qos_profile(topics.RADIO_COMMAND.qos))
 
         self.wall_clock = Clock(clock_type=ClockType.STEADY_TIME)
-        self.wall_start = time.monotonic()
+        self.started = False
+        self.wall_start = time.monotonic() + self.start_delay
         self.sim_start = self.sim.time
         self.slipped = 0.0
         self._publish_clock()
@@ -115,6 +120,13 @@ class ArenaNode(Node):
 
     def _tick(self) -> None:
         sim = self.sim
+        if not self.started:
+            if time.monotonic() < self.wall_start:
+                self._publish_clock()          # sim time 0 for every node that joins meanwhile
+                return
+            self.started = True
+            self.wall_start = time.monotonic()
+            self._event('running', message=f'physics running at x{self.rate:g}')
         if self.rate <= 0:                # as fast as possible, in slices of wall time
             deadline = time.monotonic() + self.tick_period
             while time.monotonic() < deadline:
@@ -152,7 +164,7 @@ class ArenaNode(Node):
             self._publish_clock()
 
     def _diagnostics(self) -> None:
-        wall = time.monotonic() - self.wall_start
+        wall = max(time.monotonic() - self.wall_start, 0.0)
         factor = (self.sim.time - 0.0) / wall if wall > 0 else 0.0
         status = DiagnosticStatus(level=bytes([0]), name='arena/physics', hardware_id='arena',
                                   message=f'sim {self.sim.time:.2f} s, x{factor:.2f} real time')
