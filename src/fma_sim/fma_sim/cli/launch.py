@@ -25,6 +25,8 @@ from fma_sim.cli.errors import CliError
 from fma_sim.cli.launch_file import RECORDER_NAME, LaunchConfig, RecordSpec, load_launch_file
 from fma_sim.cli.supervisor import Child, Supervisor, describe_status
 
+EVENT_GRACE_S = 0.5   # wall seconds between a stop event and the shutdown
+
 EXIT_OK, EXIT_FAILED, EXIT_CONFIG = 0, 1, 2
 
 
@@ -190,6 +192,11 @@ class Launcher:
                 return EXIT_OK
             if self.monitor is not None and self.monitor.event_seen:
                 self.sup.say(f'event {self.monitor.event_seen} received: shutting down')
+                # the event (and what was sent with it) is still in flight to the other
+                # subscribers, a recorder among them: give it a moment to land
+                grace_end = time.monotonic() + EVENT_GRACE_S
+                while time.monotonic() < grace_end:
+                    self._tick(0.05)
                 return EXIT_OK
             if self.duration is not None:
                 sim = self.monitor.sim_elapsed_s if self.monitor else None
@@ -209,4 +216,4 @@ class Launcher:
             self._tick(0.05)
 
 
-__all__ = ['Launcher', 'register', 'run', 'describe_status', 'RECORDER_NAME']
+__all__ = ['EVENT_GRACE_S', 'Launcher', 'register', 'run', 'describe_status', 'RECORDER_NAME']
