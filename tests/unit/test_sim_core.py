@@ -138,3 +138,17 @@ def test_spawn_yaw_and_quaternion_order():
     w = dataclasses.replace(w, vehicles=(dataclasses.replace(w.vehicles[0], yaw=math.pi / 2),))
     q = ArenaSimulation(w).truth('cf1').quaternion               # ROS order x, y, z, w
     assert q == pytest.approx([0, 0, math.sin(math.pi / 4), math.cos(math.pi / 4)], abs=1e-9)
+
+
+def test_two_vehicles_fly_independently():
+    w = load_world(ROOT / 'config/worlds/pair.yaml')
+    sim = ArenaSimulation(w, seed=5)
+    start = {n: sim.truth(n).position.copy() for n in sim.vehicle_names}
+    for _ in range(200):                                   # only cf2 gets commands
+        sim.send_command('cf2', RadioCommand(stamp=sim.time, thrust=12.0, rates=(0, 0, 0)))
+        sim.step(4)
+    assert sim.truth('cf1').position == pytest.approx(start['cf1'], abs=1e-3)
+    assert sim.truth('cf2').position[2] > start['cf2'][2] + 0.5
+    assert sim.motors_on('cf2') and not sim.motors_on('cf1')
+    with pytest.raises(Exception, match=r"unknown vehicle 'cf3' \(the arena has: cf1, cf2\)"):
+        sim.truth('cf3')

@@ -116,7 +116,8 @@ class MocapNode(Node):
             value = p.value
             try:
                 if p.name == 'occluded':
-                    self._check_bodies(list(value or []))
+                    value = [n for n in (value or []) if n]   # [''] means nobody, as in files
+                    self._check_bodies(value)
                 elif p.name == 'outage':
                     if not isinstance(value, bool):
                         raise ParameterError('outage must be true or false')
@@ -130,7 +131,7 @@ class MocapNode(Node):
             changes[p.name] = value
         for name, value in changes.items():
             if name == 'occluded':
-                self.model.occluded = set(value or [])
+                self.model.occluded = set(value)
             elif name == 'outage':
                 self.model.outage = bool(value)
             elif name == 'dropout_probability':
