@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
 import pytest
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
@@ -32,10 +33,22 @@ def set_param(probe: Probe, node: str, name: str, value) -> tuple[bool, str]:
     return reply.results[0].successful, reply.results[0].reason
 
 
+def sim_now(probe: Probe) -> float:
+    return seconds(probe.messages('/clock')[-1].clock)
+
+
 def count_during(probe: Probe, topic: str, seconds_: float) -> int:
     n = len(probe.messages(topic))
     time.sleep(seconds_)
     return len(probe.messages(topic)) - n
+
+
+def rate_during(probe: Probe, topic: str, seconds_: float,
+                action=lambda s: time.sleep(s)) -> float:
+    """Messages per second of SIM time (the arena slows down when the CPU is busy)."""
+    n, t0 = len(probe.messages(topic)), sim_now(probe)
+    action(seconds_)
+    return (len(probe.messages(topic)) - n) / (sim_now(probe) - t0)
 
 
 def events_named(probe: Probe, topic: str, name: str) -> list:
@@ -52,10 +65,14 @@ def test_mocap_and_radio_faults_while_running(repo_root):
             radio_cmd = probe.record(topics.RADIO_COMMAND, vehicle='cf1')
             radio_data = probe.record(topics.RADIO_DATA, vehicle='cf1')
             events = probe.record(topics.EVENTS)
+            probe.record(topics.CLOCK)
             cmd = probe.publisher(topics.COMMAND, vehicle='cf1')
             estimate = probe.publisher(topics.ESTIMATE_ODOM, vehicle='cf1')
             probe.wait_for(lambda: len(probe.messages(poses)) > 50, 30, 'mocap poses')
-            assert 150 < count_during(probe, poses, 1.0) < 260          # 200 Hz (sim ~ wall)
+            # 200 Hz: consecutive capture stamps 5 ms apart (a busy probe may drop a few
+            # best-effort frames, which only makes some gaps longer)
+            stamps = np.array([seconds(m.header.stamp) for m in probe.messages(poses)])
+            assert np.median(np.diff(stamps)) == pytest.approx(0.005, abs=1e-6)
 
             assert set_param(probe, 'mocap', 'outage', True) == (True, '')
             time.sleep(0.1)                                 # frames already in the latency line
@@ -82,10 +99,12 @@ def test_mocap_and_radio_faults_while_running(repo_root):
                     estimate.publish(odom)
                     time.sleep(0.005)
             offer(1.0)
-            n_cmd, n_data = len(probe.messages(radio_cmd)), len(probe.messages(radio_data))
-            offer(2.0)
-            assert 70 < len(probe.messages(radio_cmd)) - n_cmd < 115        # ~50 Hz
-            assert 12 < len(probe.messages(radio_data)) - n_data < 26       # ~10 Hz
+            n_data, t0 = len(probe.messages(radio_data)), sim_now(probe)
+            # 200 Hz offered, one per 50 Hz slot out (the lower bounds are loose: with reliable
+            # depth-1 QoS a probe starved of CPU keeps only the newest command)
+            assert 20 < rate_during(probe, radio_cmd, 2.0, offer) <= 51
+            data_rate = (len(probe.messages(radio_data)) - n_data) / (sim_now(probe) - t0)
+            assert 4 < data_rate <= 10.5                                    # 10 Hz
             stamps = [seconds(m.header.stamp) for m in probe.messages(radio_cmd)]
             assert stamps == sorted(stamps)
 

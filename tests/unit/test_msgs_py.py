@@ -132,3 +132,14 @@ def test_fast_quaternion_paths_match_scipy():
         assert rotate_xyzw(a.as_quat(), v, inverse=True) == pytest.approx(a.inv().apply(v))
         r = rng.standard_normal(3)
         assert Rotation.from_quat(from_rotvec_xyzw(r)).as_rotvec() == pytest.approx(r)
+
+
+def test_imu_message_refilled_in_place_matches_a_new_one():
+    from fma_msgs_py.records import ImuSample
+    a = ImuSample(stamp=1.25, accel=(0.1, 0.2, 9.8), gyro=(0.01, -0.02, 0.03), accel_variance=0.1,
+                  gyro_variance=0.2)
+    b = ImuSample(stamp=2.5, accel=(1.0, 2.0, 3.0), gyro=(4.0, 5.0, 6.0), accel_variance=0.3,
+                  gyro_variance=0.4)
+    reused = cv.imu_to_msg(b, 'cf1', cv.imu_to_msg(a, 'cf1'))
+    assert reused == cv.imu_to_msg(b, 'cf1')
+    assert reused.header.frame_id == 'cf1/imu_link' and cv.seconds(reused.header.stamp) == 2.5

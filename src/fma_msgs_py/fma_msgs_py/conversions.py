@@ -25,12 +25,17 @@ class MessageError(ValueError):
 
 
 # --- time ---------------------------------------------------------------------------------
-def time_msg(t: float) -> Time:
+def _sec_nsec(t: float) -> tuple[int, int]:
     sec = math.floor(t)
     nsec = int(round((t - sec) * 1e9))
     if nsec >= 1_000_000_000:
         sec, nsec = sec + 1, nsec - 1_000_000_000
-    return Time(sec=int(sec), nanosec=nsec)
+    return int(sec), nsec
+
+
+def time_msg(t: float) -> Time:
+    sec, nsec = _sec_nsec(t)
+    return Time(sec=sec, nanosec=nsec)
 
 
 def seconds(stamp: Time | Duration) -> float:
@@ -170,18 +175,20 @@ def setpoint_msg(stamp: float, position: ArrayLike, yaw: float = 0.0) -> PoseSta
 
 
 # --- sensors ------------------------------------------------------------------------------
-def imu_to_msg(sample: ImuSample, vehicle: str) -> Imu:
-    # fields are filled in place: this runs at the IMU rate (800 Hz per vehicle)
-    msg = Imu()
-    msg.header.stamp = time_msg(sample.stamp)
-    msg.header.frame_id = frames.imu_link(vehicle)
-    msg.orientation_covariance[0] = -1.0          # no orientation estimate (REP 145)
+def imu_to_msg(sample: ImuSample, vehicle: str, msg: Imu | None = None) -> Imu:
+    """The Imu message of a sample; pass ``msg`` to refill a message in place (the arena does,
+    at 800 Hz per vehicle, where building a new message dominated the cost of publishing)."""
+    if msg is None:
+        msg = Imu()
+        msg.header.frame_id = frames.imu_link(vehicle)
+        msg.orientation_covariance[0] = -1.0          # no orientation estimate (REP 145)
+    stamp = msg.header.stamp
+    stamp.sec, stamp.nanosec = _sec_nsec(sample.stamp)
     w, a = msg.angular_velocity, msg.linear_acceleration
     w.x, w.y, w.z = (float(c) for c in sample.gyro)
     a.x, a.y, a.z = (float(c) for c in sample.accel)
-    gv, av = float(sample.gyro_variance), float(sample.accel_variance)
-    msg.angular_velocity_covariance[[0, 4, 8]] = gv
-    msg.linear_acceleration_covariance[[0, 4, 8]] = av
+    msg.angular_velocity_covariance[[0, 4, 8]] = float(sample.gyro_variance)
+    msg.linear_acceleration_covariance[[0, 4, 8]] = float(sample.accel_variance)
     return msg
 
 

@@ -15,7 +15,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock as ClockMsg
-from sensor_msgs.msg import Joy
+from sensor_msgs.msg import Imu, Joy
 
 from fma_msgs_py import topics
 from fma_msgs_py.config import ConfigError, load_world
@@ -68,13 +68,16 @@ class ArenaNode(Node):
                                                topics.qos_profile(topics.EVENTS.qos))
         self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS.pattern,
                                               topics.qos_profile(topics.DIAGNOSTICS.qos))
+        self.clock_msg = ClockMsg()
         self.pubs: dict[str, tuple] = {}
+        self.imu_msgs: dict[str, Imu] = {}        # refilled in place every step
         self.bad_commands = {name: 0 for name in self.sim.vehicle_names}
         for name in self.sim.vehicle_names:
             odom = self._publisher(topics.TRUTH_ODOM, body=name)
             imu = self._publisher(topics.IMU, vehicle=name)
             rotors = self._publisher(topics.ROTORS, vehicle=name)
             self.pubs[name] = (odom, imu, rotors)
+            self.imu_msgs[name] = imu_to_msg(self.sim.imu(name), name)
             self.create_subscription(
                 Joy, topics.RADIO_COMMAND.name(vehicle=name),
                 lambda msg, n=name: self._on_command(n, msg),
@@ -116,7 +119,8 @@ class ArenaNode(Node):
         self.sim.send_command(name, command)
 
     def _publish_clock(self) -> None:
-        self.clock_pub.publish(ClockMsg(clock=time_msg(self.sim.time)))
+        self.clock_msg.clock = time_msg(self.sim.time)
+        self.clock_pub.publish(self.clock_msg)
 
     def _tick(self) -> None:
         sim = self.sim
@@ -156,7 +160,7 @@ class ArenaNode(Node):
         k = sim.steps
         for name, (odom, imu, rotors) in self.pubs.items():
             if self.publish_imu:
-                imu.publish(imu_to_msg(sim.imu(name), name))
+                imu.publish(imu_to_msg(sim.imu(name), name, self.imu_msgs[name]))
             if k % self.truth_every == 0:
                 odom.publish(state_to_odometry(sim.truth(name), name))
                 rotors.publish(rotors_to_msg(sim.rotors(name), name))
