@@ -116,5 +116,15 @@ def test_mocap_and_radio_faults_while_running(repo_root):
             ok, reason = set_param(probe, 'radio', 'command_loss_probability', -0.2)
             assert not ok and 'command_loss_probability' in reason
             assert events_named(probe, events, 'radio/command_down')
+
+            # propeller failures are the arena's parameter (what `fma inject` sets)
+            assert set_param(probe, 'arena', 'propeller_failures', ['cf1:2']) == (True, '')
+            ok, reason = set_param(probe, 'arena', 'propeller_failures', ['cf9:1'])
+            assert not ok and "unknown vehicle 'cf9'" in reason
+            probe.wait_for(lambda: events_named(probe, events, 'arena/propeller_failure'), 5,
+                           'the propeller failure event')
+            event = events_named(probe, events, 'arena/propeller_failure')[-1]
+            assert event.body == 'cf1' and event.values['failed'] == '2'
+            assert set_param(probe, 'arena', 'propeller_failures', [''])[0]
         finally:
             probe.close()

@@ -152,3 +152,20 @@ def test_two_vehicles_fly_independently():
     assert sim.motors_on('cf2') and not sim.motors_on('cf1')
     with pytest.raises(Exception, match=r"unknown vehicle 'cf3' \(the arena has: cf1, cf2\)"):
         sim.truth('cf3')
+
+
+def test_propeller_failure_entries_are_parsed_and_validated():
+    from fma_sim.core.propeller_faults import parse_propeller_failures
+    counts = {'cf1': 4, 'cf2': 4}
+    assert parse_propeller_failures(['cf1:1', 'cf1:3', ''], counts) == {'cf1': {1, 3},
+                                                                         'cf2': set()}
+    for bad, message in ((['cf9:1'], "unknown vehicle 'cf9'"), (['cf1:5'], 'propellers 1..4'),
+                         (['cf1-2'], 'expected <vehicle>:<propeller>'),
+                         (['cf1:1', 'cf1:2', 'cf1:3', 'cf1:4'], 'cannot lose all')):
+        with pytest.raises(ValueError, match=message):
+            parse_propeller_failures(bad, counts)
+    sim = ArenaSimulation(world(), seed=6)
+    sim.set_failed_propellers('cf1', {2})
+    assert sim.failed_propellers('cf1') == [2]
+    sim.set_failed_propellers('cf1', set())
+    assert sim.failed_propellers('cf1') == []

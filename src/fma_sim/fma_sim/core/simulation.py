@@ -134,6 +134,20 @@ class ArenaSimulation:
     def cut_propeller(self, name: str, index: int) -> None:
         self._vehicle(name).propulsion.cut(index)
 
+    def set_failed_propellers(self, name: str, failed: set[int]) -> None:
+        """Exactly the propellers in ``failed`` (1-based) are lost; the others work."""
+        p = self._vehicle(name).propulsion
+        p.restore()
+        for index in sorted(failed):
+            p.cut(index)
+
+    def failed_propellers(self, name: str) -> list[int]:
+        p = self._vehicle(name).propulsion
+        return [i + 1 for i, ok in enumerate(p.working) if not ok]
+
+    def propeller_counts(self) -> dict[str, int]:
+        return {n: v.spawn.model.num_propellers for n, v in self._vehicles.items()}
+
     def set_pose(self, name: str, position, yaw: float = 0.0) -> None:
         """Teleport a vehicle (at rest) – for tests and scenario resets."""
         v = self._vehicle(name)

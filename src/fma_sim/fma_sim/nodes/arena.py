@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -21,8 +22,9 @@ from fma_msgs_py import topics
 from fma_msgs_py.config import ConfigError, load_world
 from fma_msgs_py.conversions import (MessageError, event_to_msg, imu_to_msg, joy_to_command,
                                      rotors_to_msg, state_to_odometry, time_msg)
-from fma_msgs_py.node_process import ParameterError, declare, run_node
+from fma_msgs_py.node_process import ParameterError, declare, run_node, string_list
 from fma_msgs_py.records import ArenaEvent
+from fma_sim.core.propeller_faults import parse_propeller_failures
 from fma_sim.core.simulation import ArenaSimulation
 
 
@@ -53,6 +55,9 @@ class ArenaNode(Node):
         self.tick_period = declare(self, 'tick_period', 0.0025,
                                    'wall-clock period of the stepping loop (s)',
                                    minimum=1e-4, maximum=0.1)
+        failures = string_list(self, 'propeller_failures', [],
+                               "lost propellers as '<vehicle>:<propeller>' (1 front, 2 left, "
+                               "3 rear, 4 right); the whole set, [] restores all")
         path = Path(world_file)
         if not path.is_file():
             raise ConfigError(f'world_file {world_file!r} not found (cwd {Path.cwd()})')
@@ -83,6 +88,11 @@ class ArenaNode(Node):
                 lambda msg, n=name: self._on_command(n, msg),
                 topics.qos_profile(topics.RADIO_COMMAND.qos))
 
+        try:
+            self._apply_propeller_failures(failures)
+        except ValueError as exc:
+            raise ParameterError(f'parameter arena.propeller_failures: {exc}') from None
+        self.add_on_set_parameters_callback(self._on_set_parameters)
         self.wall_clock = Clock(clock_type=ClockType.STEADY_TIME)
         self.started = False
         self.wall_start = time.monotonic() + self.start_delay
@@ -107,6 +117,33 @@ class ArenaNode(Node):
         self.event_pub.publish(event_to_msg(ArenaEvent(
             stamp=self.sim.time, source='arena', kind=kind, body=body, level=level,
             message=message, values=values or {})))
+
+    def _apply_propeller_failures(self, entries: list[str]) -> list[str]:
+        """Set the failed propellers of every vehicle; returns the vehicles that changed."""
+        failed = parse_propeller_failures(entries, self.sim.propeller_counts())
+        changed = []
+        for name, lost in failed.items():
+            if set(self.sim.failed_propellers(name)) != lost:
+                self.sim.set_failed_propellers(name, lost)
+                changed.append(name)
+        return changed
+
+    def _on_set_parameters(self, params) -> SetParametersResult:
+        for p in params:
+            if p.name != 'propeller_failures':
+                continue
+            try:
+                changed = self._apply_propeller_failures(list(p.value or []))
+            except (TypeError, ValueError) as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+            for name in changed:
+                lost = self.sim.failed_propellers(name)
+                text = ','.join(map(str, lost)) or 'none'
+                self._event('propeller_failure', body=name, level=2 if lost else 0,
+                            message=f'{name}: lost propellers {text}',
+                            values={'failed': text})
+                self.get_logger().warn(f'{name}: lost propellers {text}')
+        return SetParametersResult(successful=True)
 
     def _on_command(self, name: str, msg: Joy) -> None:
         try:
@@ -181,6 +218,9 @@ class ArenaNode(Node):
                                           value=str(self.sim.motors_on(name)).lower()))
             status.values.append(KeyValue(key=f'{name}.bad_commands',
                                           value=str(self.bad_commands[name])))
+            status.values.append(KeyValue(
+                key=f'{name}.failed_propellers',
+                value=','.join(map(str, self.sim.failed_propellers(name))) or 'none'))
         msg = DiagnosticArray(status=[status])
         msg.header.stamp = time_msg(self.sim.time)
         self.diag_pub.publish(msg)
