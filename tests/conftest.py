@@ -2,6 +2,7 @@
 and its own ROS log directory, so parallel runs never cross-talk or leave loopback."""
 from __future__ import annotations
 
+import fcntl
 import os
 import sys
 import tempfile
@@ -13,10 +14,33 @@ ROOT = Path(__file__).resolve().parent.parent
 VENV_BIN = Path(sys.executable).parent
 
 
+_held_locks: list = []
+
+
 def _domain_for(worker_id: str) -> int:
+    """A DDS domain no other test process on this machine is using.
+
+    With ``TEST_ROS_DOMAIN_BASE`` set, worker N takes base + N. Otherwise each worker takes
+    the first domain in 10..100 whose lock file it can lock (held for the whole session), so
+    several pytest runs on one machine never share a domain.
+    """
     idx = 0 if worker_id == 'master' else int(worker_id.lstrip('gw'))
-    base = int(os.environ.get('TEST_ROS_DOMAIN_BASE', str(20 + (os.getpid() % 40))))
-    return base + idx   # stays <= 101
+    if 'TEST_ROS_DOMAIN_BASE' in os.environ:
+        return int(os.environ['TEST_ROS_DOMAIN_BASE']) + idx     # keep it <= 101
+    lock_dir = Path(tempfile.gettempdir()) / 'fma_test_domains'
+    lock_dir.mkdir(exist_ok=True)
+    start = (os.getpid() + idx * 7) % 91
+    for k in range(91):
+        domain = 10 + (start + k) % 91
+        handle = (lock_dir / f'{domain}.lock').open('w')
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            handle.close()
+            continue
+        _held_locks.append(handle)
+        return domain
+    raise RuntimeError('no free ROS domain in 10..100 (too many concurrent test runs)')
 
 
 @pytest.fixture(scope='session', autouse=True)
