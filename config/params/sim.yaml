@@ -12,6 +12,7 @@ arena:
     truth_rate_hz: 200.0           # /<v>/truth/odom and /<v>/rotors
     publish_imu: true              # /<v>/imu at the physics rate (800 Hz)
     seed: 0
+    command_input: radio           # firmware commands from /<v>/radio/cmd ('onboard': /<v>/onboard/cmd)
     # propeller_failures: ['cf1:2']  # lost propellers '<vehicle>:<i>' (1 front, 2 left, 3 rear, 4 right)
 
 mocap:

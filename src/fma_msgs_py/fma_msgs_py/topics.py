@@ -89,6 +89,9 @@ COMMAND = TopicSpec('/{vehicle}/cmd', 'sensor_msgs/msg/Joy', QosKind.COMMAND, 50
                     'offboard command (thrust, body rates, flags) into the radio')
 RADIO_COMMAND = TopicSpec('/{vehicle}/radio/cmd', 'sensor_msgs/msg/Joy', QosKind.COMMAND, 50.0,
                           'command as delivered to the vehicle by the radio')
+ONBOARD_COMMAND = TopicSpec('/{vehicle}/onboard/cmd', 'sensor_msgs/msg/Joy', QosKind.COMMAND, 800.0,
+                            'command into the firmware from an onboard failsafe that sits between '
+                            'the radio and the firmware (arena command_input: onboard)')
 RADIO_DATA = TopicSpec('/{vehicle}/radio/data', 'nav_msgs/msg/Odometry', QosKind.RELIABLE, 10.0,
                        'offboard estimate delivered to the vehicle over the data channel')
 FAILSAFE_STATE = TopicSpec('/{vehicle}/failsafe/state', 'diagnostic_msgs/msg/DiagnosticArray',
@@ -100,7 +103,8 @@ EVENTS = TopicSpec('/fma/events', 'diagnostic_msgs/msg/DiagnosticArray', QosKind
 
 ALL_TOPICS: tuple[TopicSpec, ...] = (
     CLOCK, TRUTH_ODOM, IMU, ROTORS, MOCAP_POSE, MOCAP_POINT, ESTIMATE_ODOM, SETPOINT, TRAJECTORY,
-    REFERENCE, COMMAND, RADIO_COMMAND, RADIO_DATA, FAILSAFE_STATE, DIAGNOSTICS, EVENTS,
+    REFERENCE, COMMAND, RADIO_COMMAND, ONBOARD_COMMAND, RADIO_DATA, FAILSAFE_STATE, DIAGNOSTICS,
+    EVENTS,
 )
 
 

@@ -48,6 +48,15 @@ class ArenaNode(Node):
         truth_hz = declare(self, 'truth_rate_hz', 200.0, 'ground truth and rotor state rate')
         self.publish_imu = declare(self, 'publish_imu', True, 'publish /<v>/imu every step')
         seed = declare(self, 'seed', 0, 'random seed (IMU noise)', minimum=0)
+        command_input = declare(self, 'command_input', 'radio',
+                                "where the firmware takes its commands: 'radio' = /<v>/radio/cmd, "
+                                "'onboard' = /<v>/onboard/cmd (an onboard failsafe node such as "
+                                "the blind-hover watchdog sits between radio and firmware)")
+        inputs = {'radio': topics.RADIO_COMMAND, 'onboard': topics.ONBOARD_COMMAND}
+        if command_input not in inputs:
+            raise ParameterError(f"parameter arena.command_input: {command_input!r} is not one of "
+                                 f"{', '.join(inputs)}")
+        command_spec = inputs[command_input]
         self.start_delay = declare(self, 'start_delay', 2.0,
                                    'wall seconds to hold sim time at 0 after start-up, so that '
                                    'the other nodes and a recorder are connected before the '
@@ -84,9 +93,9 @@ class ArenaNode(Node):
             self.pubs[name] = (odom, imu, rotors)
             self.imu_msgs[name] = imu_to_msg(self.sim.imu(name), name)
             self.create_subscription(
-                Joy, topics.RADIO_COMMAND.name(vehicle=name),
+                Joy, command_spec.name(vehicle=name),
                 lambda msg, n=name: self._on_command(n, msg),
-                topics.qos_profile(topics.RADIO_COMMAND.qos))
+                topics.qos_profile(command_spec.qos))
 
         try:
             self._apply_propeller_failures(failures)
