@@ -1,0 +1,174 @@
+"""Faults of the arena as parameter changes of the nodes that own them (pure Python, no rclpy).
+
+A :class:`Fault` names the node and the parameter values that start it; :func:`plan_fault`
+builds it from the command-line / scenario arguments and the node's current parameters, and
+also returns the values that undo it (the previous ones). ``fma inject`` and ``fma scenario``
+both go through here, so a scenario's fault is exactly the command-line one.
+
+Owners (see README "Faults while flying"): mocap ``occluded`` / ``outage`` /
+``dropout_probability``; radio ``<channel>_down`` / ``<channel>_loss_probability``; arena
+``propeller_failures`` (``'<vehicle>:<propeller>'``, the complete set).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+MOCAP, RADIO, ARENA = 'mocap', 'radio', 'arena'
+CHANNELS = ('command', 'data')
+
+# fault name -> (owning node, one-line help)
+FAULTS: dict[str, tuple[str, str]] = {
+    'mocap-dropout': (MOCAP, 'hide vehicles/balls from the motion capture (occlusion)'),
+    'mocap-outage': (MOCAP, 'the whole motion-capture system stops (all bodies)'),
+    'mocap-loss': (MOCAP, 'random mocap frame dropouts with a probability'),
+    'radio-dropout': (RADIO, 'radio channel(s) down: nothing arrives'),
+    'radio-loss': (RADIO, 'radio packets lost with a probability'),
+    'propeller-failure': (ARENA, 'vehicle loses propellers (1 front, 2 left, 3 rear, 4 right)'),
+    'propeller-restore': (ARENA, 'give a vehicle (or every vehicle) its propellers back'),
+}
+
+# the parameters each plan needs to read first
+READS: dict[str, tuple[str, ...]] = {
+    MOCAP: ('vehicles', 'points', 'occluded', 'outage', 'dropout_probability'),
+    RADIO: ('vehicles',) + tuple(f'{c}_{f}' for c in CHANNELS for f in ('down', 'loss_probability')),
+    ARENA: ('propeller_failures',),
+}
+
+
+class FaultError(ValueError):
+    """Arguments that do not describe a valid fault; the message says why."""
+
+
+@dataclass(frozen=True)
+class Fault:
+    """Parameter values on ``node`` that start a fault, and those that end it."""
+
+    name: str
+    node: str
+    start: dict[str, Any]
+    restore: dict[str, Any]
+    vehicles: tuple[str, ...] = ()
+    details: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def kind(self) -> str:
+        """Event kind: ``mocap-dropout`` -> ``mocap_dropout``."""
+        return self.name.replace('-', '_')
+
+    def describe(self) -> str:
+        values = ', '.join(f'{k} = {v!r}' for k, v in self.start.items())
+        return f'{self.name}: /{self.node} {values}'
+
+
+def check_window(duration: float | None, start_in: float) -> None:
+    """Raise :class:`FaultError` for a negative/NaN duration or start offset."""
+    if duration is not None and not duration >= 0.0:
+        raise FaultError(f'--duration must be >= 0 seconds, got {duration:g}')
+    if not start_in >= 0.0:
+        raise FaultError(f'--start-in must be >= 0 seconds, got {start_in:g}')
+
+
+def _check_probability(p: float | None) -> float:
+    if p is None:
+        raise FaultError('--probability is required (a number in [0, 1])')
+    if not 0.0 <= p <= 1.0:
+        raise FaultError(f'--probability must be in [0, 1], got {p:g}')
+    return float(p)
+
+
+def _string_list(value: Any) -> list[str]:
+    return [str(v) for v in (value or []) if str(v)]
+
+
+def _check_known(names: list[str], known: list[str], what: str) -> None:
+    if not names:
+        raise FaultError(f'give at least one --vehicle (known: {", ".join(known) or "none"})')
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise FaultError(f'unknown vehicle {", ".join(map(repr, unknown))} '
+                         f'({what}: {", ".join(known) or "none"})')
+
+
+def _channels(channel: str) -> tuple[str, ...]:
+    if channel == 'both':
+        return CHANNELS
+    if channel not in CHANNELS:
+        raise FaultError(f"--channel must be command, data or both, got {channel!r}")
+    return (channel,)
+
+
+def _as_param_list(names: list[str]) -> list[str]:
+    """A string array the nodes accept: ``['']`` means nobody / none (as in parameter files)."""
+    return sorted(names) or ['']
+
+
+def plan_fault(name: str, current: dict[str, Any], vehicles: list[str] | None = None,
+               probability: float | None = None, channel: str = 'command',
+               props: list[int] | None = None, propeller_counts: dict[str, int] | None = None
+               ) -> Fault:
+    """The :class:`Fault` ``name`` given the owning node's ``current`` parameters.
+
+    ``current`` holds the :data:`READS` parameters of the owner; ``propeller_counts``
+    (vehicle -> number of propellers) validates propeller-failure (default 4 each for the
+    vehicles in ``current['vehicles']`` or those named in the failures).
+    """
+    if name not in FAULTS:
+        raise FaultError(f'unknown fault {name!r} (known: {", ".join(FAULTS)})')
+    node = FAULTS[name][0]
+    vehicles = list(vehicles or [])
+    if name == 'mocap-dropout':
+        known = _string_list(current.get('vehicles')) + _string_list(current.get('points'))
+        _check_known(vehicles, known, 'mocap tracks')
+        before = _string_list(current.get('occluded'))
+        after = sorted(set(before) | set(vehicles))
+        return Fault(name, node, {'occluded': _as_param_list(after)},
+                     {'occluded': _as_param_list(before)}, tuple(vehicles))
+    if name == 'mocap-outage':
+        return Fault(name, node, {'outage': True}, {'outage': bool(current.get('outage'))})
+    if name == 'mocap-loss':
+        p = _check_probability(probability)
+        return Fault(name, node, {'dropout_probability': p},
+                     {'dropout_probability': float(current.get('dropout_probability') or 0.0)},
+                     details={'probability': f'{p:g}'})
+    if name in ('radio-dropout', 'radio-loss'):
+        if vehicles:   # the radio's channel settings are shared by every vehicle's link
+            _check_known(vehicles, _string_list(current.get('vehicles')), 'the radio serves')
+        chans = _channels(channel)
+        if name == 'radio-dropout':
+            start = {f'{c}_down': True for c in chans}
+            restore = {f'{c}_down': bool(current.get(f'{c}_down')) for c in chans}
+            return Fault(name, node, start, restore, tuple(vehicles), {'channel': channel})
+        p = _check_probability(probability)
+        start = {f'{c}_loss_probability': p for c in chans}
+        restore = {f'{c}_loss_probability': float(current.get(f'{c}_loss_probability') or 0.0)
+                   for c in chans}
+        return Fault(name, node, start, restore, tuple(vehicles),
+                     {'channel': channel, 'probability': f'{p:g}'})
+    # propeller failures
+    before = _string_list(current.get('propeller_failures'))
+    counts = dict(propeller_counts or {})
+    if counts:
+        known = list(counts)
+        if name == 'propeller-failure' or vehicles:
+            _check_known(vehicles, known, 'the arena has')
+    if name == 'propeller-restore':
+        after = [e for e in before if vehicles and e.split(':')[0] not in vehicles]
+        return Fault(name, node, {'propeller_failures': _as_param_list(after)},
+                     {'propeller_failures': _as_param_list(before)}, tuple(vehicles))
+    if len(vehicles) != 1:
+        raise FaultError('propeller-failure takes exactly one --vehicle')
+    vehicle = vehicles[0]
+    if not props:
+        raise FaultError('give the lost propellers with --props, e.g. --props 1 or --props 1 3')
+    n = counts.get(vehicle, 4)
+    bad = [p for p in props if not 1 <= p <= n]
+    if bad:
+        raise FaultError(f'--props {bad}: {vehicle} has propellers 1..{n}')
+    lost = {int(e.split(':')[1]) for e in before if e.split(':')[0] == vehicle} | set(props)
+    if len(lost) >= n:
+        raise FaultError(f'{vehicle} cannot lose all {n} propellers (lost: {sorted(lost)})')
+    after = sorted(set(before) | {f'{vehicle}:{p}' for p in props})
+    return Fault(name, node, {'propeller_failures': _as_param_list(after)},
+                 {'propeller_failures': _as_param_list(before)}, (vehicle,),
+                 {'props': ','.join(map(str, sorted(set(props))))})

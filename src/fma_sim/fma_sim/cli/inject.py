@@ -1,0 +1,138 @@
+"""`fma inject FAULT`: inject a fault into a running graph (mocap, radio, propellers).
+
+Each fault is a parameter change of the node that owns it, made through the standard
+SetParameters service (what `ros2 param set` does); with `--duration` the previous value
+is restored at the end of the window, `--start-in` delays the start. Times are sim seconds
+when `/clock` runs. The owner announces the change on /fma/events, and `fma inject`
+publishes its own `inject/<fault>` event there too, so a bag shows who injected what.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+
+from fma_sim.cli import faults as fl
+from fma_sim.cli.errors import CliError
+
+_EXAMPLES = """examples:
+  fma inject mocap-dropout --vehicle cf1 --duration 2.0 --start-in 0.5
+  fma inject mocap-outage --duration 1.0
+  fma inject radio-dropout --channel command --duration 0.5
+  fma inject radio-loss --probability 0.3 --channel both --duration 5
+  fma inject propeller-failure --vehicle cf1 --props 1
+  fma inject propeller-restore --vehicle cf1
+"""
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'not a number of seconds: {text!r}') from None
+    if math.isnan(value):
+        raise argparse.ArgumentTypeError('NaN is not a number of seconds')
+    return value
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser('inject', help='inject a fault (mocap/radio dropout, propeller '
+                              'failure) into the running graph',
+                              description=__doc__.split('\n\n')[1].replace('\n', ' '),
+                              epilog=_EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(title='faults', metavar='<fault>', dest='fault')
+    for name, (node, text) in fl.FAULTS.items():
+        f = sub.add_parser(name, help=text, description=f'{text} (parameters of /{node}).')
+        if name in ('mocap-dropout', 'propeller-failure', 'propeller-restore', 'radio-dropout',
+                    'radio-loss'):
+            f.add_argument('--vehicle', nargs='+', default=[], metavar='V',
+                           required=name in ('mocap-dropout', 'propeller-failure'),
+                           help='vehicle(s) (mocap-dropout: balls too)' if name != 'propeller-'
+                           'restore' else 'vehicle(s) to restore (default: all)')
+        if name == 'propeller-failure':
+            f.add_argument('--props', nargs='+', type=int, required=True, metavar='N',
+                           help='propellers lost: 1 front, 2 left, 3 rear, 4 right')
+        if name in ('mocap-loss', 'radio-loss'):
+            f.add_argument('--probability', type=float, required=True,
+                           help='probability in [0, 1] that a frame/packet is lost')
+        if name.startswith('radio'):
+            f.add_argument('--channel', default='command', choices=('command', 'data', 'both'),
+                           help='radio channel (default: command)')
+        f.add_argument('--duration', type=_seconds, metavar='S',
+                       help='restore the previous value after S seconds (default: leave it)')
+        f.add_argument('--start-in', type=_seconds, default=0.0, metavar='S',
+                       help='start after S seconds (default 0)')
+        f.add_argument('--timeout', type=float, default=10.0, metavar='S',
+                       help='wall seconds to wait for the node\'s services (default 10)')
+        f.set_defaults(func=run)
+    p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
+
+
+def plan_from_args(client, args: argparse.Namespace) -> fl.Fault:
+    """Read the owner's current parameters and build the fault (validated)."""
+    node = fl.FAULTS[args.fault][0]
+    current = client.get_parameters(node, fl.READS[node])
+    try:
+        return fl.plan_fault(args.fault, current, vehicles=getattr(args, 'vehicle', None),
+                             probability=getattr(args, 'probability', None),
+                             channel=getattr(args, 'channel', 'command'),
+                             props=getattr(args, 'props', None))
+    except fl.FaultError as exc:
+        raise CliError(f'{args.fault}: {exc}') from None
+
+
+def _event_values(fault: fl.Fault, phase: str, duration: float | None) -> dict[str, str]:
+    values = {'phase': phase, 'node': fault.node, **fault.details,
+              **{k: ','.join(map(str, v)) if isinstance(v, list) else str(v)
+                 for k, v in (fault.start if phase == 'start' else fault.restore).items()}}
+    if duration is not None:
+        values['duration'] = f'{duration:g}'
+    return values
+
+
+def start_fault(client, fault: fl.Fault, duration: float | None = None,
+                source: str = 'inject') -> float:
+    """Apply the fault now and announce it; returns the (sim) time it started."""
+    client.set_parameters(fault.node, fault.start)
+    t = client.now()
+    client.publish_event(fault.kind, body=','.join(fault.vehicles), level=1,
+                         message=fault.describe(), values=_event_values(fault, 'start', duration),
+                         source=source)
+    return t
+
+
+def end_fault(client, fault: fl.Fault, source: str = 'inject') -> None:
+    """Restore the values from before the fault and announce it."""
+    client.set_parameters(fault.node, fault.restore)
+    client.publish_event(fault.kind, body=','.join(fault.vehicles), level=0,
+                         message=f'{fault.name} ended: /{fault.node} restored',
+                         values=_event_values(fault, 'end', None), source=source)
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        fl.check_window(args.duration, args.start_in)
+    except fl.FaultError as exc:
+        raise CliError(f'{args.fault}: {exc}') from None
+    from fma_sim.cli.param_client import GraphClient   # rclpy only when really injecting
+
+    with GraphClient('fma_inject', service_timeout=args.timeout) as client:
+        fault = plan_from_args(client, args)
+        sim = client.wait_for_clock(timeout=1.0)
+        unit = 'sim s' if sim else 'wall s'
+        client.wait_for_event_subscribers(timeout=0.5)
+        if args.start_in > 0:
+            print(f'{fault.name}: starting in {args.start_in:g} {unit}', flush=True)
+            client.sleep_until(client.now() + args.start_in)
+        t0 = start_fault(client, fault, args.duration)
+        print(f'{fault.describe()} at t = {t0:.3f} {unit}', flush=True)
+        if args.duration is None:
+            client.flush_events()
+            return 0
+        try:
+            client.sleep_until(t0 + args.duration)
+        finally:                       # Ctrl-C during the window still restores
+            end_fault(client, fault)
+            print(f'{fault.name}: restored {fault.restore} at t = {client.now():.3f} {unit}',
+                  flush=True)
+            client.flush_events()
+    return 0

@@ -1,0 +1,172 @@
+"""A small rclpy client for the command line: remote parameters, events, waiting on sim time.
+
+Used by ``fma inject`` and ``fma scenario``: parameters go through the standard
+``rcl_interfaces`` GetParameters / SetParameters services (what ``ros2 param`` uses), events
+are published on ``/fma/events`` with the EVENTS QoS so a recorder puts them in the bag.
+Waiting follows ``/clock`` when it runs (sim seconds), wall time otherwise.
+"""
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+from rcl_interfaces.srv import GetParameters, SetParameters
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+
+from fma_msgs_py import topics
+from fma_msgs_py.conversions import event_to_msg, seconds
+from fma_msgs_py.records import ArenaEvent
+from fma_sim.cli.errors import CliError
+
+EXIT_REFUSED = 1          # the graph is not there / does not answer
+
+
+def to_parameter_value(value: Any) -> ParameterValue:
+    if isinstance(value, bool):
+        return ParameterValue(type=ParameterType.PARAMETER_BOOL, bool_value=value)
+    if isinstance(value, int):
+        return ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=value)
+    if isinstance(value, float):
+        return ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
+    if isinstance(value, str):
+        return ParameterValue(type=ParameterType.PARAMETER_STRING, string_value=value)
+    if isinstance(value, (list, tuple)) and all(isinstance(v, str) for v in value):
+        return ParameterValue(type=ParameterType.PARAMETER_STRING_ARRAY,
+                              string_array_value=list(value))
+    raise TypeError(f'unsupported parameter value {value!r}')
+
+
+def from_parameter_value(v: ParameterValue) -> Any:
+    return {
+        ParameterType.PARAMETER_NOT_SET: None,
+        ParameterType.PARAMETER_BOOL: v.bool_value,
+        ParameterType.PARAMETER_INTEGER: v.integer_value,
+        ParameterType.PARAMETER_DOUBLE: v.double_value,
+        ParameterType.PARAMETER_STRING: v.string_value,
+        ParameterType.PARAMETER_STRING_ARRAY: list(v.string_array_value),
+        ParameterType.PARAMETER_DOUBLE_ARRAY: list(v.double_array_value),
+        ParameterType.PARAMETER_INTEGER_ARRAY: list(v.integer_array_value),
+        ParameterType.PARAMETER_BOOL_ARRAY: list(v.bool_array_value),
+    }.get(v.type)
+
+
+class GraphClient:
+    """Own rclpy context + node; ``close()`` (or ``with``) releases it."""
+
+    def __init__(self, name: str = 'fma_cli', service_timeout: float = 10.0) -> None:
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = Node(name, context=self.context)
+        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.service_timeout = service_timeout
+        self.events = self.node.create_publisher(DiagnosticArray, topics.EVENTS.pattern,
+                                                 topics.qos_profile(topics.EVENTS.qos))
+        self.sim_time: float | None = None
+        self.node.create_subscription(Clock, topics.CLOCK.pattern, self._on_clock,
+                                      topics.qos_profile(topics.CLOCK.qos))
+        self._clients: dict[tuple[str, str], Any] = {}
+
+    def __enter__(self) -> 'GraphClient':
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+    def _on_clock(self, msg: Clock) -> None:
+        self.sim_time = seconds(msg.clock)
+
+    def spin_for(self, wall_seconds: float) -> None:
+        end = time.monotonic() + wall_seconds
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=min(0.02, max(end - time.monotonic(), 0.0)))
+
+    # -- time ---------------------------------------------------------------------------
+    def wait_for_clock(self, timeout: float = 2.0) -> bool:
+        """True once ``/clock`` runs (sim time), False when none came within ``timeout``."""
+        end = time.monotonic() + timeout
+        while self.sim_time is None and time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=0.02)
+        return self.sim_time is not None
+
+    def now(self) -> float:
+        """Sim seconds when ``/clock`` runs, else wall (monotonic) seconds."""
+        return self.sim_time if self.sim_time is not None else time.monotonic()
+
+    def sleep_until(self, t: float) -> None:
+        """Spin until :meth:`now` reaches ``t`` (sim or wall seconds, see :meth:`now`)."""
+        while self.now() < t:
+            self.executor.spin_once(timeout_sec=0.001 if self.sim_time is None else 0.005)
+
+    # -- parameters ---------------------------------------------------------------------
+    def _client(self, srv, node: str, suffix: str):
+        key = (node, suffix)
+        if key not in self._clients:
+            client = self.node.create_client(srv, f'/{node}/{suffix}')
+            if not client.wait_for_service(timeout_sec=self.service_timeout):
+                self.node.destroy_client(client)
+                raise CliError(f'node /{node} is not running (no /{node}/{suffix} service '
+                               f'within {self.service_timeout:g} s; same ROS_DOMAIN_ID?)',
+                               EXIT_REFUSED)
+            self._clients[key] = client
+        return self._clients[key]
+
+    def _call(self, client, request, what: str):
+        future = client.call_async(request)
+        end = time.monotonic() + self.service_timeout
+        while not future.done():
+            if time.monotonic() > end:
+                raise CliError(f'{what}: no reply within {self.service_timeout:g} s', EXIT_REFUSED)
+            self.executor.spin_once(timeout_sec=0.01)
+        return future.result()
+
+    def get_parameters(self, node: str, names: tuple[str, ...] | list[str]) -> dict[str, Any]:
+        client = self._client(GetParameters, node, 'get_parameters')
+        reply = self._call(client, GetParameters.Request(names=list(names)),
+                           f'get parameters of /{node}')
+        if len(reply.values) == len(names):
+            return {n: from_parameter_value(v) for n, v in zip(names, reply.values)}
+        # rclpy answers nothing at all when one of them is declared without a value: ask singly
+        out = {}
+        for name in names:
+            one = self._call(client, GetParameters.Request(names=[name]),
+                             f'get parameter {name} of /{node}')
+            out[name] = from_parameter_value(one.values[0]) if one.values else None
+        return out
+
+    def set_parameters(self, node: str, values: dict[str, Any]) -> None:
+        """Set parameters atomically per parameter; raises CliError with the node's reason."""
+        client = self._client(SetParameters, node, 'set_parameters')
+        request = SetParameters.Request(parameters=[
+            Parameter(name=k, value=to_parameter_value(v)) for k, v in values.items()])
+        reply = self._call(client, request, f'set parameters of /{node}')
+        refused = [(k, r.reason) for k, r in zip(values, reply.results) if not r.successful]
+        if refused:
+            raise CliError('; '.join(f'/{node} refused {k}: {why}' for k, why in refused))
+
+    # -- events -------------------------------------------------------------------------
+    def wait_for_event_subscribers(self, timeout: float = 1.0) -> int:
+        end = time.monotonic() + timeout
+        while self.events.get_subscription_count() == 0 and time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=0.02)
+        return self.events.get_subscription_count()
+
+    def publish_event(self, kind: str, body: str = '', level: int = 0, message: str = '',
+                      values: dict[str, str] | None = None, source: str = 'inject') -> None:
+        stamp = self.sim_time if self.sim_time is not None else time.time()
+        self.events.publish(event_to_msg(ArenaEvent(stamp=stamp, source=source, kind=kind,
+                                                    body=body, level=level, message=message,
+                                                    values=values or {})))
+
+    def flush_events(self, timeout: float = 2.0) -> None:
+        """Wait until every subscriber acknowledged the events (before the process exits)."""
+        self.events.wait_for_all_acked(rclpy.duration.Duration(seconds=timeout))
