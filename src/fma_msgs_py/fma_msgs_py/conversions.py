@@ -16,8 +16,8 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectory
 
 from fma_msgs_py import frames
 from fma_msgs_py.quaternion import rotate_xyzw, yaw_from_quaternion_xyzw, yaw_quaternion_xyzw
-from fma_msgs_py.records import (ArenaEvent, BodyState, ImuSample, RadioCommand, RotorState,
-                                 Trajectory, TrajectoryPoint)
+from fma_msgs_py.records import (ArenaEvent, BodyState, ImuSample, RadioCommand,
+                                 RelaxedHoverCommand, RotorState, Trajectory, TrajectoryPoint)
 
 
 class MessageError(ValueError):
@@ -72,19 +72,57 @@ def xyzw(msg: Quaternion) -> NDArray[np.float64]:
 
 
 # --- commands -----------------------------------------------------------------------------
+RELAXED_HOVER_MODE = 1     # buttons[2] of a command: onboard relaxed-hover mode (P3)
+
+
 def command_to_joy(cmd: RadioCommand) -> Joy:
+    """Rate mode: axes [c, p, q, r], buttons [armed, mocap_lost].
+
+    Relaxed-hover mode (``cmd.relaxed_hover`` set): axes [f_Sigma/m, n_des x, y, z (world),
+    attitude x, y, z, w], buttons [armed, mocap_lost, 1, bitmask of the lost propellers
+    (bit i-1 = propeller i)].
+    """
     msg = Joy()
     msg.header.stamp = time_msg(cmd.stamp)
-    msg.axes = [float(cmd.thrust), *(float(r) for r in cmd.rates)]
-    msg.buttons = [int(cmd.armed), int(cmd.mocap_lost)]
+    rh = cmd.relaxed_hover
+    if rh is None:
+        msg.axes = [float(cmd.thrust), *(float(r) for r in cmd.rates)]
+        msg.buttons = [int(cmd.armed), int(cmd.mocap_lost)]
+        return msg
+    msg.axes = [float(cmd.thrust), *(float(v) for v in rh.direction),
+                *(float(v) for v in rh.attitude)]
+    msg.buttons = [int(cmd.armed), int(cmd.mocap_lost), RELAXED_HOVER_MODE,
+                   sum(1 << (i - 1) for i in rh.failed)]
     return msg
+
+
+def _joy_to_relaxed_hover(msg: Joy, buttons: list[int]) -> RadioCommand:
+    if len(msg.axes) != 8:
+        raise MessageError(f'relaxed-hover command needs axes [f/m, n_des x, y, z, qx, qy, qz, '
+                           f'qw], got {len(msg.axes)} axes')
+    mask = int(buttons[3])
+    failed = tuple(i + 1 for i in range(8) if mask >> i & 1)
+    axes = [float(a) for a in msg.axes]
+    try:
+        return RadioCommand(stamp=seconds(msg.header.stamp), thrust=axes[0], rates=(0.0, 0.0, 0.0),
+                            armed=bool(buttons[0]), mocap_lost=bool(buttons[1]),
+                            relaxed_hover=RelaxedHoverCommand(
+                                failed=failed, direction=tuple(axes[1:4]),
+                                attitude=tuple(axes[4:8])))
+    except ValueError as exc:
+        raise MessageError(str(exc)) from None
 
 
 def joy_to_command(msg: Joy) -> RadioCommand:
     """Decode a command; raises :class:`MessageError` on a malformed or non-finite one."""
+    buttons = list(msg.buttons) + [0, 0, 0, 0]
+    if buttons[2] == RELAXED_HOVER_MODE:
+        return _joy_to_relaxed_hover(msg, buttons)
+    if buttons[2] != 0:
+        raise MessageError(f'unknown command mode buttons[2] = {buttons[2]} (0 rates, '
+                           f'{RELAXED_HOVER_MODE} relaxed hover)')
     if len(msg.axes) != 4:
         raise MessageError(f'command needs axes [thrust, p, q, r], got {len(msg.axes)} axes')
-    buttons = list(msg.buttons) + [0, 0]
     try:
         return RadioCommand(stamp=seconds(msg.header.stamp), thrust=float(msg.axes[0]),
                             rates=(float(msg.axes[1]), float(msg.axes[2]), float(msg.axes[3])),

@@ -18,6 +18,35 @@ def _finite(name: str, values: tuple[float, ...] | list[float]) -> None:
 
 
 @dataclass(frozen=True)
+class RelaxedHoverCommand:
+    """Payload of a relaxed-hover command (P3 §4): what the onboard attitude loop tracks.
+
+    ``failed``: the lost propellers (1-based), from which the vehicle computes its hover
+    solution; ``direction``: desired thrust direction n_des in the world frame (3.20);
+    ``attitude``: the offboard attitude estimate (x, y, z, w) at the command's stamp, which
+    the vehicle propagates with its gyro. The collective goes in ``RadioCommand.thrust`` as
+    f_Sigma / m (m/s^2).
+    """
+
+    failed: tuple[int, ...]
+    direction: tuple[float, float, float]
+    attitude: tuple[float, float, float, float]
+
+    def __post_init__(self) -> None:
+        _finite('relaxed-hover direction/attitude', (*self.direction, *self.attitude))
+        if len(self.direction) != 3 or len(self.attitude) != 4:
+            raise ValueError('relaxed-hover command needs a 3-vector direction and a quaternion')
+        if math.hypot(*self.direction) < 1e-6:
+            raise ValueError('relaxed-hover direction must not be zero')
+        if abs(math.hypot(*self.attitude) - 1.0) > 1e-3:
+            raise ValueError(f'relaxed-hover attitude is not a unit quaternion: '
+                             f'{list(self.attitude)}')
+        if not self.failed or any(not 1 <= i <= 8 for i in self.failed):
+            raise ValueError(f'relaxed-hover failed propellers must be 1..8 and not empty, '
+                             f'got {list(self.failed)}')
+
+
+@dataclass(frozen=True)
 class RadioCommand:
     """Offboard command to the onboard firmware (P4 §2.3): collective thrust and body rates.
 
@@ -31,6 +60,7 @@ class RadioCommand:
     rates: tuple[float, float, float]
     armed: bool = True
     mocap_lost: bool = False
+    relaxed_hover: RelaxedHoverCommand | None = None   # set: onboard relaxed-hover mode
 
     def __post_init__(self) -> None:
         _finite('command thrust/rates', (self.stamp, self.thrust, *self.rates))
