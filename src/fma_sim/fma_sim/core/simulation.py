@@ -126,6 +126,15 @@ class ArenaSimulation:
     def motors_on(self, name: str) -> bool:
         return self._vehicle(name).firmware.motors_on
 
+    def firmware(self, name: str) -> Firmware:
+        """The onboard firmware of a vehicle (mode, onboard controllers, last thrust command)."""
+        return self._vehicle(name).firmware
+
+    def install_onboard_controller(self, name: str, mode: str, controller) -> None:
+        """Give vehicle ``name`` an onboard controller for ``mode`` (see ``firmware.py``);
+        without one, the firmware loads the controller registered for the mode by entry point."""
+        self._vehicle(name).firmware.install_onboard_controller(mode, controller)
+
     # --- inputs ---------------------------------------------------------------------------
     def send_command(self, name: str, command: RadioCommand) -> None:
         """A radio command reaches the vehicle's firmware now."""
