@@ -1,0 +1,1 @@
+"""Experiments of fma_failsafe (run by ``fma experiment ...``)."""

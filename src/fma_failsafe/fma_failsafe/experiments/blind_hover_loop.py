@@ -1,0 +1,129 @@
+"""The arena, mocap, radio, offboard estimator/controller and the blind-hover watchdog in one
+process (for many experiment runs; the node graph is the same parts as processes).
+
+Per physics step (800 Hz = one onboard cycle): the watchdog steps on the new gyro sample and
+sends its emergency command to the firmware; every 4th step (200 Hz) the mocap model captures
+the truth, the offboard filter updates the controller's estimate and offers it to the 10 Hz
+data channel; every 16th step (50 Hz) the flight manager's command goes into the command
+channel. Radio arrivals reach the watchdog (commands, pass-through) in the step they land.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from fma_estimator.core.mocap_filter import MocapFilter
+from fma_failsafe.core.blind_hover.lateral_estimator import VehicleConstants
+from fma_failsafe.core.blind_hover.params import BlindHoverParams
+from fma_failsafe.core.blind_hover.switching import Mode
+from fma_failsafe.core.blind_hover.watchdog import BlindHoverWatchdog
+from fma_msgs_py.config import load_world
+from fma_msgs_py.records import RadioCommand
+from fma_planner.core.flight_manager import FlightManager
+from fma_planner.core.tracking_controller import ControllerGains
+from fma_sim.core.mocap_model import MocapModel, MocapSettings
+from fma_sim.core.radio_link import ChannelSettings, RadioChannel
+from fma_sim.core.simulation import ArenaSimulation
+
+MODE_CODES = {m: i for i, m in enumerate(Mode)}
+VEHICLE = 'cf1'
+
+
+@dataclass
+class Trace:
+    """200 Hz log of one run (arrays after :meth:`arrays`)."""
+
+    rows: list[list[float]] = field(default_factory=list)
+    columns: tuple[str, ...] = ('t', 'x', 'y', 'z', 'vx', 'vy', 'vz', 'roll', 'pitch',
+                                'est_vx', 'est_vy', 'est_roll', 'est_pitch', 'mode')
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        data = np.array(self.rows) if self.rows else np.zeros((0, len(self.columns)))
+        return {c: data[:, i] for i, c in enumerate(self.columns)}
+
+
+class ClosedLoop:
+    """One vehicle flying under the offboard controller with the watchdog on board."""
+
+    def __init__(self, world_file: str | Path, seed: int, params: BlindHoverParams | None = None,
+                 max_tilt_deg: float = 35.0, publish_every: int = 1) -> None:
+        world = load_world(world_file)
+        self.sim = ArenaSimulation(world, seed=seed)
+        rng = np.random.default_rng(seed + 1000)
+        self.mocap = MocapModel(MocapSettings(), rng)
+        self.filter = MocapFilter()
+        self.flight = FlightManager(ControllerGains(max_tilt=np.radians(max_tilt_deg)))
+        self.command_link = RadioChannel('command', ChannelSettings(50.0, 0.005), rng)
+        self.data_link = RadioChannel('data', ChannelSettings(10.0, 0.02), rng)
+        model = world.vehicle(VEHICLE).model
+        self.watchdog = BlindHoverWatchdog(VehicleConstants.from_model(model), params)
+        self.publish_every = max(1, int(publish_every))
+        self.trace = Trace()
+        self.transitions: list[tuple[float, str, str, str]] = []
+        self.k = 0
+
+    @property
+    def time(self) -> float:
+        return self.sim.time
+
+    def truth(self):
+        return self.sim.truth(VEHICLE)
+
+    def step(self) -> None:
+        sim, wd, k = self.sim, self.watchdog, self.k + 1
+        self.k = k
+        sim.step(1)
+        t = sim.time
+        imu = sim.imu(VEHICLE)
+        if k % 4 == 0:                                    # 200 Hz: rotors, mocap, log
+            wd.on_thrusts(sim.rotors(VEHICLE).thrusts)
+            truth = sim.truth(VEHICLE)
+            self.mocap.capture(VEHICLE, t, truth.position, truth.quaternion)
+            self._log(t, truth)
+        for sample in self.mocap.due(t):
+            _, est = self.filter.update(sample.stamp, sample.position, sample.quaternion)
+            if est is not None:
+                self.flight.set_estimate(t, est.position, est.velocity, est.quaternion,
+                                         stamp=est.stamp)
+                self.data_link.offer(est)
+        for est in self.data_link.update(t):
+            wd.on_offboard_state(est.position, est.velocity, est.quaternion,
+                                 est.angular_velocity, est.stamp, t)
+        if k % 16 == 0:                                   # 50 Hz offboard controller
+            cmd = self.flight.step(t)
+            self.command_link.offer(RadioCommand(stamp=t, thrust=cmd.thrust, rates=cmd.rates,
+                                                 armed=cmd.armed, mocap_lost=cmd.mocap_lost))
+        for cmd in self.command_link.update(t):
+            out = wd.on_command(cmd, t)
+            if out is not None:
+                sim.send_command(VEHICLE, out)
+        emergency = wd.step(t, imu.gyro)
+        if emergency is not None and (wd.cycles % self.publish_every == 0
+                                      or not emergency.armed):
+            sim.send_command(VEHICLE, emergency)
+        for tr in wd.drain_transitions():
+            self.transitions.append((tr.time, tr.old.value, tr.new.value, tr.reason))
+
+    def _log(self, t: float, truth) -> None:
+        yaw, pitch, roll = Rotation.from_quat(truth.quaternion).as_euler('ZYX')
+        e = self.watchdog.estimator
+        evx, evy = e.world_velocity()
+        self.trace.rows.append([t, *truth.position, *truth.velocity, roll, pitch, evx, evy,
+                                e.roll, e.pitch, MODE_CODES[self.watchdog.mode]])
+
+    def run_until(self, condition, timeout: float) -> bool:
+        """Step until ``condition()`` holds (True) or ``timeout`` sim seconds pass (False)."""
+        end = self.time + timeout
+        while self.time < end:
+            self.step()
+            if condition():
+                return True
+        return False
+
+    def run_for(self, seconds: float) -> None:
+        end = self.time + seconds - 1e-9
+        while self.time < end:
+            self.step()

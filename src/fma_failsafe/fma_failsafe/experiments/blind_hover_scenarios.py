@@ -1,0 +1,175 @@
+"""The runs of the P4 §5 experiment on :class:`ClosedLoop` (one process, seeded noise).
+
+* :func:`speed_trial`: take off, run up along +x to ``v0`` (a jerk-limited acceleration
+  profile), cut all mocap at x = 0 (the data channel then has nothing new to send), and let
+  the watchdog take over when the offboard commands carry the mocap-lost flag. Reports the
+  speed magnitude after ``hover_duration`` of emergency hover, or at floor contact if that
+  comes first (P4 §5.3).
+* :func:`command_loss_trial`: the command channel goes down in hover: emergency hover, crash
+  landing, motors off; reports the touchdown speed.
+* :func:`recovery_trial`: mocap out for ``outage`` seconds in hover, then back: the watchdog
+  hands control back and the vehicle returns to its setpoint without touching the floor.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from fma_failsafe.core.blind_hover.params import BlindHoverParams
+from fma_failsafe.core.blind_hover.switching import Mode
+from fma_failsafe.experiments.blind_hover_loop import ClosedLoop, MODE_CODES
+from fma_msgs_py.records import Trajectory, TrajectoryPoint
+
+FLOOR_CONTACT = 0.08          # m: height of the centre of mass at floor contact (box 0.04 m)
+ARENA_HALF = 5.0
+
+
+def run_up(x_start: float, height: float, v0: float, accel: float, start: float,
+           jerk_time: float = 0.2, cruise: float = 4.0, dt: float = 0.01) -> Trajectory:
+    """Hover at ``x_start``, accelerate along +x to ``v0`` (peak ``accel``, ramps of
+    ``jerk_time``), then cruise."""
+    jerk = accel / jerk_time
+    x, v, a, t = x_start, 0.0, 0.0, 0.0
+    points = [TrajectoryPoint(0.0, (x, 0.0, height))]
+    phase = 'up'
+    while True:
+        if phase == 'up':
+            a = min(a + jerk * dt, accel)
+            if v + a * a / (2 * jerk) >= v0:      # start the ramp down now
+                phase = 'down'
+        if phase == 'down':
+            a = max(a - jerk * dt, 0.0)
+        v = min(v + a * dt, v0)
+        x += v * dt
+        t += dt
+        points.append(TrajectoryPoint(round(t, 6), (x, 0.0, height), (v, 0.0, 0.0), (a, 0.0, 0.0)))
+        if phase == 'down' and a <= 0.0:
+            break
+    for i in range(1, int(cruise / 0.05) + 1):
+        tc = t + 0.05 * i
+        points.append(TrajectoryPoint(round(tc, 6), (x + v0 * 0.05 * i, 0.0, height),
+                                      (v0, 0.0, 0.0)))
+    return Trajectory(start=start, points=tuple(points))
+
+
+def run_up_distance(v0: float, accel: float, jerk_time: float = 0.2) -> float:
+    traj = run_up(0.0, 1.0, v0, accel, 0.0, jerk_time, cruise=0.0)
+    return traj.points[-1].position[0]
+
+
+def _take_off(loop: ClosedLoop, position, rest: float = 2.0, settle: float = 3.5) -> None:
+    """Rest on the floor (power-on gyro calibration), take off to ``position``, settle."""
+    loop.sim.set_pose('cf1', [position[0], position[1], 0.0])
+    loop.run_for(rest)
+    loop.flight.set_setpoint(loop.time, position, 0.0)
+    loop.run_for(settle)
+
+
+def _transition_time(loop: ClosedLoop, new: Mode, after: float = -math.inf) -> float | None:
+    for t, _, mode, _ in loop.transitions:
+        if mode == new.value and t >= after:
+            return t
+    return None
+
+
+def _sample(loop: ClosedLoop, t: float) -> dict:
+    a = loop.trace.arrays()
+    i = min(int(np.searchsorted(a['t'], t)), len(a['t']) - 1)
+    v = np.array([a['vx'][i], a['vy'][i], a['vz'][i]])
+    return {'t': float(a['t'][i]), 'position': [float(a[c][i]) for c in 'xyz'],
+            'velocity': v.tolist(), 'speed': float(np.linalg.norm(v))}
+
+
+def speed_trial(world: str | Path, v0: float, seed: int, params: BlindHoverParams | None = None,
+                height: float = 2.0, accel: float | None = None,
+                max_tilt_deg: float = 60.0) -> dict:
+    """One run of P4 §5.1 from ``v0`` m/s; the result dict plus the trace arrays."""
+    loop = ClosedLoop(world, seed, params, max_tilt_deg=max_tilt_deg)
+    if accel is None:
+        accel = 12.0 if v0 > 5.0 else 5.0
+    if v0 > 0:
+        x_start = max(-(run_up_distance(v0, accel) + 0.6 + 0.15 * v0), -(ARENA_HALF - 0.4))
+    else:
+        x_start = 0.0
+    _take_off(loop, [x_start, 0.0, height])
+    if v0 > 0:
+        loop.flight.set_trajectory(loop.time, run_up(x_start, height, v0, accel, loop.time))
+        if not loop.run_until(lambda: loop.truth().position[0] >= 0.0, timeout=10.0):
+            raise RuntimeError(f'v0={v0}: the run-up never reached x = 0')
+    cut = loop.time
+    at_cut = _sample(loop, cut)
+    loop.mocap.outage = True
+    hover_s = loop.watchdog.params.switching.hover_duration
+    loop.run_until(lambda: loop.watchdog.mode in (Mode.IDLE, Mode.MOTORS_OFF)
+                   or loop.truth().position[2] < FLOOR_CONTACT, timeout=hover_s + 6.0)
+    loop.run_for(0.3)
+    start = _transition_time(loop, Mode.EMERGENCY_HOVER, cut)
+    tr = loop.trace.arrays()
+    contact_idx = np.nonzero((tr['t'] > cut) & (tr['z'] < FLOOR_CONTACT))[0]
+    contact_t = float(tr['t'][contact_idx[0]]) if contact_idx.size else None
+    wall_idx = np.nonzero((tr['t'] > cut) & (np.abs(tr['x']) > ARENA_HALF - 0.25))[0]
+    result = {'v0': v0, 'seed': seed, 'cut_time': cut, 'speed_at_cut': at_cut['speed'],
+              'emergency_start': start, 'transitions': loop.transitions,
+              'floor_contact_time': contact_t,
+              'wall_contact': bool(wall_idx.size)}
+    if start is None:
+        result.update(end_speed=None, ended_by='no emergency')
+        return result | {'trace': tr}
+    end_t = start + hover_s
+    ended_by = 'hover_duration'
+    if contact_t is not None and contact_t < end_t:
+        end_t, ended_by = contact_t - 0.01, 'floor_contact'
+    end = _sample(loop, end_t)
+    result.update(end_speed=end['speed'], end_velocity=end['velocity'], end_time=end['t'],
+                  end_position=end['position'], ended_by=ended_by,
+                  kinetic_energy_reduction=1.0 - (end['speed'] / at_cut['speed']) ** 2
+                  if at_cut['speed'] > 0.5 else None)
+    return result | {'trace': tr}
+
+
+def command_loss_trial(world: str | Path, seed: int, params: BlindHoverParams | None = None,
+                       height: float = 2.0) -> dict:
+    loop = ClosedLoop(world, seed, params)
+    _take_off(loop, [0.0, 0.0, height])
+    cut = loop.time
+    loop.command_link.settings.down = True
+    loop.run_until(lambda: loop.watchdog.mode in (Mode.IDLE, Mode.MOTORS_OFF), timeout=10.0)
+    loop.run_for(0.5)
+    tr = loop.trace.arrays()
+    after = tr['t'] > cut
+    touchdown = np.nonzero(after & (tr['z'] < FLOOR_CONTACT))[0]
+    vz = float(tr['vz'][touchdown[0] - 1]) if touchdown.size else None
+    return {'seed': seed, 'cut_time': cut, 'transitions': loop.transitions,
+            'touchdown_time': float(tr['t'][touchdown[0]]) if touchdown.size else None,
+            'touchdown_vertical_speed': abs(vz) if vz is not None else None,
+            'drift_m': float(np.hypot(tr['x'][-1], tr['y'][-1])),
+            'final_mode': loop.watchdog.mode.value, 'trace': tr}
+
+
+def recovery_trial(world: str | Path, seed: int, params: BlindHoverParams | None = None,
+                   height: float = 2.0, outage: float = 1.0) -> dict:
+    loop = ClosedLoop(world, seed, params)
+    _take_off(loop, [0.0, 0.0, height])
+    cut = loop.time
+    loop.mocap.outage = True
+    loop.run_for(outage)
+    loop.mocap.outage = False
+    back = loop.time
+    loop.run_for(4.0)
+    tr = loop.trace.arrays()
+    after = tr['t'] > cut
+    handback = _transition_time(loop, Mode.NORMAL, cut)
+    final = np.array([tr['x'][-1], tr['y'][-1], tr['z'][-1]])
+    return {'seed': seed, 'cut_time': cut, 'mocap_back': back, 'transitions': loop.transitions,
+            'handback_time': handback,
+            'handback_delay': None if handback is None else handback - back,
+            'min_height': float(tr['z'][after].min()),
+            'max_emergency_mode': max((int(m) for m in tr['mode'][after]), default=0),
+            'final_error_m': float(np.linalg.norm(final - [0.0, 0.0, height])),
+            'crashed': bool(tr['z'][after].min() < FLOOR_CONTACT),
+            'final_mode': loop.watchdog.mode.value,
+            'emergency_modes_seen': sorted({k.value for k, c in MODE_CODES.items()
+                                            if np.any(tr['mode'][after] == c)}),
+            'trace': tr}
