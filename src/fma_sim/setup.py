@@ -22,6 +22,7 @@ setup(
             'mocap=fma_sim.nodes.mocap:main',
             'radio=fma_sim.nodes.radio:main',
             'recorder=fma_sim.nodes.recorder:main',
+            'replay=fma_sim.nodes.replay:main',
             'fma=fma_sim.cli.main:main',
         ],
     },

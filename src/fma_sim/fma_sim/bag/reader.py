@@ -5,15 +5,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
 
-import yaml
-from rosbags.rosbag2 import Reader
-
 from fma_sim.bag import writer as w
+from fma_sim.bag.source import BagError, BagSource, Recovery
 from fma_sim.bag.types import ensure_type, typestore
 
-
-class BagError(ValueError):
-    """A bag that cannot be read; the message names the path and the problem."""
+__all__ = ['BagError', 'BagInfo', 'TopicInfo', 'bag_info', 'read_messages']
 
 
 @dataclass(frozen=True)
@@ -36,6 +32,12 @@ class BagInfo:
     message_count: int
     topics: dict[str, TopicInfo]
     custom_data: dict[str, str]
+    files: tuple[Path, ...] = ()
+    recovery: Recovery | None = None       # set when the bag was not finished (recovered)
+
+    @property
+    def size_bytes(self) -> int:
+        return sum(f.stat().st_size for f in self.files if f.is_file())
 
     def _custom_ns(self, key: str) -> int | None:
         value = self.custom_data.get(key)
@@ -63,38 +65,30 @@ class BagInfo:
         return sim / wall
 
 
-def _metadata(path: Path) -> dict[str, Any]:
-    meta = path / 'metadata.yaml'
-    if not meta.is_file():
-        raise BagError(f'{path}: not a rosbag2 directory (no metadata.yaml)')
-    try:
-        data = yaml.safe_load(meta.read_text())
-    except yaml.YAMLError as exc:
-        raise BagError(f'{meta}: unreadable metadata: {exc}') from None
-    info = data.get('rosbag2_bagfile_information') if isinstance(data, dict) else None
-    if not isinstance(info, dict):
-        raise BagError(f'{meta}: no rosbag2_bagfile_information section')
-    return info
+def bag_info(path: str | Path, verify: bool = False) -> BagInfo:
+    """What a bag holds (raises :class:`BagError`); unfinished bags are scanned (``recovery``).
 
-
-def bag_info(path: str | Path) -> BagInfo:
-    """Parse a bag's ``metadata.yaml`` (raises :class:`BagError`)."""
-    path = Path(path)
-    info = _metadata(path)
-    topics = {}
-    for entry in info.get('topics_with_message_count') or []:
-        meta = entry.get('topic_metadata', {})
-        qos = meta.get('offered_qos_profiles') or []
-        if isinstance(qos, str):                       # version <= 8 stores a YAML string
-            qos = yaml.safe_load(qos) or []
-        topics[meta['name']] = TopicInfo(meta['name'], meta['type'],
-                                         int(entry.get('message_count', 0)), list(qos))
-    return BagInfo(path=path, version=int(info.get('version', 0)),
+    ``verify`` also reads every file of a finished bag (CRCs, message counts).
+    """
+    source = BagSource(path, verify=verify)
+    info = source.metadata or {}
+    topics = {name: TopicInfo(name, t.msgtype, t.count, list(t.offered_qos))
+              for name, t in source.topics.items()}
+    custom = {str(k): str(v) for k, v in (info.get('custom_data') or {}).items()}
+    if source.recovery is not None:
+        scans = [f for f in source.recovery.files if f.start_ns is not None]
+        start = min((f.start_ns for f in scans), default=0)
+        end = max((f.end_ns for f in scans), default=0)
+        return BagInfo(path=source.path, version=int(info.get('version', 9)), storage='mcap',
+                       start_ns=start, duration_ns=end - start,
+                       message_count=source.message_count(), topics=topics,
+                       custom_data=custom, files=tuple(source.files), recovery=source.recovery)
+    return BagInfo(path=source.path, version=int(info.get('version', 0)),
                    storage=str(info.get('storage_identifier', '')),
                    start_ns=int(info.get('starting_time', {}).get('nanoseconds_since_epoch', 0)),
                    duration_ns=int(info.get('duration', {}).get('nanoseconds', 0)),
                    message_count=int(info.get('message_count', 0)), topics=topics,
-                   custom_data={str(k): str(v) for k, v in (info.get('custom_data') or {}).items()})
+                   custom_data=custom, files=tuple(source.files))
 
 
 def read_messages(path: str | Path, topics: Iterable[str] | None = None
@@ -104,28 +98,27 @@ def read_messages(path: str | Path, topics: Iterable[str] | None = None
     ``topics`` restricts the topics read (None = all). Messages are rosbags dataclasses
     with the same field names as the ROS messages.
     """
-    path = Path(path)
-    if not path.exists():
-        raise BagError(f'{path}: no such bag')
+    source = BagSource(path)
     wanted = None if topics is None else set(topics)
     out: dict[str, list[tuple[int, Any]]] = {}
     store = typestore()
-    try:
-        with Reader(path) as reader:
-            conns = [c for c in reader.connections if wanted is None or c.topic in wanted]
-            for c in conns:
-                ensure_type(c.msgtype)
-                out.setdefault(c.topic, [])
-            if not conns:            # an empty filter would mean "all" to rosbags
-                return out
-            for conn, stamp, raw in reader.messages(connections=conns):
-                out[conn.topic].append((stamp, store.deserialize_cdr(raw, conn.msgtype)))
-    except (KeyError, OSError) as exc:
-        raise BagError(f'{path}: {exc}') from None
-    except Exception as exc:   # rosbags' ReaderError and friends
-        if type(exc).__module__.startswith('rosbags'):
-            raise BagError(f'{path}: {exc}') from None
-        raise
+    types = {}
+    for name, t in source.topics.items():
+        if wanted is None or name in wanted:
+            try:
+                ensure_type(t.msgtype)
+            except KeyError as exc:
+                raise BagError(f'{source.path}: {exc}') from None
+            out[name] = []
+            types[name] = t.msgtype
+    if not out:
+        return out
+    for topic, stamp, raw in source.messages(list(out)):
+        try:
+            out[topic].append((stamp, store.deserialize_cdr(raw, types[topic])))
+        except Exception as exc:      # a damaged payload
+            raise BagError(f'{source.path}: cannot decode a {types[topic]} message on '
+                           f'{topic} at {stamp} ns: {exc}') from None
     for msgs in out.values():
         msgs.sort(key=lambda item: item[0])
     return out

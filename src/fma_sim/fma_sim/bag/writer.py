@@ -2,21 +2,32 @@
 
 The recorder node feeds :class:`BagWriter` with serialised messages as they arrive;
 QoS and time information are plain values here so this module never imports rclpy.
+
+Storage goes through the ``mcap`` library (profile ``ros2``, schemas ``ros2msg``, channels
+with ``offered_qos_profiles`` metadata, ``cdr`` messages, chunked and indexed). Crash safety:
+:meth:`BagWriter.flush` (the recorder calls it a few times a second) writes the open chunk to
+the file and a checkpoint ``metadata.yaml`` marked ``fma.incomplete``; a recorder killed with
+SIGKILL therefore leaves complete chunks up to its last flush, which
+:mod:`fma_sim.bag.recovery` finds by scanning. Splitting: a new ``<name>_<i>.mcap`` file
+when the current one exceeds ``max_bytes`` or spans more than ``max_duration_ns``.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
 
+import yaml
+from mcap.writer import CompressionType, Writer as McapFileWriter
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
                                 QosTime)
-from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
-from rosbags.rosbag2.storage_mcap import McapWriter  # noqa: F401  (fails early if mcap missing)
+from rosbags.rosbag2.metadata import dump_qos_v9
 
+from fma_sim.bag.metadata import INCOMPLETE, FileStats, TopicMeta, metadata_dict, write_metadata
 from fma_sim.bag.types import ensure_type, typestore
 
 BAG_VERSION = 9
 INFINITE_NS = 2**63 - 1
+CHUNK_BYTES = 256 * 1024
 
 # custom_data keys written by the recorder (values are decimal integer strings, ns)
 WALL_START, WALL_END = 'fma.wall_start_ns', 'fma.wall_end_ns'
@@ -79,54 +90,128 @@ class TimeSpan:
 
 
 class BagWriter:
-    """A rosbag2 v9 MCAP bag being written: topics are added on first sight, counts kept."""
+    """A rosbag2 v9 MCAP bag being written: topics are added on first sight, counts kept.
 
-    def __init__(self, path: str | Path) -> None:
+    ``max_bytes`` / ``max_duration_ns`` (0 = no limit) split the bag into several files.
+    """
+
+    def __init__(self, path: str | Path, max_bytes: int = 0, max_duration_ns: int = 0) -> None:
         self.path = Path(path)
         if self.path.exists():
             raise FileExistsError(f'bag output {self.path} exists already (choose a new directory)')
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._writer = Writer(self.path, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
-        self._writer.open()
-        self._connections: dict[str, object] = {}
+        self.path.mkdir(parents=True)
+        self.max_bytes, self.max_duration_ns = int(max_bytes), int(max_duration_ns)
+        self._topics: dict[str, TopicMeta] = {}
+        self._msgdefs: dict[str, str] = {}
+        self._channel_ids: dict[str, int] = {}
+        self._files: list[FileStats] = []
+        self._stream = None
+        self._mcap: McapFileWriter | None = None
         self.counts: dict[str, int] = {}
         self.types: dict[str, str] = {}
         self.span = TimeSpan()
         self.time_base = 'sim'
         self._closed = False
+        self._open_file()
 
+    # -- storage files --------------------------------------------------------------------
+    def _open_file(self) -> None:
+        index = len(self._files)
+        name = f'{self.path.name}.mcap' if index == 0 else f'{self.path.name}_{index}.mcap'
+        self._stream = (self.path / name).open('xb')
+        self._mcap = McapFileWriter(self._stream, chunk_size=CHUNK_BYTES,
+                                    compression=CompressionType.NONE)
+        self._mcap.start(profile='ros2', library='fma')
+        self._files.append(FileStats(name))
+        self._schema_ids: dict[str, int] = {}
+        self._channel_ids = {}
+        for topic in self._topics:
+            self._register(topic)
+
+    def _finish_file(self) -> None:
+        assert self._mcap is not None and self._stream is not None
+        self._mcap.finish()
+        self._stream.close()
+        self._mcap = self._stream = None
+
+    def _register(self, topic: str) -> None:
+        meta = self._topics[topic]
+        if meta.msgtype not in self._schema_ids:
+            self._schema_ids[meta.msgtype] = self._mcap.register_schema(
+                meta.msgtype, 'ros2msg', self._msgdefs[meta.msgtype].encode())
+        qos = yaml.safe_dump(dump_qos_v9(list(meta.qos)), default_flow_style=False).strip()
+        self._channel_ids[topic] = self._mcap.register_channel(
+            topic, 'cdr', self._schema_ids[meta.msgtype], {'offered_qos_profiles': qos})
+
+    def _maybe_split(self, log_time_ns: int) -> None:
+        current = self._files[-1]
+        if not current.count:
+            return
+        too_big = self.max_bytes and self._stream.tell() >= self.max_bytes
+        too_long = self.max_duration_ns and log_time_ns - current.start_ns >= self.max_duration_ns
+        if too_big or too_long:
+            self._finish_file()
+            self._open_file()
+
+    # -- public API -----------------------------------------------------------------------
     def add_topic(self, topic: str, msgtype: str, offered_qos: list[QosSpec] | tuple = ()) -> None:
         """Register a topic (``pkg/msg/Name``); raises ``KeyError`` for an unknown type."""
-        if topic in self._connections:
+        if topic in self._topics:
             return
         ensure_type(msgtype)
-        self._connections[topic] = self._writer.add_connection(
-            topic, msgtype, typestore=typestore(),
-            offered_qos_profiles=[q.to_rosbags() for q in offered_qos])
+        store = typestore()
+        if msgtype not in self._msgdefs:
+            self._msgdefs[msgtype] = store.generate_msgdef(msgtype, ros_version=2)[0]
+        self._topics[topic] = TopicMeta(topic, msgtype, [q.to_rosbags() for q in offered_qos],
+                                        store.hash_rihs01(msgtype))
+        self._register(topic)
         self.counts[topic] = 0
         self.types[topic] = msgtype
 
     def has_topic(self, topic: str) -> bool:
-        return topic in self._connections
+        return topic in self._topics
 
     def write(self, topic: str, log_time_ns: int, data: bytes) -> None:
         """Append one serialised (CDR) message of a registered topic."""
-        self._writer.write(self._connections[topic], int(log_time_ns), data)
+        log_time_ns = int(log_time_ns)
+        if self.max_bytes or self.max_duration_ns:
+            self._maybe_split(log_time_ns)
+        self._mcap.add_message(self._channel_ids[topic], log_time_ns, bytes(data), log_time_ns)
+        self._files[-1].add(log_time_ns)
+        self._topics[topic].count += 1
         self.counts[topic] += 1
+
+    @property
+    def files(self) -> list[str]:
+        return [f.path for f in self._files]
+
+    def _custom_data(self) -> dict[str, str]:
+        data = {}
+        span = self.span
+        for key, value in ((WALL_START, span.wall_start), (WALL_END, span.wall_end),
+                           (SIM_START, span.sim_start), (SIM_END, span.sim_end)):
+            if value is not None:
+                data[key] = str(int(value))
+        data[TIME_BASE] = self.time_base
+        return data
+
+    def flush(self) -> None:
+        """Put everything written so far in the file, and a checkpoint ``metadata.yaml``."""
+        if self._closed:
+            return
+        self._mcap.flush()
+        write_metadata(self.path, metadata_dict(list(self._topics.values()), self._files,
+                                                {**self._custom_data(), INCOMPLETE: 'true'}))
 
     def close(self) -> dict[str, int]:
         """Write index and ``metadata.yaml`` (with the time span in custom_data); idempotent."""
         if self._closed:
             return dict(self.counts)
         self._closed = True
-        span = self.span
-        for key, value in ((WALL_START, span.wall_start), (WALL_END, span.wall_end),
-                           (SIM_START, span.sim_start), (SIM_END, span.sim_end)):
-            if value is not None:
-                self._writer.set_custom_data(key, str(int(value)))
-        self._writer.set_custom_data(TIME_BASE, self.time_base)
         try:
-            self._writer.close()
-        except WriterError as exc:
+            self._finish_file()
+            write_metadata(self.path, metadata_dict(list(self._topics.values()), self._files,
+                                                    self._custom_data()))
+        except OSError as exc:
             raise OSError(f'cannot close bag {self.path}: {exc}') from None
         return dict(self.counts)

@@ -5,7 +5,10 @@ the QoS matched to their publishers (best effort if any publisher is, transient 
 are). Log time = receive time on the node clock: sim time under ``use_sim_time`` once ``/clock``
 runs. Under ``use_sim_time``, messages that arrive before the first ``/clock`` are held
 (at most ``clock_wait`` wall seconds) and stamped with the first sim time, so a bag never mixes
-time bases; without any ``/clock`` in that time the whole bag falls back to wall time. The bag's ``custom_data`` keeps the wall and sim time span
+time bases; without any ``/clock`` in that time the whole bag falls back to wall time. The
+bag is flushed every ``flush_period`` (with a checkpoint ``metadata.yaml``), so a recorder
+killed with SIGKILL loses at most that much; ``max_bag_size`` / ``max_bag_duration`` split
+it into several files. The bag's ``custom_data`` keeps the wall and sim time span
 (``fma.wall_start_ns`` ... ``fma.sim_end_ns``) so ``fma summary`` can give a real-time factor.
 """
 from __future__ import annotations
@@ -63,6 +66,13 @@ class Recorder(Node):
                           "recorded ('' = none)")
         period = declare(self, 'discovery_period', 0.5, 'seconds between topic discoveries '
                          '(wall clock)', minimum=0.01, maximum=60.0)
+        flush_period = declare(self, 'flush_period', 0.25, 'wall seconds between flushes of '
+                               'the bag to disk (what a crash can lose at most)', minimum=0.01,
+                               maximum=60.0)
+        max_size = declare(self, 'max_bag_size', 0, 'split into a new file after this many '
+                           'bytes (0 = never)', minimum=0)
+        max_duration = declare(self, 'max_bag_duration', 0.0, 'split into a new file after '
+                               'this many seconds of log time (0 = never)', minimum=0.0)
         self.clock_wait = declare(self, 'clock_wait', 5.0, 'under use_sim_time: wall seconds to '
                                   'wait for /clock before recording in wall time', minimum=0.0,
                                   maximum=600.0)
@@ -73,7 +83,8 @@ class Recorder(Node):
                                  f'{exc}') from None
         path = Path(output or f'out/bag-{stamp}')
         try:
-            self.bag = BagWriter(path)
+            self.bag = BagWriter(path, max_bytes=max_size,
+                                 max_duration_ns=int(max_duration * 1e9))
         except (FileExistsError, OSError) as exc:
             raise ParameterError(f'parameter {self.get_name()}.output: {exc}') from None
         self._use_sim_time = bool(self.get_parameter('use_sim_time').value)
@@ -83,7 +94,9 @@ class Recorder(Node):
         self._recorded: dict[str, object] = {}
         self._skipped: set[str] = set()
         self._discover()
-        self.create_timer(period, self._discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(period, self._discover, clock=steady)
+        self.create_timer(flush_period, self.bag.flush, clock=steady)
         self.get_logger().info(f'recording to {path} '
                                f'({", ".join(self.topics) if self.topics else "all topics"})')
 

@@ -1,0 +1,124 @@
+"""`fma bag info DIR` / `fma bag export DIR --csv|--png`: what a bag holds, tables and plots.
+
+`info` prints what `ros2 bag info` does (files, size, duration, message count, topics with
+type, count and QoS); an unfinished bag (recorder killed) is scanned and the report says how
+many messages were recovered and lost. `export` writes one CSV per standard topic and/or one
+PNG per vehicle (position truth vs mocap vs estimate, commands, failsafe state, events).
+"""
+from __future__ import annotations
+
+import argparse
+import re
+from datetime import datetime, timezone
+from pathlib import Path
+
+from fma_sim.bag.reader import BagError, BagInfo, bag_info, read_messages
+from fma_sim.cli import bag_export as bx
+from fma_sim.cli.errors import CliError
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser('bag', help='bag info and export (CSV, PNG)',
+                              description=__doc__.split('\n\n')[1].replace('\n', ' '))
+    sub = p.add_subparsers(title='actions', metavar='<action>')
+    info = sub.add_parser('info', help='topics, types, counts, duration, size (ros2 bag info)')
+    info.add_argument('bag', type=Path, help='rosbag2 directory')
+    info.add_argument('--fast', action='store_true',
+                      help='trust metadata.yaml: do not read the files (no CRC check)')
+    info.set_defaults(func=run_info)
+    ex = sub.add_parser('export', help='CSV tables and PNG plots of the standard topics')
+    ex.add_argument('bag', type=Path, help='rosbag2 directory')
+    ex.add_argument('--csv', action='store_true', help='one CSV per standard topic')
+    ex.add_argument('--png', action='store_true', help='one PNG per vehicle')
+    ex.add_argument('-o', '--output', type=Path, metavar='DIR',
+                    help='output directory (default: <BAG>-export beside the bag)')
+    ex.set_defaults(func=run_export)
+    p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
+
+
+def _size(n: int) -> str:
+    for unit in ('B', 'KiB', 'MiB', 'GiB'):
+        if n < 1024 or unit == 'GiB':
+            return f'{n:.1f} {unit}' if unit != 'B' else f'{n} B'
+        n /= 1024
+    return f'{n} B'
+
+
+def _stamp(ns: int, sim: bool) -> str:
+    if sim:
+        return f'{ns * 1e-9:.3f} s (sim time)'
+    return datetime.fromtimestamp(ns * 1e-9, tz=timezone.utc).strftime('%Y-%m-%d %H:%M:%S.%f UTC')
+
+
+def _qos_text(qos: list[dict]) -> str:
+    if not qos:
+        return '-'
+    return ', '.join(sorted({f'{q.get("reliability", "?")}/{q.get("durability", "?")}'
+                             for q in qos}))
+
+
+def describe(info: BagInfo) -> str:
+    sim = info.custom_data.get('fma.time_base', 'sim' if info.start_ns < 10**17 else 'wall') == 'sim'
+    lines = [f'Bag:               {info.path}']
+    lines.append('Files:             ' + ', '.join(f'{f.name} ({_size(f.stat().st_size)})'
+                                                   for f in info.files))
+    lines.append(f'Bag size:          {_size(info.size_bytes)}')
+    lines.append(f'Storage id:        {info.storage} (rosbag2 version {info.version})')
+    lines.append(f'Duration:          {info.duration_ns * 1e-9:.3f} s')
+    lines.append(f'Start:             {_stamp(info.start_ns, sim)}')
+    lines.append(f'End:               {_stamp(info.start_ns + info.duration_ns, sim)}')
+    lines.append(f'Messages:          {info.message_count}')
+    if info.real_time_factor is not None:
+        lines.append(f'Real-time factor:  {info.real_time_factor:.3f}')
+    width = max([len(t) for t in info.topics] + [5])
+    lines.append(f'Topics:            {len(info.topics)}')
+    for name, t in sorted(info.topics.items()):
+        lines.append(f'  {name:<{width}}  {t.msgtype:<40} {t.count:>8}  QoS {_qos_text(t.offered_qos)}')
+    if info.recovery is not None:
+        lines.append(f'WARNING: unfinished bag: {info.recovery.describe()}')
+    return '\n'.join(lines)
+
+
+def run_info(args: argparse.Namespace) -> int:
+    try:
+        info = bag_info(args.bag, verify=not args.fast)
+    except BagError as exc:
+        raise CliError(str(exc)) from None
+    print(describe(info))
+    return 0
+
+
+def run_export(args: argparse.Namespace) -> int:
+    if not (args.csv or args.png):
+        raise CliError('say what to export: --csv and/or --png')
+    try:
+        info = bag_info(args.bag)
+        wanted = {name: bx.table_for(name, t.msgtype) for name, t in info.topics.items()}
+        wanted = {k: v for k, v in wanted.items() if v is not None}
+        data = read_messages(args.bag, list(wanted))
+    except BagError as exc:
+        raise CliError(str(exc)) from None
+    out = args.output or args.bag.parent / f'{args.bag.name}-export'
+    out.mkdir(parents=True, exist_ok=True)
+    tables = {}
+    for topic, (cols, build) in wanted.items():
+        rows = [row for ns, m in data.get(topic, []) for row in build(ns, m)]
+        tables[topic] = rows
+        if args.csv:
+            bx.write_csv(out / bx.csv_name(topic), cols, rows)
+            print(f'{out / bx.csv_name(topic)}: {len(rows)} rows')
+    skipped = sorted(set(info.topics) - set(wanted))
+    if args.csv and skipped:
+        print(f'not exported (not a standard fma topic): {", ".join(skipped)}')
+    if args.png:
+        vehicles = sorted({m.group(1) for t in info.topics
+                           if (m := re.match(r'^/([A-Za-z][A-Za-z0-9_]*)/(truth|estimate)/odom$', t))}
+                          | {m.group(1) for t in info.topics
+                             if (m := re.match(r'^/mocap/([A-Za-z][A-Za-z0-9_]*)/pose$', t))})
+        if not vehicles:
+            print('no vehicle topics in the bag: no plot')
+        for v in vehicles:
+            png = out / f'{v}.png'
+            bx.plot_vehicle(png, v, tables)
+            print(f'plot: {png}')
+    return 0
