@@ -18,6 +18,12 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
+            'blind_hover_watchdog=fma_failsafe.nodes.blind_hover_watchdog:main',
+            'relaxed_hover=fma_failsafe.nodes.relaxed_hover:main',
+        ],
+        # the onboard relaxed-hover attitude loop, plugged into the fma_sim firmware
+        'fma_sim.onboard_controllers': [
+            'relaxed_hover=fma_failsafe.core.onboard_relaxed_hover:create',
         ],
     },
 )

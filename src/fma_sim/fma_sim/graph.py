@@ -21,6 +21,7 @@ import yaml
 NODES = {
     'arena': 'fma_sim', 'mocap': 'fma_sim', 'radio': 'fma_sim',
     'mocap_estimator': 'fma_estimator', 'controller': 'fma_planner', 'mission': 'fma_planner',
+    'blind_hover_watchdog': 'fma_failsafe',
 }
 
 

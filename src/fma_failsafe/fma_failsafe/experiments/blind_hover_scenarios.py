@@ -110,6 +110,7 @@ def speed_trial(world: str | Path, v0: float, seed: int, params: BlindHoverParam
     contact_idx = np.nonzero((tr['t'] > cut) & (tr['z'] < FLOOR_CONTACT))[0]
     contact_t = float(tr['t'][contact_idx[0]]) if contact_idx.size else None
     wall_idx = np.nonzero((tr['t'] > cut) & (np.abs(tr['x']) > ARENA_HALF - 0.25))[0]
+    wall_t = float(tr['t'][wall_idx[0]]) if wall_idx.size else None
     result = {'v0': v0, 'seed': seed, 'cut_time': cut, 'speed_at_cut': at_cut['speed'],
               'emergency_start': start, 'transitions': loop.transitions,
               'floor_contact_time': contact_t,
@@ -121,6 +122,8 @@ def speed_trial(world: str | Path, v0: float, seed: int, params: BlindHoverParam
     ended_by = 'hover_duration'
     if contact_t is not None and contact_t < end_t:
         end_t, ended_by = contact_t - 0.01, 'floor_contact'
+    if wall_t is not None and wall_t < end_t:
+        end_t, ended_by = wall_t - 0.01, 'net_contact'
     end = _sample(loop, end_t)
     result.update(end_speed=end['speed'], end_velocity=end['velocity'], end_time=end['t'],
                   end_position=end['position'], ended_by=ended_by,

@@ -1,9 +1,14 @@
 """Single-process propeller-cut flight: MuJoCo arena core, mocap model + filter, radio, the
 normal flight manager, the propeller-loss detector and the relaxed-hover controllers (no DDS).
 
-Timeline: take off to ``HOVER`` under the normal controller, hover, cut the propellers at
-``cut_time``; the detector (on the rotor loads at 200 Hz) switches to the relaxed hover:
-position loop at 50 Hz over the radio, attitude loop on board at 800 Hz.
+Two protocols:
+
+* ``start='hover'`` (the propeller cut): take off to ``hover`` under the normal controller,
+  hover, cut the propellers at ``cut_time``; the detector (rotor loads at 200 Hz) switches to
+  the relaxed hover: position loop at 50 Hz over the radio, attitude loop on board at 800 Hz.
+* ``start='relaxed'`` (P3 Fig. 3.7): start at the relaxed hover itself (attitude with n
+  vertical, rates and rotor speeds of the solution) ``offset`` away from ``hover``, relaxed
+  hover from t = 0 (``cut_time`` = 0, no detection).
 """
 from __future__ import annotations
 
@@ -11,8 +16,10 @@ import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from fma_estimator.core.mocap_filter import MocapFilter
+from fma_failsafe.core.attitude_lqr import control_frame
 from fma_failsafe.core.failure_detector import DetectorParams, PropellerLossDetector
 from fma_failsafe.core.onboard_relaxed_hover import RelaxedHoverOnboard
 from fma_failsafe.core.position_loop import PositionLoopParams, RelaxedHoverPositionLoop
@@ -75,6 +82,7 @@ def strong_world(world: WorldConfig, thrust_max: float) -> WorldConfig:
 
 def fly_propeller_cut(world: WorldConfig, failed: tuple[int, ...], *, cut_time: float = 6.0,
                       after: float = 20.0, seed: int = 1, hover: tuple = tuple(HOVER),
+                      start: str = 'hover', offset: tuple = (1.0, 0.0, 0.0),
                       position: PositionLoopParams | None = None,
                       detector: DetectorParams | None = None) -> FlightResult:
     """Hover, cut ``failed``, fly ``after`` seconds on the relaxed hover."""
@@ -94,10 +102,22 @@ def fly_propeller_cut(world: WorldConfig, failed: tuple[int, ...], *, cut_time: 
     det = PropellerLossDetector(model.num_propellers, model.mass * world.gravity, detector)
     loop: RelaxedHoverPositionLoop | None = None
     est = None
+    if start == 'relaxed':
+        sol = planner.solution(failed)
+        cut_time = 0.0
+        sim.set_failed_propellers(VEHICLE, set(failed))
+        attitude = Rotation.from_matrix(control_frame(sol.thrust_direction))
+        sim.set_state(VEHICLE, hover_point + np.asarray(offset, dtype=float), attitude.as_quat(),
+                      angular_velocity=sol.omega, rotor_speeds=sol.speeds)
+        det.failed, det.detected_at = tuple(failed), 0.0
+        loop = RelaxedHoverPositionLoop(position or PositionLoopParams(), sol.period,
+                                        sol.thrust_axis_cosine)
+    elif start != 'hover':
+        raise ValueError(f"start must be 'hover' or 'relaxed', got {start!r}")
     ts, ps, ws, fs = [], [], [], []
     total = cut_time + after
-    cut_done = False
-    fm_set = False
+    cut_done = start == 'relaxed'
+    fm_set = start == 'relaxed'
     k = 0
     while sim.time < total:
         t = sim.time
@@ -133,7 +153,7 @@ def fly_propeller_cut(world: WorldConfig, failed: tuple[int, ...], *, cut_time: 
                 radio.offer(RadioCommand(stamp=t, thrust=c.thrust, rates=c.rates,
                                          armed=c.armed, mocap_lost=c.mocap_lost))
             elif est is not None:
-                accel, n_des = loop.command(hover_point)
+                accel, n_des = loop.command(t, hover_point)
                 radio.offer(RadioCommand(
                     stamp=est.stamp, thrust=accel, rates=(0.0, 0.0, 0.0),
                     relaxed_hover=RelaxedHoverCommand(

@@ -1,0 +1,169 @@
+"""``fma experiment blind-hover``: the blind-hover experiment of P4 §5 (thesis Fig. 4.5).
+
+Flies along +x at v0 in {0, 1, 2, 4, 8} m/s, cuts all mocap at x = 0 and lets the onboard
+watchdog take over (emergency hover 2 s, crash landing, motors off); ``--runs`` seeded runs per
+v0 (IMU, mocap and radio noise differ). Reports the mean speed magnitude after 2 s of
+emergency hover (at floor/net contact if earlier) beside the thesis's 0.3 / 0.6 / 1.1 / 2.0 m/s
+and 3.5 m/s at floor impact from 8 m/s; plus a command-radio loss run and a recovery run
+(mocap back after 1 s). Runs in one process (:mod:`.blind_hover_loop`); ``--graph`` also
+flies one v0 on the real node graph. Writes ``<output>.json`` and ``<output>.png``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from fma_failsafe.core.blind_hover.params import BlindHoverParams
+from fma_msgs_py.config import load_yaml
+
+THESIS_SPEED = {0.0: 0.3, 1.0: 0.6, 2.0: 1.1, 4.0: 2.0, 8.0: 3.5}
+PARAMS_FILE = 'config/params/failsafe_blind_hover.yaml'
+
+
+def load_params(path: str | Path, overrides: list[str]) -> BlindHoverParams:
+    """The watchdog parameters of the node's params file, with ``group.name=value`` overrides."""
+    values = {}
+    if Path(path).is_file():
+        section = load_yaml(path).get('blind_hover_watchdog', {}).get('ros__parameters', {})
+        values = {k: v for k, v in section.items() if '.' in k}
+    for item in overrides:
+        key, _, text = item.partition('=')
+        default = BlindHoverParams().flat().get(key)
+        if default is None:
+            raise SystemExit(f'error: unknown parameter {key!r} in --set')
+        values[key] = type(default)(text) if not isinstance(default, bool) else \
+            text.lower() in ('1', 'true', 'yes')
+    return BlindHoverParams.from_flat(values)
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser('blind-hover', help='P4 §5: blind hover after mocap loss (Fig. 4.5)',
+                              description=__doc__.split('\n\n')[1].replace('\n', ' '))
+    p.add_argument('--speeds', type=float, nargs='+', default=list(THESIS_SPEED),
+                   help='initial speeds v0 (m/s), default 0 1 2 4 8')
+    p.add_argument('--runs', type=int, default=10, help='seeded runs per speed (default 10)')
+    p.add_argument('--height', type=float, default=2.0, help='flight height (m, default 2)')
+    p.add_argument('--world', default='config/worlds/single_p4.yaml', help='world file')
+    p.add_argument('--params', default=PARAMS_FILE, help='watchdog parameter file')
+    p.add_argument('--set', action='append', default=[], metavar='GROUP.NAME=VALUE',
+                   help='override a watchdog parameter, e.g. estimator.delay_source=stamp')
+    p.add_argument('--compare-delay', action='store_true',
+                   help="also run every speed with estimator.delay_source=stamp")
+    p.add_argument('--graph', type=float, default=None, metavar='V0',
+                   help='also fly this v0 once on the real node graph (real time)')
+    p.add_argument('--output', default='out/blind_hover', help='output prefix (.json, .png)')
+    p.add_argument('--no-png', action='store_true', help='skip the plot')
+    p.set_defaults(func=run)
+
+
+def _table(results: list[dict], speeds: list[float]) -> list[dict]:
+    rows = []
+    for v0 in speeds:
+        rs = [r for r in results if r['v0'] == v0 and r.get('end_speed') is not None]
+        ends = np.array([r['end_speed'] for r in rs])
+        cut = np.array([r['speed_at_cut'] for r in rs])
+        ke = [r['kinetic_energy_reduction'] for r in rs if r['kinetic_energy_reduction'] is not None]
+        rows.append({'v0': v0, 'runs': len(rs),
+                     'speed_at_cut_mean': round(float(cut.mean()), 3) if rs else None,
+                     'end_speed_mean': round(float(ends.mean()), 3) if rs else None,
+                     'end_speed_std': round(float(ends.std()), 3) if rs else None,
+                     'thesis': THESIS_SPEED.get(v0),
+                     'ended_by': sorted({r['ended_by'] for r in rs}),
+                     'kinetic_energy_reduction_mean':
+                         round(float(np.mean(ke)), 3) if ke else None})
+    return rows
+
+
+def _print_table(title: str, rows: list[dict]) -> None:
+    print(f'\n{title}')
+    print(f'{"v0 m/s":>7} {"at cut":>7} {"after 2 s":>10} {"std":>6} {"thesis":>7}  '
+          f'{"KE cut":>6}  ended by')
+    for r in rows:
+        ke = '' if r['kinetic_energy_reduction_mean'] is None else \
+            f'{100 * r["kinetic_energy_reduction_mean"]:.0f} %'
+        print(f'{r["v0"]:7.1f} {r["speed_at_cut_mean"]:7.2f} {r["end_speed_mean"]:10.3f} '
+              f'{r["end_speed_std"]:6.3f} {r["thesis"] if r["thesis"] is not None else "-":>7}  '
+              f'{ke:>6}  {", ".join(r["ended_by"])}')
+
+
+def _sweep(args, params: BlindHoverParams, label: str) -> tuple[list[dict], list[dict]]:
+    from fma_failsafe.experiments.blind_hover_scenarios import speed_trial
+    results, traces = [], []
+    total = len(args.speeds) * args.runs
+    start = time.monotonic()
+    for i, v0 in enumerate(args.speeds):
+        for seed in range(args.runs):
+            r = speed_trial(args.world, v0, seed, params, height=args.height)
+            trace = r.pop('trace')
+            if seed < 10:
+                traces.append({'v0': v0, 'seed': seed, 'trace': trace,
+                               'emergency_start': r['emergency_start']})
+            results.append(r)
+            n = i * args.runs + seed + 1
+            print(f'[{label}] {n}/{total} v0={v0:g} seed={seed}: after 2 s '
+                  f'{r.get("end_speed") or float("nan"):.3f} m/s ({r.get("ended_by")}), '
+                  f'{time.monotonic() - start:.0f} s', file=sys.stderr, flush=True)
+    return results, traces
+
+
+def run(args: argparse.Namespace) -> int:
+    from fma_failsafe.experiments.blind_hover_scenarios import command_loss_trial, recovery_trial
+    if args.runs < 1 or not args.speeds:
+        raise SystemExit('error: --runs must be >= 1 and --speeds non-empty')
+    if not Path(args.world).is_file():
+        raise SystemExit(f'error: world file {args.world!r} not found (run from the repository '
+                         'root)')
+    params = load_params(args.params, args.set)
+    out = Path(args.output)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    report: dict = {'experiment': 'blind_hover', 'paper': 'P4 §5', 'params': params.flat(),
+                    'world': args.world, 'height': args.height, 'runs': args.runs}
+    results, traces = _sweep(args, params, params.estimator.delay_source)
+    report['table'] = _table(results, args.speeds)
+    report['results'] = results
+    _print_table(f'mean speed after 2 s of emergency hover (delay_source='
+                 f'{params.estimator.delay_source}, N={params.estimator.delay_cycles})',
+                 report['table'])
+    if args.compare_delay:
+        other = replace(params, estimator=replace(params.estimator, delay_source='stamp'
+                                                  if params.estimator.delay_source == 'fixed'
+                                                  else 'fixed'))
+        res2, _ = _sweep(args, other, other.estimator.delay_source)
+        report['table_' + other.estimator.delay_source] = _table(res2, args.speeds)
+        _print_table(f'same with delay_source={other.estimator.delay_source}',
+                     report['table_' + other.estimator.delay_source])
+    print('command-radio loss run ...', file=sys.stderr, flush=True)
+    loss = command_loss_trial(args.world, 0, params, height=args.height)
+    loss_trace = loss.pop('trace')
+    print('recovery run ...', file=sys.stderr, flush=True)
+    rec = recovery_trial(args.world, 0, params, height=args.height)
+    rec_trace = rec.pop('trace')
+    report['command_loss'], report['recovery'] = loss, rec
+    print(f'\ncommand radio down in hover: {" -> ".join(t[2] for t in loss["transitions"])}; '
+          f'touchdown at {loss["touchdown_vertical_speed"]:.2f} m/s vertical, drift '
+          f'{loss["drift_m"]:.2f} m')
+    print(f'mocap out for 1 s in hover: {" -> ".join(t[2] for t in rec["transitions"])}; '
+          f'hand-back {rec["handback_delay"]:.4f} s after mocap returned, min height '
+          f'{rec["min_height"]:.2f} m, crashed: {rec["crashed"]}')
+    if args.graph is not None:
+        from fma_failsafe.experiments.blind_hover_graph import graph_trial
+        print(f'node graph run at v0={args.graph:g} ...', file=sys.stderr, flush=True)
+        report['graph'] = graph_trial(args.graph, height=args.height)
+        g = report['graph']
+        print(f'node graph, v0={args.graph:g}: speed at cut {g.get("speed_at_cut")}, after 2 s '
+              f'{g.get("end_speed")} m/s; transitions {g.get("modes")}')
+    json_path = out.with_suffix('.json')
+    json_path.write_text(json.dumps(report, indent=1, default=float))
+    print(f'json: {json_path}')
+    if not args.no_png:
+        from fma_failsafe.experiments.blind_hover_plot import plot
+        png = out.with_suffix('.png')
+        plot(png, traces, report['table'], loss_trace, rec_trace)
+        print(f'plot: {png}')
+    return 0
