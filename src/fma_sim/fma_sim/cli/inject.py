@@ -70,6 +70,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def plan_from_args(client, args: argparse.Namespace) -> fl.Fault:
     """Read the owner's current parameters and build the fault (validated)."""
     node = fl.FAULTS[args.fault][0]
+    client.prepare(node)
     current = client.get_parameters(node, fl.READS[node])
     try:
         return fl.plan_fault(args.fault, current, vehicles=getattr(args, 'vehicle', None),

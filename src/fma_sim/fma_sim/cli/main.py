@@ -12,7 +12,7 @@ import sys
 from fma_msgs_py.config import ConfigError
 from fma_sim.cli.errors import EXIT_USAGE, CliError
 
-SUBCOMMANDS = ('launch', 'nodes', 'demo', 'summary', 'inject', 'record', 'replay', 'bag')
+SUBCOMMANDS = ('launch', 'nodes', 'demo', 'summary', 'inject', 'record', 'replay', 'bag', 'scenario', 'experiment')
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -129,6 +129,11 @@ class GraphClient:
             self.executor.spin_once(timeout_sec=0.01)
         return future.result()
 
+    def prepare(self, node: str) -> None:
+        """Discover ``node``'s parameter services now, so a later call is not delayed."""
+        self._client(GetParameters, node, 'get_parameters')
+        self._client(SetParameters, node, 'set_parameters')
+
     def get_parameters(self, node: str, names: tuple[str, ...] | list[str]) -> dict[str, Any]:
         client = self._client(GetParameters, node, 'get_parameters')
         reply = self._call(client, GetParameters.Request(names=list(names)),

@@ -1,0 +1,282 @@
+"""`fma scenario run FILE`: a launch file + timed events + a recording + a metrics summary.
+
+The graph of the scenario's launch file is started with `fma launch` and recorded; the
+events run at their sim times (setpoints, faults through the same code as `fma inject`,
+service calls, parameter changes); at `duration` the graph is stopped and the metrics are
+computed from the bag into `<bag>-summary.json` (also printed). See
+`fma_sim.cli.scenario_file` for the format and `config/scenarios/` for examples.
+"""
+from __future__ import annotations
+
+import argparse
+import heapq
+import importlib
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from datetime import datetime
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from fma_sim.cli import faults as fl
+from fma_sim.cli import scenario_metrics
+from fma_sim.cli.errors import CliError
+from fma_sim.cli.scenario_file import Scenario, ScenarioEvent, load_scenario
+
+EXIT_FAILED = 1
+PLAN_LEAD = 0.5      # sim seconds between reading a fault's parameters and starting it
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser('scenario', help='run a scenario: launch + timed events + '
+                              'recording + metrics JSON',
+                              description=__doc__.split('\n\n')[1].replace('\n', ' '))
+    sub = p.add_subparsers(title='actions', metavar='<action>')
+    r = sub.add_parser('run', help='run a scenario file')
+    r.add_argument('file', type=Path, help='scenario file, e.g. config/scenarios/'
+                   'hover_mocap_dropout.yaml')
+    r.add_argument('-o', '--output', type=Path, metavar='DIR',
+                   help='bag directory (default out/scenarios/<name>-<timestamp>)')
+    r.add_argument('--quiet', action='store_true', help="don't echo the nodes' output")
+    r.set_defaults(func=run)
+    c = sub.add_parser('check', help='validate a scenario file without running it')
+    c.add_argument('file', type=Path)
+    c.set_defaults(func=check)
+    p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
+
+
+def check(args: argparse.Namespace) -> int:
+    s = load_scenario(args.file)
+    for m in s.metrics:
+        try:
+            scenario_metrics.resolve(m['metric'])
+        except ValueError as exc:
+            raise CliError(f'{s.path}: {exc}') from None
+    print(f'{s.path}: ok: {len(s.events)} events over {s.duration:g} s, '
+          f'{len(s.metrics)} metrics, launch {s.launch}')
+    return 0
+
+
+def _absolute(paths: Any, base: Path) -> Any:
+    if isinstance(paths, list):
+        return [str((base / p).resolve()) for p in paths]
+    return paths
+
+
+def launch_file_for(s: Scenario, output: Path, tmp: Path) -> Path:
+    """The scenario's launch file with absolute params paths and the recording set."""
+    data = yaml.safe_load(s.launch.read_text()) or {}
+    base = s.launch.parent
+    data['params'] = _absolute(data.get('params', []), base)
+    for node in data.get('nodes') or []:
+        if isinstance(node, dict) and 'params' in node:
+            node['params'] = _absolute(node['params'], base)
+    data['record'] = {'output': str(output.resolve()),
+                      'topics': list(s.record_topics) or 'all', 'exclude': s.record_exclude}
+    data['timeout'] = s.timeout
+    path = tmp / f'{s.name}.launch.yaml'
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+class _LaunchProcess:
+    """`fma launch` as a child; its output is echoed and watched for the ready line."""
+
+    def __init__(self, launch_file: Path, quiet: bool) -> None:
+        fma = Path(sys.executable).parent / 'fma'
+        self.proc = subprocess.Popen([str(fma), 'launch', str(launch_file)] +
+                                     (['--quiet'] if quiet else []),
+                                     stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                     env=dict(os.environ), start_new_session=True)
+        self.ready = threading.Event()
+        self.lines: list[str] = []
+        threading.Thread(target=self._pump, daemon=True).start()
+
+    def _pump(self) -> None:
+        for line in self.proc.stdout:
+            self.lines.append(line)
+            sys.stdout.write(line)
+            if line.startswith('[fma launch] all ') and ' ready in ' in line:
+                self.ready.set()
+
+    def wait_ready(self, timeout: float) -> None:
+        end = time.monotonic() + timeout
+        while not self.ready.wait(0.1):
+            if self.proc.poll() is not None or time.monotonic() > end:
+                self.stop()
+                raise CliError('the scenario graph did not come up:\n' +
+                               ''.join(self.lines[-20:]), EXIT_FAILED)
+
+    def stop(self, timeout: float = 40.0) -> int:
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+            try:
+                self.proc.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                os.killpg(self.proc.pid, signal.SIGKILL)
+                self.proc.wait(timeout=5)
+        return self.proc.returncode
+
+
+class Timeline:
+    """Runs the scenario events on the graph client at their sim times."""
+
+    def __init__(self, client, s: Scenario) -> None:
+        from geometry_msgs.msg import PoseStamped  # noqa: F401 (rclpy side)
+        from fma_msgs_py import topics
+
+        self.client, self.s = client, s
+        self.log: list[dict] = []
+        self.setpoint_pubs = {}
+        for e in s.events:
+            if e.kind == 'setpoint' and e.spec['vehicle'] not in self.setpoint_pubs:
+                self.setpoint_pubs[e.spec['vehicle']] = client.node.create_publisher(
+                    topics.message_class(topics.SETPOINT.msg_type),
+                    topics.SETPOINT.name(vehicle=e.spec['vehicle']),
+                    topics.qos_profile(topics.SETPOINT.qos))
+
+    def _say(self, text: str) -> None:
+        print(f'[scenario] t = {self.client.now():7.3f} s  {text}', flush=True)
+
+    def _setpoint(self, spec: dict) -> None:
+        from fma_msgs_py.conversions import pose_stamped
+        yaw = float(spec['yaw'])
+        pub = self.setpoint_pubs[spec['vehicle']]
+        end = time.monotonic() + 5.0
+        while pub.get_subscription_count() == 0 and time.monotonic() < end:
+            self.client.spin_for(0.02)
+        pub.publish(pose_stamped(self.client.now(), spec['position'],
+                                 [0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)]))
+
+    def _service(self, spec: dict) -> str:
+        package, kind, name = str(spec['type']).split('/')
+        srv = getattr(importlib.import_module(f'{package}.{kind}'), name)
+        request = srv.Request()
+        for key, value in (spec.get('request') or {}).items():
+            setattr(request, key, value)
+        cli = self.client.node.create_client(srv, spec['name'])
+        if not cli.wait_for_service(timeout_sec=10.0):
+            raise CliError(f'service {spec["name"]} not available')
+        reply = self.client._call(cli, request, f'service {spec["name"]}')
+        return str(getattr(reply, 'message', '') or getattr(reply, 'success', ''))
+
+    def run(self) -> None:
+        """Every event at its time; a fault is planned (its owner's parameters read)
+        :data:`PLAN_LEAD` s ahead so that it starts on time."""
+        from fma_sim.cli.inject import end_fault, start_fault
+
+        queue: list[tuple[float, int, str, Any, Any]] = []
+        for i, e in enumerate(self.s.events):
+            step = 'plan' if e.kind == 'fault' else 'start'
+            heapq.heappush(queue, (max(e.at - PLAN_LEAD, 0.0) if step == 'plan' else e.at,
+                                   i, step, e, None))
+        n = len(queue)
+        while queue:
+            at, _, what, e, fault = heapq.heappop(queue)
+            self.client.sleep_until(at)
+            if what == 'plan':
+                try:
+                    fault = self._plan(e)
+                except (CliError, fl.FaultError) as exc:
+                    self._record({'at': e.at, 'event': e.label(), 'ok': False,
+                                  'error': str(exc)})
+                    continue
+                n += 1
+                heapq.heappush(queue, (e.at, n, 'start', e, fault))
+                continue
+            entry = {'at': round(at, 4)}
+            try:
+                if what == 'end':
+                    entry['event'] = f'fault {fault.name} end'
+                    end_fault(self.client, fault, source='scenario')
+                else:
+                    entry['event'] = e.label()
+                    if e.kind == 'setpoint':
+                        self._setpoint(e.spec)
+                    elif e.kind == 'param':
+                        self.client.set_parameters(e.spec['node'],
+                                                   {e.spec['name']: e.spec['value']})
+                    elif e.kind == 'service':
+                        entry['reply'] = self._service(e.spec)
+                    else:
+                        start_fault(self.client, fault, e.spec.get('duration'),
+                                    source='scenario')
+                        if e.spec.get('duration') is not None:
+                            n += 1
+                            heapq.heappush(queue, (at + e.spec['duration'], n, 'end', e, fault))
+                entry['ok'] = True
+            except (CliError, fl.FaultError, ValueError, TypeError, AttributeError) as exc:
+                entry.update(ok=False, error=str(exc))
+            entry['applied_s'] = round(self.client.now(), 4)
+            self._record(entry)
+
+    def _record(self, entry: dict) -> None:
+        self._say(f'{entry["event"]}' + ('' if entry['ok'] else f'  FAILED: {entry["error"]}'))
+        self.log.append(entry)
+
+    def _plan(self, e: ScenarioEvent) -> fl.Fault:
+        name = e.spec['fault']
+        node = fl.FAULTS[name][0]
+        self.client.prepare(node)
+        current = self.client.get_parameters(node, fl.READS[node])
+        props = e.spec.get('props')
+        return fl.plan_fault(name, current, vehicles=e.spec.get('vehicle'),
+                             probability=e.spec.get('probability'),
+                             channel=e.spec.get('channel', 'command'),
+                             props=[int(p) for p in props] if props else None)
+
+
+def run(args: argparse.Namespace) -> int:
+    s = load_scenario(args.file)
+    for m in s.metrics:
+        try:
+            scenario_metrics.resolve(m['metric'])
+        except ValueError as exc:
+            raise CliError(f'{s.path}: {exc}') from None
+    stamp = datetime.now().strftime('%Y%m%d-%H%M%S')
+    output = args.output or Path('out/scenarios') / f'{s.name}-{stamp}'
+    if output.exists():
+        raise CliError(f'bag output {output} exists already (bags are never overwritten)')
+    output.parent.mkdir(parents=True, exist_ok=True)
+    from fma_sim.cli.param_client import GraphClient
+
+    started = time.monotonic()
+    with tempfile.TemporaryDirectory(prefix='fma_scenario_') as tmp:
+        graph = _LaunchProcess(launch_file_for(s, output, Path(tmp)), args.quiet)
+        log: list[dict] = []
+        try:
+            graph.wait_ready(timeout=120.0)
+            with GraphClient('fma_scenario') as client:
+                if not client.wait_for_clock(timeout=30.0):
+                    raise CliError('no /clock from the scenario graph within 30 s', EXIT_FAILED)
+                timeline = Timeline(client, s)
+                print(f'[scenario] {s.name}: {len(s.events)} events over {s.duration:g} s of '
+                      f'sim time', flush=True)
+                try:
+                    timeline.run()
+                    client.sleep_until(s.duration)
+                finally:
+                    log = timeline.log
+                    client.flush_events(timeout=1.0)
+        finally:
+            code = graph.stop()
+    wall = time.monotonic() - started
+    summary = {'scenario': s.name, 'file': str(s.path), 'description': s.description,
+               'bag': str(output), 'sim_duration_s': s.duration, 'wall_s': round(wall, 2),
+               'launch_exit': code, 'events': log,
+               'metrics': scenario_metrics.compute(output, list(s.metrics))
+               if (output / 'metadata.yaml').is_file() else []}
+    path = output.parent / f'{output.name}-summary.json'
+    path.write_text(json.dumps(summary, indent=2))
+    print(json.dumps(summary, indent=2))
+    print(f'summary: {path}')
+    ok = code in (0, 130) and all(e['ok'] for e in log)
+    return 0 if ok else EXIT_FAILED
