@@ -86,13 +86,15 @@ class Playback:
             if (exclude and exclude.search(name)) or name in options.skip:
                 continue
             self.topics[name] = options.remap.get(name, name)
-        first = [f.start_ns for f in (source.recovery.files if source.recovery else []) if
-                 f.start_ns is not None]
+        scans = [f for f in (source.scan_results if source.scanned else [])
+                 if f.start_ns is not None]
         meta = source.metadata or {}
-        self.start_ns = min(first) if first else \
-            int(meta.get('starting_time', {}).get('nanoseconds_since_epoch', 0))
-        self.duration_ns = int(meta.get('duration', {}).get('nanoseconds', 0)) if not first else \
-            max(f.end_ns for f in source.recovery.files if f.end_ns is not None) - self.start_ns
+        if scans:
+            self.start_ns = min(f.start_ns for f in scans)
+            self.duration_ns = max(f.end_ns for f in scans) - self.start_ns
+        else:
+            self.start_ns = int(meta.get('starting_time', {}).get('nanoseconds_since_epoch', 0))
+            self.duration_ns = int(meta.get('duration', {}).get('nanoseconds', 0))
 
     def bag_time_ns(self, elapsed_s: float) -> int:
         """Bag (log) time corresponding to ``elapsed_s`` wall seconds into the current pass."""

@@ -75,8 +75,8 @@ def bag_info(path: str | Path, verify: bool = False) -> BagInfo:
     topics = {name: TopicInfo(name, t.msgtype, t.count, list(t.offered_qos))
               for name, t in source.topics.items()}
     custom = {str(k): str(v) for k, v in (info.get('custom_data') or {}).items()}
-    if source.recovery is not None:
-        scans = [f for f in source.recovery.files if f.start_ns is not None]
+    if source.scanned:
+        scans = [f for f in source.scan_results if f.start_ns is not None]
         start = min((f.start_ns for f in scans), default=0)
         end = max((f.end_ns for f in scans), default=0)
         return BagInfo(path=source.path, version=int(info.get('version', 9)), storage='mcap',

@@ -87,13 +87,15 @@ class BagSource:
         self.path = Path(path)
         if not self.path.exists():
             raise BagError(f'{self.path}: no such bag')
-        if self.path.is_file():
+        self.single_file = self.path.is_file()
+        if self.single_file and self.path.suffix != '.mcap':
             raise BagError(f'{self.path}: a bag is a directory (with metadata.yaml and .mcap '
-                           f'files), not a file')
-        self.metadata = read_metadata(self.path)
+                           f'files) or one .mcap file')
+        self.metadata = None if self.single_file else read_metadata(self.path)
         self.topics: dict[str, SourceTopic] = {}
         self.recovery: Recovery | None = None
-        files = self._files()
+        self.scanned = False                # read by scanning (no usable metadata/index)
+        files = [self.path] if self.single_file else self._files()
         for f in files:
             try:
                 check_magic(f)
@@ -102,7 +104,7 @@ class BagSource:
         incomplete = self.metadata is None or \
             str((self.metadata.get('custom_data') or {}).get(INCOMPLETE, '')) == 'true'
         if incomplete or not all(has_footer(f) for f in files):
-            self._recover(files)
+            self._scan(files)
         else:
             self._files_list = files
             for entry in self.metadata.get('topics_with_message_count') or []:
@@ -143,10 +145,10 @@ class BagSource:
                            f'no .mcap file)')
         return found
 
-    def _recover(self, files: list[Path]) -> None:
-        scans = []
-        for f in files:
-            scans.append(scan_file(f))
+    def _scan(self, files: list[Path]) -> None:
+        """Read the topics by scanning; an unfinished file or checkpoint makes a recovery."""
+        scans = [scan_file(f) for f in files]
+        self.scanned = True
         checkpoint = None if self.metadata is None else int(self.metadata.get('message_count', 0))
         qos_by_topic: dict[str, list[dict]] = {}
         for entry in (self.metadata or {}).get('topics_with_message_count') or []:
@@ -160,8 +162,10 @@ class BagSource:
         end = None if self.metadata is None else (
             int(self.metadata.get('starting_time', {}).get('nanoseconds_since_epoch', 0))
             + int(self.metadata.get('duration', {}).get('nanoseconds', 0)))
-        self.recovery = Recovery(scans, checkpoint, end)
         self._files_list = files
+        self.scan_results = scans
+        unfinished = any(not f.complete for f in scans) or self.metadata is not None
+        self.recovery = Recovery(scans, checkpoint, end) if unfinished else None
 
     @property
     def files(self) -> list[Path]:
@@ -173,7 +177,7 @@ class BagSource:
     def messages(self, topics: Iterable[str] | None = None) -> Iterator[tuple[str, int, bytes]]:
         """``(topic, log_time_ns, cdr bytes)`` in log-time order (per file when recovered)."""
         wanted = None if topics is None else set(topics)
-        if self.recovery is not None:
+        if self.scanned:
             for f in self._files_list:
                 items = [m for m in scan_file(f, messages=True)
                          if wanted is None or m[0] in wanted]
