@@ -87,6 +87,9 @@ REFERENCE = TopicSpec('/{vehicle}/controller/reference', 'nav_msgs/msg/Odometry'
                       50.0, 'reference state the controller is tracking right now')
 COMMAND = TopicSpec('/{vehicle}/cmd', 'sensor_msgs/msg/Joy', QosKind.COMMAND, 50.0,
                     'offboard command (thrust, body rates, flags) into the radio')
+NOMINAL_COMMAND = TopicSpec('/{vehicle}/nominal/cmd', 'sensor_msgs/msg/Joy', QosKind.COMMAND, 50.0,
+                            'normal controller output when a relaxed_hover node sits in front of '
+                            'the radio (it forwards it to /<v>/cmd until a propeller is lost)')
 RADIO_COMMAND = TopicSpec('/{vehicle}/radio/cmd', 'sensor_msgs/msg/Joy', QosKind.COMMAND, 50.0,
                           'command as delivered to the vehicle by the radio')
 ONBOARD_COMMAND = TopicSpec('/{vehicle}/onboard/cmd', 'sensor_msgs/msg/Joy', QosKind.COMMAND, 800.0,
@@ -103,7 +106,7 @@ EVENTS = TopicSpec('/fma/events', 'diagnostic_msgs/msg/DiagnosticArray', QosKind
 
 ALL_TOPICS: tuple[TopicSpec, ...] = (
     CLOCK, TRUTH_ODOM, IMU, ROTORS, MOCAP_POSE, MOCAP_POINT, ESTIMATE_ODOM, SETPOINT, TRAJECTORY,
-    REFERENCE, COMMAND, RADIO_COMMAND, ONBOARD_COMMAND, RADIO_DATA, FAILSAFE_STATE, DIAGNOSTICS,
+    REFERENCE, COMMAND, NOMINAL_COMMAND, RADIO_COMMAND, ONBOARD_COMMAND, RADIO_DATA, FAILSAFE_STATE, DIAGNOSTICS,
     EVENTS,
 )
 

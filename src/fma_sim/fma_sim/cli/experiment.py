@@ -10,6 +10,7 @@ import importlib
 
 EXPERIMENTS = {
     'blind-hover': 'fma_failsafe.experiments.blind_hover',
+    'relaxed-hover': 'fma_failsafe.experiments.relaxed_hover',
 }
 
 

@@ -164,6 +164,19 @@ class ArenaSimulation:
         self.data.qvel[v.qvel] = 0.0
         mujoco.mj_forward(self.model, self.data)
 
+    def set_state(self, name: str, position, quaternion_xyzw, velocity=(0.0, 0.0, 0.0),
+                  angular_velocity=(0.0, 0.0, 0.0), rotor_speeds=None) -> None:
+        """Put a vehicle in a given motion (world velocity, body rates, body-relative rotor
+        speeds) - for experiments that start in flight, e.g. at a relaxed hover."""
+        v = self._vehicle(name)
+        x, y, z, w = (float(a) for a in quaternion_xyzw)
+        self.data.qpos[v.qpos] = [*position, w, x, y, z]
+        self.data.qvel[v.qvel] = [*velocity, *angular_velocity]
+        if rotor_speeds is not None:
+            v.propulsion.speeds = np.asarray(rotor_speeds, dtype=float) * v.propulsion.working
+        mujoco.mj_forward(self.model, self.data)
+        self._read_imu(v)
+
     # --- stepping -------------------------------------------------------------------------
     def _read_imu(self, v: _Vehicle) -> None:
         s = self.data.sensordata

@@ -1,0 +1,226 @@
+"""relaxed_hover: propeller-loss failsafe of one vehicle (P3): detector, command mux, position loop.
+
+Sits between the normal controller and the radio: the controller publishes on
+``/<v>/nominal/cmd`` (launch remap, see config/launch/relaxed_hover.yaml) and this node forwards
+every command unchanged to ``/<v>/cmd`` while the vehicle is healthy. The detector
+(:mod:`fma_failsafe.core.failure_detector`, motor loads on ``/<v>/rotors``) latches the lost
+propellers; from then on the node stops forwarding and sends relaxed-hover commands instead
+(``buttons[2] = 1``; axes f_Sigma/m, n_des^E, the estimate's attitude; lost-propeller mask), from
+the position loop (:mod:`fma_failsafe.core.position_loop`, omega_n 1.5, zeta 0.7, averaged over
+one rotation) on ``/<v>/estimate/odom``, holding the controller's last reference (or, without
+one, the position at detection). The vehicle's firmware runs the attitude LQR on board. Events
+``relaxed_hover/engaged`` on ``/fma/events``; state on ``/<v>/failsafe/state`` (10 Hz).
+"""
+from __future__ import annotations
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from sensor_msgs.msg import JointState, Joy
+
+from fma_failsafe.core.failure_detector import DetectorParams, PropellerLossDetector
+from fma_failsafe.core.hover_solution import all_failure_sets
+from fma_failsafe.core.multicopter import Multicopter
+from fma_failsafe.core.position_loop import PositionLoopParams, RelaxedHoverPositionLoop
+from fma_failsafe.core.relaxed_hover_design import RelaxedHoverPlanner
+from fma_msgs_py import topics
+from fma_msgs_py.config import ConfigError, load_world
+from fma_msgs_py.conversions import (MessageError, command_to_joy, event_to_msg,
+                                     odometry_to_state, time_msg)
+from fma_msgs_py.node_process import ParameterError, declare, run_node
+from fma_msgs_py.records import ArenaEvent, RadioCommand, RelaxedHoverCommand
+
+
+class RelaxedHoverNode(Node):
+    def __init__(self) -> None:
+        super().__init__('relaxed_hover')
+        self.vehicle = declare(self, 'vehicle', 'cf1', 'vehicle to protect')
+        world_file = declare(self, 'world_file', 'config/worlds/single.yaml',
+                             'world file: the vehicle model (mass, inertia, propellers)')
+        rate_hz = declare(self, 'rate_hz', 50.0, 'relaxed-hover command rate (Hz, sim time)',
+                          minimum=1.0, maximum=500.0)
+        d, dp = PositionLoopParams(), DetectorParams()
+        self.loop_params = PositionLoopParams(
+            natural_frequency=declare(self, 'natural_frequency', d.natural_frequency,
+                                      'position loop omega_n (rad/s, P3: 1.5)', minimum=0.05),
+            damping_ratio=declare(self, 'damping_ratio', d.damping_ratio,
+                                  'position loop zeta (P3: 0.7)', minimum=0.05),
+            averaging=declare(self, 'averaging', d.averaging,
+                              'feed back position/velocity averaged over one rotation'),
+            max_accel=declare(self, 'max_accel', d.max_accel,
+                              'norm limit of the desired acceleration (m/s^2)', minimum=0.1),
+            integral_gain=declare(self, 'integral_gain', d.integral_gain,
+                                  'integral gain on the position error (1/s^3), 0 = off',
+                                  minimum=0.0),
+            integral_band=declare(self, 'integral_band', d.integral_band,
+                                  'error clip before integrating (m)', minimum=0.0),
+            max_integral_accel=declare(self, 'max_integral_accel', d.max_integral_accel,
+                                       'clamp of the integral acceleration (m/s^2)', minimum=0.0))
+        det = DetectorParams(
+            load_threshold=declare(self, 'load_threshold', dp.load_threshold,
+                                   'motor load (N) below which a flying propeller counts as lost',
+                                   minimum=0.0),
+            persistence=declare(self, 'persistence', dp.persistence,
+                                'consecutive low-load samples (200 Hz) before declaring a loss',
+                                minimum=1),
+            flying_fraction=declare(self, 'flying_fraction', dp.flying_fraction,
+                                    'total load / weight above which the vehicle is flying',
+                                    minimum=0.0, maximum=1.0))
+        precompute = declare(self, 'precompute', True,
+                             'solve the hover solutions of every 1-3 propeller loss at start-up')
+        try:
+            world = load_world(world_file)
+            model = world.vehicle(self.vehicle).model
+        except ConfigError as exc:
+            raise ParameterError(f'parameter relaxed_hover.world_file: {exc}') from None
+        self.vehicle_model = Multicopter.from_vehicle_model(model, gravity=world.gravity)
+        self.planner = RelaxedHoverPlanner(self.vehicle_model)
+        if precompute:
+            n = self.vehicle_model.num_propellers
+            for failed in all_failure_sets(n, n - 1):
+                try:
+                    self.planner.design(failed)
+                except ValueError as exc:
+                    self.get_logger().warning(f'no relaxed hover for lost {list(failed)}: {exc}')
+        self.detector = PropellerLossDetector(self.vehicle_model.num_propellers,
+                                              model.mass * world.gravity, det)
+        self.loop: RelaxedHoverPositionLoop | None = None
+        self.target: np.ndarray | None = None
+        self.estimate = None
+        self.reference: tuple[float, np.ndarray] | None = None
+        self.forwarded = 0
+
+        names = {s: s.name(vehicle=self.vehicle) for s in
+                 (topics.COMMAND, topics.NOMINAL_COMMAND, topics.ESTIMATE_ODOM, topics.ROTORS,
+                  topics.REFERENCE, topics.FAILSAFE_STATE)}
+
+        def qos(spec: topics.TopicSpec):
+            return topics.qos_profile(spec.qos)
+
+        self.cmd_pub = self.create_publisher(Joy, names[topics.COMMAND], qos(topics.COMMAND))
+        self.state_pub = self.create_publisher(DiagnosticArray, names[topics.FAILSAFE_STATE],
+                                               qos(topics.FAILSAFE_STATE))
+        self.event_pub = self.create_publisher(DiagnosticArray, topics.EVENTS.name(),
+                                               qos(topics.EVENTS))
+        self.create_subscription(Joy, names[topics.NOMINAL_COMMAND], self._on_nominal,
+                                 qos(topics.NOMINAL_COMMAND))
+        self.create_subscription(Odometry, names[topics.ESTIMATE_ODOM], self._on_estimate,
+                                 qos(topics.ESTIMATE_ODOM))
+        self.create_subscription(JointState, names[topics.ROTORS], self._on_rotors,
+                                 qos(topics.ROTORS))
+        self.create_subscription(Odometry, names[topics.REFERENCE], self._on_reference,
+                                 qos(topics.REFERENCE))
+        self.create_timer(1.0 / rate_hz, self._tick)
+        self.create_timer(0.1, self._publish_state)
+        self.get_logger().info(f'relaxed_hover: guarding {self.vehicle} ({model.name}), '
+                               f'forwarding {names[topics.NOMINAL_COMMAND]} -> '
+                               f'{names[topics.COMMAND]}')
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    @property
+    def engaged(self) -> bool:
+        return self.loop is not None
+
+    # --- inputs ---------------------------------------------------------------------------
+    def _on_nominal(self, msg: Joy) -> None:
+        if not self.engaged:
+            self.cmd_pub.publish(msg)
+            self.forwarded += 1
+
+    def _on_estimate(self, msg: Odometry) -> None:
+        try:
+            state = odometry_to_state(msg)
+        except MessageError as exc:
+            self.get_logger().warning(f'ignoring estimate: {exc}', throttle_duration_sec=2.0)
+            return
+        self.estimate = state
+        if self.loop is not None:
+            self.loop.add_estimate(state.stamp, state.position, state.velocity)
+
+    def _on_reference(self, msg: Odometry) -> None:
+        p = msg.pose.pose.position
+        self.reference = (self._now(), np.array([p.x, p.y, p.z]))
+
+    def _on_rotors(self, msg: JointState) -> None:
+        try:
+            grew = self.detector.update(self._now(), list(msg.effort))
+        except ValueError as exc:
+            self.get_logger().warning(f'ignoring rotor state: {exc}', throttle_duration_sec=2.0)
+            return
+        if grew:
+            self._engage()
+
+    # --- switching ------------------------------------------------------------------------
+    def _engage(self) -> None:
+        failed = self.detector.failed
+        now = self._now()
+        try:
+            design = self.planner.design(failed)
+        except ValueError as exc:
+            self.get_logger().error(f'lost propellers {list(failed)}: no relaxed hover ({exc})')
+            return
+        sol = design.model.solution
+        first = self.loop is None
+        self.loop = RelaxedHoverPositionLoop(self.loop_params, sol.period, sol.thrust_axis_cosine)
+        if self.estimate is not None:
+            self.loop.add_estimate(self.estimate.stamp, self.estimate.position,
+                                   self.estimate.velocity)
+        if first:
+            fresh_ref = self.reference is not None and now - self.reference[0] < 0.5
+            if fresh_ref:
+                self.target = self.reference[1].copy()
+            elif self.estimate is not None:
+                self.target = self.estimate.position.copy()
+        text = ','.join(map(str, failed))
+        self.get_logger().warning(
+            f'{self.vehicle}: lost propellers {text}: relaxed hover (omega '
+            f'{np.round(sol.omega, 2).tolist()} rad/s, {sol.power:.1f} W), holding '
+            f'{None if self.target is None else np.round(self.target, 3).tolist()}')
+        self.event_pub.publish(event_to_msg(ArenaEvent(
+            stamp=now, source='relaxed_hover', kind='engaged', body=self.vehicle, level=2,
+            message=f'{self.vehicle}: lost propellers {text}, relaxed hover',
+            values={'failed': text, 'spin_rate': f'{sol.spin_rate:.3f}',
+                    'power_w': f'{sol.power:.2f}'})))
+        self._tick()
+
+    # --- output ---------------------------------------------------------------------------
+    def _tick(self) -> None:
+        if self.loop is None or self.estimate is None:
+            return
+        if self.target is None:
+            self.target = self.estimate.position.copy()
+        accel, n_des = self.loop.command(self._now(), self.target)
+        est = self.estimate
+        self.cmd_pub.publish(command_to_joy(RadioCommand(
+            stamp=est.stamp, thrust=float(accel), rates=(0.0, 0.0, 0.0),
+            relaxed_hover=RelaxedHoverCommand(
+                failed=self.detector.failed, direction=tuple(float(v) for v in n_des),
+                attitude=tuple(float(q) for q in est.quaternion)))))
+
+    def _publish_state(self) -> None:
+        now = self._now()
+        status = DiagnosticStatus(level=bytes([2 if self.engaged else 0]),
+                                  name='relaxed_hover', hardware_id=self.vehicle,
+                                  message='relaxed hover' if self.engaged else 'monitoring')
+        values = {'mode': 'relaxed_hover' if self.engaged else 'monitoring',
+                  'failed': ','.join(map(str, self.detector.failed)) or 'none',
+                  'forwarded_commands': str(self.forwarded)}
+        if self.detector.detected_at is not None:
+            values['detected_at'] = f'{self.detector.detected_at:.4f}'
+        if self.target is not None:
+            values['target'] = ','.join(f'{v:.3f}' for v in self.target)
+        status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = time_msg(now)
+        self.state_pub.publish(msg)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(RelaxedHoverNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
