@@ -135,6 +135,12 @@ def compose_rodrigues(a: ArrayLike, b: ArrayLike) -> Array:
     maps a whole particle or sigma-point set at once (used for (5.45), (5.65), (5.76))."""
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
+    if a.ndim == 1 and b.ndim == 1:                      # single vectors: float fast path
+        ax, ay, az = a.tolist()
+        bx, by, bz = b.tolist()
+        k = 1.0 / (1.0 - ax * bx - ay * by - az * bz)
+        return np.array([(ax + bx + ay * bz - az * by) * k, (ay + by + az * bx - ax * bz) * k,
+                         (az + bz + ax * by - ay * bx) * k])
     num = a + b + np.cross(a, b)
     den = 1.0 - np.einsum('...i,...i->...', a, b)
     return num / den[..., None]

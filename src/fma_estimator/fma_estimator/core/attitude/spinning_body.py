@@ -72,6 +72,17 @@ class SpinningBodyProcess(ProcessModel):
     def noise(self, x: Array, R_ref: Array, u: float) -> Array:
         return np.diag([self.q] * 3 + [0.0] * 3)
 
+    def linearize(self, x: Array, R_ref: Array, u: float) -> tuple[Array, Array, Array]:
+        """Fast path at ``delta = 0``: ``F_dd = I - S(b) + b b^T``, ``F_dw = J(omega dt) dt``."""
+        if x[3] != 0.0 or x[4] != 0.0 or x[5] != 0.0:
+            return super().linearize(x, R_ref, u)
+        v = x[:3] * u
+        b = rodrigues_from_rotvec(v)
+        F = np.eye(6)
+        F[3:, 3:] += np.outer(b, b) - skew(b)
+        F[3:, :3] = _rodrigues_step_jacobian(v) * u
+        return np.concatenate([x[:3], b]), F, self.noise(x, R_ref, u)
+
 
 class DirectionMeasurement(MeasurementModel):
     """A known world direction seen in the body frame: ``h = rot(delta)^T R_ref^T u``."""
@@ -106,6 +117,15 @@ class DirectionMeasurement(MeasurementModel):
     def noise(self, x: Array, R_ref: Array) -> Array:
         return self.var * np.eye(3)
 
+    def linearize(self, x: Array, R_ref: Array) -> tuple[Array, Array, Array]:
+        """Fast path at ``delta = 0``: ``h = w``, ``H = [0, 2 S(w)]`` with ``w = R_ref^T u``."""
+        if x[-3] != 0.0 or x[-2] != 0.0 or x[-1] != 0.0:
+            return super().linearize(x, R_ref)
+        w = R_ref.T @ self.u
+        H = np.zeros((3, x.size))
+        H[:, -3:] = 2.0 * skew(w)
+        return w, H, self.noise(x, R_ref)
+
 
 @dataclass(frozen=True)
 class SpinningScenario:
@@ -113,7 +133,7 @@ class SpinningScenario:
 
     dt: float = 0.02
     steps: int = 150
-    rate_mean: tuple[float, float, float] = (1.0, -2.0, 4.0)     # rad/s, initial true rate mean
+    rate_mean: tuple[float, float, float] = (2.0, -4.0, 8.0)     # rad/s (9.2 rad/s, ~1.5 rev/s)
     rate_sd0: float = 0.1                                        # rad/s, initial rate uncertainty
     attitude_sd0: float = 0.05                                   # rad, initial attitude uncertainty
     rate_noise_sd: float = 0.02                                  # rad/s per step (random walk)
