@@ -280,8 +280,9 @@ def generate(p0: ArrayLike, v0: ArrayLike, a0: ArrayLike, T: ArrayLike,
     g = np.asarray(gravity, dtype=float)
     if g.shape != (3,) or not np.all(np.isfinite(g)):
         raise ValueError(f'gravity: expected 3 finite values, got {gravity!r}')
-    full = [np.ascontiguousarray(np.broadcast_to(a, (n, 3))) for a in (p0a, v0a, a0a, *ends)]
-    Tn = np.ascontiguousarray(np.broadcast_to(Ta, (n,)))
+    full = [np.require(np.broadcast_to(a, (n, 3)), float, ['C', 'W'])    # writeable: one
+            for a in (p0a, v0a, a0a, *ends)]                              # kernel signature
+    Tn = np.require(np.broadcast_to(Ta, (n,)), float, ['C', 'W'])
     if kernels.use_numba(backend):
         alpha, beta, gamma, cost = kernels.generate(*full[:3], Tn, *full[3:])
     else:
