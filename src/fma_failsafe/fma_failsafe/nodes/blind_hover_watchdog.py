@@ -167,9 +167,12 @@ class BlindHoverWatchdogNode(Node):
                 stamp=tr.time, source='blind_hover', kind=tr.new.value.lower(), body=self.vehicle,
                 level=level, message=tr.reason,
                 values={'from': tr.old.value, 'to': tr.new.value, 'reason': tr.reason})))
-            log = self.get_logger().info if tr.new is Mode.NORMAL else self.get_logger().warn
-            log(f'{self.vehicle}: {tr.old.value} -> {tr.new.value} at {tr.time:.4f} s: '
-                f'{tr.reason}')
+            text = f'{self.vehicle}: {tr.old.value} -> {tr.new.value} at {tr.time:.4f} s: ' \
+                f'{tr.reason}'
+            if tr.new is Mode.NORMAL:       # rclpy: one severity per logging call site
+                self.get_logger().info(text)
+            else:
+                self.get_logger().warn(text)
         for text in self.core.calibrator.events:
             self.get_logger().info(f'{self.vehicle}: {text}')
         self.core.calibrator.events.clear()
