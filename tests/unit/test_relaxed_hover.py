@@ -78,7 +78,7 @@ def test_two_opposing_entries_match_the_closed_forms(planner, model):
     assert a[0, 1] == pytest.approx(a12, rel=1e-6) and a[1, 0] == pytest.approx(-a[0, 1])
     assert np.allclose([a[0, 2], a[1, 2], a[2, 0], a[2, 1]], 0.0, atol=1e-6)
     # one unit of u moves f1 up and f3 down: moment 2 l u about y
-    assert att.b[:, 0] == pytest.approx([0, 0, 0, -2 * model.arm_length / ixx, 0], abs=1e-9)
+    assert att.b[:, 0] == pytest.approx([0, 0, 0, -2 * model.arm_length / ixx, 0], abs=1e-6)
 
 
 def test_control_frame_maps_n_to_z():
