@@ -54,6 +54,10 @@ def test_model_jacobians_against_finite_differences():
     xp, F, Q = ip.linearize(x9, R0, u)
     assert np.allclose(xp, ip.step(x9, R0, u))
     assert np.allclose(F, numerical_jacobian(lambda x: ip.step(x, R0, u), x9), atol=1e-7)
+    X = x9 + 0.1 * np.random.default_rng(0).standard_normal((4, 9))
+    assert np.allclose(ip.step_points(X, R0, u), [ip.step(xx, R0, u) for xx in X])
+    assert np.allclose(ip.linearize(X[0], R0, u)[1], numerical_jacobian(lambda x: ip.step(x, R0, u), X[0]),
+                       atol=1e-6)                                              # delta != 0: numerical fallback
     rm = RangeMeasurement([1.0, -1.0, 0.5], 0.1, 9)
     r, H, var = rm.linearize(x9, R0)
     assert np.isclose(r, rm.predict(x9, R0)[0]) and var == pytest.approx(0.01)

@@ -85,13 +85,16 @@ class EKFA:
 
     # ---------------------------------------------------------------- steps
     def predict(self, model: ProcessModel, u: Any = None, reset: bool = True) -> None:
-        """Step 1 (5.85)-(5.90), then (unless ``reset=False``) the prediction reset, Step 2."""
+        """Step 1 (5.85)-(5.90), then (unless ``reset=False``) the prediction reset, Step 2.
+
+        ``model.linearize`` must return a state array the filter may keep (not a buffer the
+        model reuses); ``F`` and ``Q`` may be reused buffers."""
         x_p, F, Q = model.linearize(self.x, self.R_ref, u)
         P = F @ self.P @ F.T
         P += Q
         P += P.T
         P *= 0.5
-        self.x = np.array(x_p, dtype=float)
+        self.x = x_p if type(x_p) is np.ndarray and x_p.dtype == np.float64 else np.array(x_p, dtype=float)
         self.P = P
         if reset:
             self.reset()

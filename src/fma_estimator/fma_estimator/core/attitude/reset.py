@@ -116,10 +116,21 @@ def unscented_reset_sigma_points(points: ArrayLike, settings: UnscentedResetSett
 def reset_unscented(x: ArrayLike, P: ArrayLike, R_ref: ArrayLike,
                     settings: UnscentedResetSettings = UnscentedResetSettings()) -> tuple[Array, Array, Array]:
     """Unscented full-state reset of a Gaussian ``(x, P)`` (§5.3): sigma points (5.58)-(5.59),
-    Procedure 2, then ``E_sigma`` / ``Var_sigma`` (5.60)-(5.61). Returns ``(x, P, R_ref)``."""
+    Procedure 2, then ``E_sigma`` / ``Var_sigma`` (5.60)-(5.61). Returns ``(x, P, R_ref)``.
+
+    The residual mean error Procedure 1 leaves (``<= e_min`` unless it ran out of passes) is
+    then moved into ``R_ref`` by Theorem 1, so the returned ``delta`` is exactly zero, the
+    invariant of EKF-A / UKF-A (§6.1), and models may linearise at ``delta = 0``."""
     pts, g = unscented_reset_sigma_points(generate_sigma_points(x, P), settings)
     mean = sigma_mean(pts)
-    return mean, sigma_cov(pts, mean), np.asarray(R_ref, dtype=float) @ _rot_floats(*g)
+    return clear_residual(mean, sigma_cov(pts, mean), np.asarray(R_ref, dtype=float) @ _rot_floats(*g))
+
+
+def clear_residual(x: Array, P: Array, R_ref: Array) -> tuple[Array, Array, Array]:
+    """First-order reset (5.54)-(5.57) of a small leftover attitude-error mean."""
+    if np.any(x[-3:] != 0.0):
+        return reset_first_order(x, P, R_ref)
+    return x, P, R_ref
 
 
 def reset(mode: ResetMode | str, x: ArrayLike, P: ArrayLike, R_ref: ArrayLike,

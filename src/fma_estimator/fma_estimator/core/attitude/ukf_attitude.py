@@ -9,7 +9,8 @@ to the predicted measurement covariance (5.119).
 
 ``reset_mode='unscented'`` (default) is the paper's UKF-A (Procedure 2 in both resets);
 ``'first_order'`` / ``'none'`` use Theorem 1 on the sigma-point mean and covariance instead
-(the mixed structures of §6.4).
+(the mixed structures of §6.4). The tiny mean error Procedure 1 leaves is cleared by
+Theorem 1 (``reset.clear_residual``), so ``delta_hat`` is exactly 0 between steps.
 """
 from __future__ import annotations
 
@@ -20,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .ekf_attitude import _validated_state
 from .models import MeasurementModel, ProcessModel
-from .reset import ResetMode, UnscentedResetSettings, reset_first_order, unscented_reset_sigma_points
+from .reset import ResetMode, UnscentedResetSettings, clear_residual, reset_first_order, unscented_reset_sigma_points
 from .rotations import _rot_floats, orthonormalize, rot
 from .sigma_points import generate_sigma_points, sigma_cov, sigma_cross_cov, sigma_mean
 
@@ -68,8 +69,8 @@ class UKFA:
     def _reset_gaussian(self) -> None:
         """Measurement reset (Step 4): fresh points of ``(x, P)``, reset, statistics."""
         pts = self._reset_points(generate_sigma_points(self.x, self.P))
-        self.x = sigma_mean(pts)
-        self.P = sigma_cov(pts, self.x)
+        x = sigma_mean(pts)
+        self.x, self.P, self.R_ref = clear_residual(x, sigma_cov(pts, x), self.R_ref)
         self._points = pts
 
     def _count_reset(self) -> None:
@@ -82,9 +83,9 @@ class UKFA:
         Q = model.noise(self.x, self.R_ref, u)
         X_p = np.asarray(model.step_points(generate_sigma_points(self.x, self.P), self.R_ref, u), dtype=float)
         X_q = self._reset_points(X_p)
-        self.x = sigma_mean(X_q)                                   # (5.113)
-        P = sigma_cov(X_q, self.x) + Q                             # (5.114)
-        self.P = 0.5 * (P + P.T)
+        x = sigma_mean(X_q)                                        # (5.113)
+        P = sigma_cov(X_q, x) + Q                                  # (5.114)
+        self.x, self.P, self.R_ref = clear_residual(x, 0.5 * (P + P.T), self.R_ref)
         self._points = X_q
 
     def update(self, model: MeasurementModel, z: ArrayLike, max_nis: float | None = None) -> bool:
