@@ -129,9 +129,11 @@ def cmd_reset_ensemble(args: argparse.Namespace) -> dict:
 
 def cmd_filters(args: argparse.Namespace) -> dict:
     sc = SpinningScenario(dt=args.dt, steps=args.steps)
-    res = run_monte_carlo(args.filters, sc, args.runs, seed=args.seed, progress=Progress('monte carlo runs', args.quiet))
-    out: dict = {'scenario': {'dt': sc.dt, 'steps': sc.steps, 'rate_mean': sc.rate_mean, 'sigmas': list(sc.sigmas),
-                              'attitude_sd0': sc.attitude_sd0, 'rate_sd0': sc.rate_sd0}, 'skip': args.skip, 'filters': {}}
+    res = run_monte_carlo(args.filters, sc, args.runs, seed=args.seed,
+                          progress=Progress('monte carlo runs', args.quiet))
+    scenario = {'dt': sc.dt, 'steps': sc.steps, 'rate_mean': sc.rate_mean, 'sigmas': list(sc.sigmas),
+                'attitude_sd0': sc.attitude_sd0, 'rate_sd0': sc.rate_sd0}
+    out: dict = {'scenario': scenario, 'runs': args.runs, 'skip': args.skip, 'filters': {}}
     plt = _figure()
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 7), sharex=False)
     t = np.arange(1, sc.steps + 1) * sc.dt

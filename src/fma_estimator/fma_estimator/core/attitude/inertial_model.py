@@ -42,6 +42,7 @@ class InertialProcess(ProcessModel):
         self.g = float(GRAVITY[2])
 
     def step(self, x: Array, R_ref: Array, u) -> Array:
+        """The Euler step of the module docstring at any ``delta`` (5.22)."""
         gyro, accel, dt = u
         out = np.empty(9)
         out[:3] = x[:3] + x[3:6] * dt
@@ -60,6 +61,7 @@ class InertialProcess(ProcessModel):
         return out
 
     def noise(self, x: Array, R_ref: Array, u) -> Array:
+        """``G Sigma_eta G^T`` (5.86) for per-sample gyro / accelerometer noise."""
         return self._Q
 
     def linearize(self, x: Array, R_ref: Array, u) -> tuple[Array, Array, Array]:

@@ -47,7 +47,8 @@ class MEKF(EKFA):
         super().__init__(x0, P0, R_ref0, reset_mode=ResetMode.NONE)
         self.rate_sign = 1.0 if rate_states == 'rate' else -1.0
 
-    def predict(self, dt: float, rate_noise_var: float = 0.0, gyro: ArrayLike | None = None) -> None:  # type: ignore[override]
+    def predict(self, dt: float, rate_noise_var: float = 0.0,  # type: ignore[override]
+                gyro: ArrayLike | None = None) -> None:
         """(5.130)-(5.133); ``gyro`` is required for bias states; ``rate_noise_var`` is a
         per-step variance added to the ``r`` block."""
         r = self.x[:3]
@@ -72,6 +73,7 @@ class GyroBiasProcess(ProcessModel):
         self.q = float(bias_noise_var)
 
     def step(self, x, R_ref, u):
+        """(5.134): ``b`` kept, ``delta' = rot^-1(rot(delta) exp((g - b) dt))``."""
         g, dt = u
         b = rodrigues_from_rotvec((np.asarray(g, dtype=float) - x[:3]) * dt)
         return np.concatenate([x[:3], compose_rodrigues(x[3:], b)])
@@ -85,4 +87,5 @@ class GyroBiasProcess(ProcessModel):
         return F
 
     def noise(self, x, R_ref, u):
+        """Bias random walk (the appendix sets it to zero)."""
         return np.diag([self.q] * 3 + [0.0] * 3)

@@ -49,15 +49,19 @@ class RangeMeasurement(MeasurementModel):
         self._H = np.zeros((1, n_states))
 
     def predict(self, x: Array, R_ref: Array) -> Array:
+        """``h = |p - p_anchor|`` (5.23)."""
         return np.array([np.linalg.norm(x[self.i:self.i + 3] - self.anchor)])
 
     def predict_points(self, X: Array, R_ref: Array) -> Array:
+        """:meth:`predict` of every sigma point (5.117), ``(2n, 1)``."""
         return np.linalg.norm(X[:, self.i:self.i + 3] - self.anchor, axis=1)[:, None]
 
     def jacobian(self, x: Array, R_ref: Array) -> Array:
+        """``H = dh/dx`` (5.99)."""
         return self.linearize(x, R_ref)[1].copy()
 
     def noise(self, x: Array, R_ref: Array) -> Array:
+        """``Sigma_zeta`` (5.101)."""
         return np.array([[self.var]])
 
     def linearize(self, x: Array, R_ref: Array):

@@ -54,14 +54,17 @@ class SpinningBodyProcess(ProcessModel):
         self.q = float(rate_noise_var)
 
     def step(self, x: Array, R_ref: Array, u: float) -> Array:
+        """(5.22): ``omega`` kept, ``delta' = rot^-1(rot(delta) exp(omega dt))`` ((5.16), (5.12))."""
         b = rodrigues_from_rotvec(x[:3] * u)
         return np.concatenate([x[:3], compose_rodrigues(x[3:], b)])
 
     def step_points(self, X: Array, R_ref: Array, u: float) -> Array:
+        """:meth:`step` of every sigma point (5.111)."""
         b = rodrigues_from_rotvec(X[:, :3] * u)
         return np.concatenate([X[:, :3], compose_rodrigues(X[:, 3:], b)], axis=1)
 
     def jacobian(self, x: Array, R_ref: Array, u: float) -> Array:
+        """Exact ``F = df/dx`` (5.88) at any ``delta`` (chain rule through the composition)."""
         b = rodrigues_from_rotvec(x[:3] * u)
         da, db = _compose_jacobians(x[3:], b)
         F = np.eye(6)
@@ -70,6 +73,7 @@ class SpinningBodyProcess(ProcessModel):
         return F
 
     def noise(self, x: Array, R_ref: Array, u: float) -> Array:
+        """``G Sigma_eta G^T`` (5.86): the rate random walk only."""
         return np.diag([self.q] * 3 + [0.0] * 3)
 
     def linearize(self, x: Array, R_ref: Array, u: float) -> tuple[Array, Array, Array]:
@@ -93,9 +97,11 @@ class DirectionMeasurement(MeasurementModel):
         self.var = float(sigma) ** 2
 
     def predict(self, x: Array, R_ref: Array) -> Array:
+        """``h = R^T u`` with ``R = R_ref rot(delta)`` (5.21), (5.23)."""
         return _rot_floats(*x[-3:]).T @ (R_ref.T @ self.u)
 
     def predict_points(self, X: Array, R_ref: Array) -> Array:
+        """:meth:`predict` of every sigma point (5.117)."""
         w = R_ref.T @ self.u
         d = X[:, -3:]
         c = 2.0 / (1.0 + np.einsum('ij,ij->i', d, d))
@@ -115,6 +121,7 @@ class DirectionMeasurement(MeasurementModel):
         return H
 
     def noise(self, x: Array, R_ref: Array) -> Array:
+        """``Sigma_zeta`` (5.101): isotropic."""
         return self.var * np.eye(3)
 
     def linearize(self, x: Array, R_ref: Array) -> tuple[Array, Array, Array]:

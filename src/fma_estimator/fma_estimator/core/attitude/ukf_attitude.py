@@ -74,6 +74,7 @@ class UKFA:
         self._points = pts
 
     def _count_reset(self) -> None:
+        """Re-orthonormalise ``R_ref`` every 1000 resets (round-off hygiene)."""
         self._resets += 1
         if self._resets % 1000 == 0:
             self.R_ref = orthonormalize(self.R_ref)
