@@ -205,6 +205,10 @@ def test_stateless_and_immutable():
     assert P1.position(1.0)[0, 0] == pytest.approx(1.0)
     assert P2.position(2.0)[0, 0] == pytest.approx(-1.0)
     assert pf.flags.writeable                                             # caller's array
+    p0 = np.zeros((1, 3))
+    P3 = generate(p0, p0, p0, 1.0, pos=pf)
+    p0[0, 0] = 5.0                                                        # no aliasing
+    assert P3.p0[0, 0] == 0.0 and P3.position(0.0)[0, 0] == 0.0
     with pytest.raises(AttributeError):
         P1.T = np.array([3.0])
     with pytest.raises(ValueError):

@@ -65,21 +65,42 @@ def _jit(fn):
     return numba.njit(cache=CACHE, error_model='numpy', nogil=True)(fn)
 
 
+@_jit
+def _row(a, i):
+    """Row of ``a`` for primitive i: arrays with one row are shared by the whole batch."""
+    return i if a.shape[0] > 1 else 0
+
+
+def compact(a: np.ndarray, readonly: bool = True) -> np.ndarray:
+    """A C-contiguous array for the kernels (read-only unless ``readonly`` is False, so that
+    each kernel sees one array type); a batch-wide broadcast (stride 0) becomes its single
+    row."""
+    if a.ndim == 2 and a.shape[0] > 1 and a.strides[0] == 0:
+        a = a[:1]
+    if not a.flags.c_contiguous or (readonly and a.flags.writeable) or (
+            not readonly and not a.flags.writeable):
+        a = np.array(a, order='C')
+        a.flags.writeable = not readonly
+    return a
+
+
 # ------------------------------------------------------------------ generation (Appendix A)
 @_jit
 def _generate_kernel(p0, v0, a0, T, pf, vf, af, alpha, beta, gamma, cost):
     for i in range(T.shape[0]):
+        ip, iv, ia = _row(p0, i), _row(v0, i), _row(a0, i)
+        jp, jv, ja = _row(pf, i), _row(vf, i), _row(af, i)
         t = T[i]
         T2 = t * t
         T3 = T2 * t
         T5 = T3 * T2
         total = 0.0
         for k in range(3):
-            P, V, A = pf[i, k], vf[i, k], af[i, k]
+            P, V, A = pf[jp, k], vf[jv, k], af[ja, k]
             fp, fv, fa = P == P, V == V, A == A
-            dp = (P if fp else 0.0) - p0[i, k] - v0[i, k] * t - 0.5 * a0[i, k] * t * t
-            dv = (V if fv else 0.0) - v0[i, k] - a0[i, k] * t
-            da = (A if fa else 0.0) - a0[i, k]
+            dp = (P if fp else 0.0) - p0[ip, k] - v0[iv, k] * t - 0.5 * a0[ia, k] * t * t
+            dv = (V if fv else 0.0) - v0[iv, k] - a0[ia, k] * t
+            da = (A if fa else 0.0) - a0[ia, k]
             if fp and fv and fa:
                 al = (720.0 * dp - 360.0 * t * dv + 60.0 * T2 * da) / T5
                 be = (-360.0 * t * dp + 168.0 * T2 * dv - 24.0 * T3 * da) / T5
@@ -329,8 +350,9 @@ def _plane_kernel(p0, v0, a0, alpha, beta, gamma, T, point, normal, where, out):
             continue
         for m in range(6):
             c[m] = 0.0
+        ip, iv, ia = _row(p0, i), _row(v0, i), _row(a0, i)
         for k in range(3):
-            _axis_position_coeffs(ck, p0[i, k], v0[i, k], a0[i, k],
+            _axis_position_coeffs(ck, p0[ip, k], v0[iv, k], a0[ia, k],
                                   alpha[i, k], beta[i, k], gamma[i, k])
             for m in range(6):
                 c[m] += normal[k] * ck[m]
@@ -357,9 +379,10 @@ def _box_kernel(p0, v0, a0, alpha, beta, gamma, T, lower, upper, where, out):
             continue
         ok = True
         t = T[i]
+        ip, iv, ia = _row(p0, i), _row(v0, i), _row(a0, i)
         for k in range(3):
             lo, hi = lower[k], upper[k]
-            _axis_position_coeffs(c, p0[i, k], v0[i, k], a0[i, k],
+            _axis_position_coeffs(c, p0[ip, k], v0[iv, k], a0[ia, k],
                                   alpha[i, k], beta[i, k], gamma[i, k])
             _bernstein(c, t, b)
             verdict = _bernstein_decide(b, lo, hi, stack, _SUBDIVISIONS)
@@ -374,13 +397,15 @@ def _box_kernel(p0, v0, a0, alpha, beta, gamma, T, lower, upper, where, out):
 
 def plane(P, point, normal, where):
     out = np.empty(len(P), dtype=np.bool_)
-    _plane_kernel(P.p0, P.v0, P.a0, P.alpha, P.beta, P.gamma, P.T, point, normal, where, out)
+    _plane_kernel(compact(P.p0), compact(P.v0), compact(P.a0), P.alpha, P.beta, P.gamma, P.T,
+                  compact(point), compact(normal), compact(where), out)
     return out
 
 
 def box(P, lower, upper, where):
     out = np.empty(len(P), dtype=np.bool_)
-    _box_kernel(P.p0, P.v0, P.a0, P.alpha, P.beta, P.gamma, P.T, lower, upper, where, out)
+    _box_kernel(compact(P.p0), compact(P.v0), compact(P.a0), P.alpha, P.beta, P.gamma, P.T,
+                compact(lower), compact(upper), compact(where), out)
     return out
 
 
@@ -446,12 +471,13 @@ def _input_kernel(alpha, beta, gamma, a0, T, g, fmin2, fmax2, wmax2, dt_min, bre
     s1 = np.empty(depth + 2)
     s2 = np.empty(depth + 2)
     for i in range(T.shape[0]):
+        ia = _row(a0, i)
         for k in range(3):
             al, be, ga = alpha[i, k], beta[i, k], gamma[i, k]
             A[k, 0] = al / 6.0
             A[k, 1] = be / 2.0
             A[k, 2] = ga
-            A[k, 3] = a0[i, k] - g[k]
+            A[k, 3] = a0[ia, k] - g[k]
             J[k, 0] = 0.5 * al
             J[k, 1] = be
             J[k, 2] = ga
@@ -514,6 +540,6 @@ def input_test(P, f_min, f_max, w_max, dt_min, breadth):
     if n == 0:
         return codes, reasons
     depth = int(math.ceil(math.log2(max(float(P.T.max()) / dt_min, 1.0)))) + 2
-    _input_kernel(P.alpha, P.beta, P.gamma, P.a0, P.T, P.gravity, f_min * f_min,
+    _input_kernel(P.alpha, P.beta, P.gamma, compact(P.a0), P.T, P.gravity, f_min * f_min,
                   f_max * f_max, w_max * w_max, dt_min, breadth, depth, codes, reasons)
     return codes, reasons

@@ -19,13 +19,8 @@ primitives; the single primitive is N = 1. Nothing is cached between calls.
 """
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-
-if TYPE_CHECKING:   # pragma: no cover
-    from fma_planner.core.primitives.input_feasibility import InputFeasibility  # noqa: F401
 
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 
@@ -141,8 +136,11 @@ class Primitives:
             cost = axis_cost(alpha, beta, gamma, T[:, None]).sum(axis=1)
         values['cost'] = cost
         for name, arr in values.items():
-            arr = np.ascontiguousarray(arr, dtype=float).view()   # a view: the caller's
-            arr.flags.writeable = False                            # array stays writeable
+            arr = np.asarray(arr, dtype=float)
+            if arr.strides and arr.strides[0] != 0:     # stride 0: a start shared by the batch
+                arr = np.ascontiguousarray(arr)
+            arr = arr.view()                           # a view: the caller's array stays
+            arr.flags.writeable = False                # writeable
             object.__setattr__(self, name, arr)
 
     def __setattr__(self, name, value):
@@ -280,12 +278,16 @@ def generate(p0: ArrayLike, v0: ArrayLike, a0: ArrayLike, T: ArrayLike,
     g = np.asarray(gravity, dtype=float)
     if g.shape != (3,) or not np.all(np.isfinite(g)):
         raise ValueError(f'gravity: expected 3 finite values, got {gravity!r}')
-    full = [np.require(np.broadcast_to(a, (n, 3)), float, ['C', 'W'])    # writeable: one
-            for a in (p0a, v0a, a0a, *ends)]                              # kernel signature
-    Tn = np.require(np.broadcast_to(Ta, (n,)), float, ['C', 'W'])
+    # own read-only copies (the result must not change when the caller's arrays do); a start
+    # state shared by the batch stays one row (a stride-0 view of it is stored)
+    starts = [kernels.compact(np.array(a, dtype=float, order='C')) for a in (p0a, v0a, a0a)]
+    Tn = kernels.compact(np.array(np.broadcast_to(Ta, (n,)), dtype=float, order='C'))
     if kernels.use_numba(backend):
-        alpha, beta, gamma, cost = kernels.generate(*full[:3], Tn, *full[3:])
+        alpha, beta, gamma, cost = kernels.generate(*starts, Tn,
+                                                     *(kernels.compact(e, False) for e in ends))
     else:
+        full = [np.broadcast_to(a, (n, 3)) for a in (*starts, *ends)]
         alpha, beta, gamma = solve_coefficients(*full[:3], Tn[:, None], *full[3:])
         cost = None
-    return Primitives(full[0], full[1], full[2], Tn, alpha, beta, gamma, g, cost)
+    p0f, v0f, a0f = (np.broadcast_to(a, (n, 3)) for a in starts)
+    return Primitives(p0f, v0f, a0f, Tn, alpha, beta, gamma, g, cost)
