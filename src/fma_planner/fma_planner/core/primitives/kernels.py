@@ -281,6 +281,10 @@ def _bernstein_decide(b, lo, hi, stack, max_depth):
     1 yes, 0 no, -1 undecided. Halves the interval (de Casteljau) up to ``max_depth`` times:
     the coefficients bound the range of each piece (convex hull) and the end coefficients are
     true values. ``stack``: scratch (max_depth + 2, 7), column 6 = depth."""
+    if b[0] < lo or b[0] > hi or b[5] < lo or b[5] > hi:           # fast exits: the ends,
+        return 0
+    if (min(b[1], b[2], b[3], b[4]) >= lo and max(b[1], b[2], b[3], b[4]) <= hi):
+        return 1                                                    # and the whole hull
     top = 1
     for m in range(6):
         stack[0, m] = b[m]
@@ -339,7 +343,6 @@ def _axis_position_coeffs(c, p0, v0, a0, al, be, ga):
 @_jit
 def _plane_kernel(p0, v0, a0, alpha, beta, gamma, T, point, normal, where, out):
     c = np.empty(6)
-    ck = np.empty(6)
     b = np.empty(6)
     stack = np.empty((_SUBDIVISIONS + 2, 7))
     work = np.empty((5, 16))
@@ -348,15 +351,14 @@ def _plane_kernel(p0, v0, a0, alpha, beta, gamma, T, point, normal, where, out):
         if not where[i]:
             out[i] = False
             continue
-        for m in range(6):
-            c[m] = 0.0
         ip, iv, ia = _row(p0, i), _row(v0, i), _row(a0, i)
-        for k in range(3):
-            _axis_position_coeffs(ck, p0[ip, k], v0[iv, k], a0[ia, k],
-                                  alpha[i, k], beta[i, k], gamma[i, k])
-            for m in range(6):
-                c[m] += normal[k] * ck[m]
-        c[0] -= offset
+        n0, n1, n2 = normal[0], normal[1], normal[2]
+        c[0] = n0 * p0[ip, 0] + n1 * p0[ip, 1] + n2 * p0[ip, 2] - offset
+        c[1] = n0 * v0[iv, 0] + n1 * v0[iv, 1] + n2 * v0[iv, 2]
+        c[2] = (n0 * a0[ia, 0] + n1 * a0[ia, 1] + n2 * a0[ia, 2]) / 2.0
+        c[3] = (n0 * gamma[i, 0] + n1 * gamma[i, 1] + n2 * gamma[i, 2]) / 6.0
+        c[4] = (n0 * beta[i, 0] + n1 * beta[i, 1] + n2 * beta[i, 2]) / 24.0
+        c[5] = (n0 * alpha[i, 0] + n1 * alpha[i, 1] + n2 * alpha[i, 2]) / 120.0
         t = T[i]
         _bernstein(c, t, b)
         verdict = _bernstein_decide(b, 0.0, math.inf, stack, _SUBDIVISIONS)
