@@ -26,7 +26,7 @@ from fma_msgs_py.node_process import ParameterError, declare, run_node, string_l
 from fma_msgs_py.topics import message_class
 from fma_sim.bag.writer import BagWriter, QosSpec
 
-RECORD_DEPTH = 100
+RECORD_DEPTH = 1000      # deep reader queues: a busy recorder catches up instead of losing
 
 
 def _nanoseconds(duration) -> int:
