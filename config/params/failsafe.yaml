@@ -18,4 +18,5 @@ relaxed_hover:
     load_threshold: 0.05               # N, motor load below which a flying propeller is lost
     persistence: 3                     # consecutive low-load samples (200 Hz) = 15 ms
     flying_fraction: 0.15              # total load / weight above which the vehicle flies
+    entry: true                        # single loss: enter via the two-opposing hover, then least power
     precompute: true                   # solve every 1-3 propeller loss at start-up (~5 s)

@@ -99,12 +99,16 @@ def test_propeller_cut_during_hover_keeps_flying(repo_root, tmp_path):
                 parameters=[Parameter(name='propeller_failures', value=ParameterValue(
                     type=ParameterType.PARAMETER_STRING_ARRAY, string_array_value=['cf1:4']))]))
             assert reply.results[0].successful, reply.results[0].reason
-            t_cut = states(1)[0].stamp
+            probe.wait_for(lambda: _events(probe, events, 'arena/propeller_failure'), 10,
+                           'the arena to cut the propeller')
+            t_cut = _events(probe, events, 'arena/propeller_failure')[0].stamp
             probe.wait_for(lambda: _events(probe, events, 'relaxed_hover/engaged'), 10,
                            'the failsafe to detect the loss')
             engaged = _events(probe, events, 'relaxed_hover/engaged')[0]
-            assert engaged.values['failed'] == '4'
+            assert engaged.values['failed'] == '4' and engaged.values['entry'] == '2,4'
             print(f'detected {engaged.stamp - t_cut:.3f} s (sim) after the cut')
+            probe.wait_for(lambda: _events(probe, events, 'relaxed_hover/entry_done'), 30,
+                           'the spin-up through the two-opposing hover')
             probe.wait_for(lambda: states(1)[0].stamp > t_cut + 15.0, 120, '15 s after the cut')
 
             after = [s for s in states() if s.stamp >= t_cut]

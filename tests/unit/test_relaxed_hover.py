@@ -218,3 +218,34 @@ def test_position_loop_averages_the_hover_circle_and_commands_thrust():
     assert n_raw[0] < -0.05                                  # pushes back towards the target
     with pytest.raises(ValueError):
         RelaxedHoverPositionLoop(PositionLoopParams(), period, 0.0)
+
+
+def test_single_loss_enters_through_the_opposing_hover(planner):
+    from fma_failsafe.core.relaxed_hover_design import RelaxedHoverSequence, entry_failure_set
+    v = planner.vehicle
+    assert [entry_failure_set(v, (i,)) for i in (1, 2, 3, 4)] == [(1, 3), (2, 4), (1, 3), (2, 4)]
+    assert entry_failure_set(v, (2, 4)) is None and entry_failure_set(v, (2, 3, 4)) is None
+    seq = RelaxedHoverSequence(planner, (4,))
+    assert seq.entering and seq.flying == (2, 4)
+    r_bar = planner.solution((2, 4)).omega[2]
+    assert not seq.update([0.5, -0.3, 0.5 * r_bar])
+    assert seq.update([0.5, -0.3, 0.9 * r_bar]) and seq.flying == (4,) and not seq.entering
+    assert not seq.update([0.0, 0.0, 0.0]) and seq.flying == (4,)       # no way back
+    direct = RelaxedHoverSequence(planner, (4,), use_entry=False)
+    assert not direct.entering and direct.flying == (4,)
+
+
+def test_detector_ignores_propellers_the_failsafe_switched_off():
+    det = PropellerLossDetector(4, weight=4.905, params=DetectorParams(persistence=3,
+                                                                       restart_grace=0.1))
+    loads = [2.4, 0.0, 2.4, 0.0]
+    assert det.update(0.0, loads) is False
+    for k in range(1, 4):
+        det.update(0.005 * k, loads, switched_off={2})
+    assert det.failed == (4,)                                # 2 is off on purpose
+    for k in range(4, 20):                                   # back on: spinning up (grace)
+        assert not det.update(0.005 * k, [2.0, 0.01, 2.0, 0.0])
+    assert det.failed == (4,)
+    for k in range(40, 44):                                  # still dead long after: lost
+        det.update(0.005 * k, [2.0, 0.01, 2.0, 0.0])
+    assert det.failed == (2, 4)

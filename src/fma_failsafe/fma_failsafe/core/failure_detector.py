@@ -7,7 +7,9 @@ firmware never commands a working propeller below thrust_min (0.2 N for the Humm
 so a propeller whose load stays below ``load_threshold`` for ``persistence`` consecutive
 samples has lost its blade. Latency: persistence x sample period (3 x 5 ms = 15 ms) plus
 transport; identification is per propeller, so any combination is found. Detections latch
-(a lost propeller does not come back in flight); a later loss extends the set.
+(a lost propeller does not come back in flight); a later loss extends the set. Propellers the
+failsafe switches off itself (the entry of :mod:`fma_failsafe.core.relaxed_hover_design`) are
+not judged while off and for ``restart_grace`` after.
 """
 from __future__ import annotations
 
@@ -22,6 +24,7 @@ class DetectorParams:
     load_threshold: float = 0.05        # N: below the firmware's thrust_min while armed
     persistence: int = 3                # consecutive samples (3 x 5 ms at 200 Hz)
     flying_fraction: float = 0.15       # total load / weight above which the vehicle flies
+    restart_grace: float = 0.1          # s: a propeller switched back on may spin up meanwhile
 
 
 class PropellerLossDetector:
@@ -34,16 +37,22 @@ class PropellerLossDetector:
         self.counts = np.zeros(num_propellers, dtype=int)
         self.failed: tuple[int, ...] = ()
         self.detected_at: float | None = None      # time of the first detection
+        self._ignore_until = np.full(num_propellers, -np.inf)
 
-    def update(self, t: float, loads: ArrayLike) -> bool:
-        """One sample of per-propeller loads (N); True when the failed set just grew."""
+    def update(self, t: float, loads: ArrayLike, switched_off=()) -> bool:
+        """One sample of per-propeller loads (N); True when the failed set just grew.
+
+        ``switched_off``: propellers (1-based) the failsafe itself turned off (their low load
+        is no loss)."""
         loads = np.asarray(loads, dtype=float)
         if loads.shape != self.counts.shape or not np.all(np.isfinite(loads)):
             raise ValueError(f'expected {len(self.counts)} finite loads, got {loads.tolist()}')
         if loads.sum() < self.params.flying_fraction * self.weight:
             self.counts[:] = 0
             return False
-        low = loads < self.params.load_threshold
+        for i in switched_off:
+            self._ignore_until[int(i) - 1] = t + self.params.restart_grace
+        low = (loads < self.params.load_threshold) & (t > self._ignore_until)
         self.counts = np.where(low, self.counts + 1, 0)
         lost = {i + 1 for i in np.flatnonzero(self.counts >= self.params.persistence)}
         new = lost - set(self.failed)

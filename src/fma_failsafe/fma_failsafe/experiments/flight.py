@@ -23,7 +23,8 @@ from fma_failsafe.core.attitude_lqr import control_frame
 from fma_failsafe.core.failure_detector import DetectorParams, PropellerLossDetector
 from fma_failsafe.core.onboard_relaxed_hover import RelaxedHoverOnboard
 from fma_failsafe.core.position_loop import PositionLoopParams, RelaxedHoverPositionLoop
-from fma_failsafe.core.relaxed_hover_design import RelaxedHoverPlanner
+from fma_failsafe.core.hover_solution import all_failure_sets
+from fma_failsafe.core.relaxed_hover_design import RelaxedHoverPlanner, RelaxedHoverSequence
 from fma_msgs_py.config import WorldConfig
 from fma_msgs_py.records import RadioCommand, RelaxedHoverCommand
 from fma_planner.core.flight_manager import FlightManager
@@ -39,6 +40,7 @@ VEHICLE = 'cf1'
 @dataclass
 class FlightResult:
     failed: tuple[int, ...]
+    entry_end: float | None
     hover: np.ndarray
     cut_time: float
     detected_time: float | None
@@ -62,6 +64,8 @@ class FlightResult:
             'detected_propellers': [int(i) for i in self.detected],
             'detection_latency_s': (None if self.detected_time is None
                                     else round(self.detected_time - self.cut_time, 4)),
+            'entry_phase_s': (None if self.entry_end is None
+                              else round(self.entry_end - self.cut_time, 3)),
             'altitude_lost_m': round(float(self.hover[2] - p[:, 2].min()), 4),
             'max_error_m': round(float(err.max()), 4),
             'settle_time_s': round(settle, 3) if settle < t[-1] else None,
@@ -71,6 +75,13 @@ class FlightResult:
             'mean_rates_last_half': np.round(self.rates[after][last].mean(axis=0), 3).tolist(),
             'holds_within_band': bool(settle < t[-1] and err[settled].max() <= band),
         }
+
+
+def _loop_for(seq: RelaxedHoverSequence, params: PositionLoopParams | None
+              ) -> RelaxedHoverPositionLoop:
+    sol = seq.design.model.solution
+    return RelaxedHoverPositionLoop(params or PositionLoopParams(), sol.period,
+                                    sol.thrust_axis_cosine)
 
 
 def strong_world(world: WorldConfig, thrust_max: float) -> WorldConfig:
@@ -83,6 +94,7 @@ def strong_world(world: WorldConfig, thrust_max: float) -> WorldConfig:
 def fly_propeller_cut(world: WorldConfig, failed: tuple[int, ...], *, cut_time: float = 6.0,
                       after: float = 20.0, seed: int = 1, hover: tuple = tuple(HOVER),
                       start: str = 'hover', offset: tuple = (1.0, 0.0, 0.0),
+                      entry: bool = True,
                       position: PositionLoopParams | None = None,
                       detector: DetectorParams | None = None) -> FlightResult:
     """Hover, cut ``failed``, fly ``after`` seconds on the relaxed hover."""
@@ -101,6 +113,12 @@ def fly_propeller_cut(world: WorldConfig, failed: tuple[int, ...], *, cut_time: 
     fm = FlightManager()
     det = PropellerLossDetector(model.num_propellers, model.mass * world.gravity, detector)
     loop: RelaxedHoverPositionLoop | None = None
+    seq: RelaxedHoverSequence | None = None
+    entry_end = None
+    for s in all_failure_sets(model.num_propellers, model.num_propellers - 1):
+        if set(failed) <= set(s) and len(s) <= len(failed) + 1:
+            planner.design(s)                     # entry designs too (both sides, cached)
+            onboard.planner.design(s)
     est = None
     if start == 'relaxed':
         sol = planner.solution(failed)
@@ -110,13 +128,14 @@ def fly_propeller_cut(world: WorldConfig, failed: tuple[int, ...], *, cut_time: 
         sim.set_state(VEHICLE, hover_point + np.asarray(offset, dtype=float), attitude.as_quat(),
                       angular_velocity=sol.omega, rotor_speeds=sol.speeds)
         det.failed, det.detected_at = tuple(failed), 0.0
-        loop = RelaxedHoverPositionLoop(position or PositionLoopParams(), sol.period,
-                                        sol.thrust_axis_cosine)
+        seq = RelaxedHoverSequence(planner, failed, use_entry=False)
+        loop = _loop_for(seq, position)
     elif start != 'hover':
         raise ValueError(f"start must be 'hover' or 'relaxed', got {start!r}")
     ts, ps, ws, fs = [], [], [], []
     total = cut_time + after
     cut_done = start == 'relaxed'
+    just_engaged = False
     fm_set = start == 'relaxed'
     k = 0
     while sim.time < total:
@@ -131,11 +150,11 @@ def fly_propeller_cut(world: WorldConfig, failed: tuple[int, ...], *, cut_time: 
             s = sim.truth(VEHICLE)
             mocap.capture(VEHICLE, t, s.position, s.quaternion)
             rot = sim.rotors(VEHICLE)
-            if det.update(t, rot.thrusts):
-                design = planner.design(det.failed)
-                sol = design.model.solution
-                loop = RelaxedHoverPositionLoop(position or PositionLoopParams(), sol.period,
-                                                sol.thrust_axis_cosine)
+            off = set(seq.flying) - set(det.failed) if seq is not None else ()
+            if det.update(t, rot.thrusts, switched_off=off):
+                seq = RelaxedHoverSequence(planner, det.failed, use_entry=entry)
+                loop = _loop_for(seq, position)
+                just_engaged = True                 # first relaxed command right away
             ts.append(t)
             ps.append(s.position.copy())
             ws.append(s.angular_velocity.copy())
@@ -146,8 +165,12 @@ def fly_propeller_cut(world: WorldConfig, failed: tuple[int, ...], *, cut_time: 
                 est = e
                 fm.set_estimate(t, e.position, e.velocity, e.quaternion, stamp=e.stamp)
                 if loop is not None:
+                    if seq.update(e.angular_velocity):
+                        entry_end = t
+                        loop = _loop_for(seq, position)
                     loop.add_estimate(e.stamp, e.position, e.velocity)
-        if k % 16 == 0:                                        # 50 Hz commands
+        if k % 16 == 0 or just_engaged:                        # 50 Hz commands
+            just_engaged = False
             if loop is None:
                 c = fm.step(t)
                 radio.offer(RadioCommand(stamp=t, thrust=c.thrust, rates=c.rates,
@@ -157,12 +180,13 @@ def fly_propeller_cut(world: WorldConfig, failed: tuple[int, ...], *, cut_time: 
                 radio.offer(RadioCommand(
                     stamp=est.stamp, thrust=accel, rates=(0.0, 0.0, 0.0),
                     relaxed_hover=RelaxedHoverCommand(
-                        failed=det.failed, direction=tuple(n_des),
+                        failed=seq.flying, direction=tuple(n_des),
                         attitude=tuple(float(q) for q in est.quaternion))))
         for delivered in radio.update(t):
             sim.send_command(VEHICLE, delivered)
         sim.step(1)
         k += 1
-    return FlightResult(failed=tuple(failed), hover=hover_point, cut_time=cut_time, detected_time=det.detected_at,
+    return FlightResult(failed=tuple(failed), entry_end=entry_end, hover=hover_point,
+                        cut_time=cut_time, detected_time=det.detected_at,
                         detected=det.failed, t=np.array(ts), position=np.array(ps),
                         rates=np.array(ws), forces=np.array(fs))

@@ -7,9 +7,10 @@ every command unchanged to ``/<v>/cmd`` while the vehicle is healthy. The detect
 propellers; from then on the node stops forwarding and sends relaxed-hover commands instead
 (``buttons[2] = 1``; axes f_Sigma/m, n_des^E, the estimate's attitude; lost-propeller mask), from
 the position loop (:mod:`fma_failsafe.core.position_loop`, omega_n 1.5, zeta 0.7, averaged over
-one rotation) on ``/<v>/estimate/odom``, holding the controller's last reference (or, without
+one rotation) on ``/<v>/estimate/odom``. After a single loss it first flies the two-opposing
+hover (entry, see :mod:`fma_failsafe.core.relaxed_hover_design`) until it spins, holding the controller's last reference (or, without
 one, the position at detection). The vehicle's firmware runs the attitude LQR on board. Events
-``relaxed_hover/engaged`` on ``/fma/events``; state on ``/<v>/failsafe/state`` (10 Hz).
+``relaxed_hover/engaged`` and ``relaxed_hover/entry_done`` on ``/fma/events``; state on ``/<v>/failsafe/state`` (10 Hz).
 """
 from __future__ import annotations
 
@@ -23,7 +24,7 @@ from fma_failsafe.core.failure_detector import DetectorParams, PropellerLossDete
 from fma_failsafe.core.hover_solution import all_failure_sets
 from fma_failsafe.core.multicopter import Multicopter
 from fma_failsafe.core.position_loop import PositionLoopParams, RelaxedHoverPositionLoop
-from fma_failsafe.core.relaxed_hover_design import RelaxedHoverPlanner
+from fma_failsafe.core.relaxed_hover_design import RelaxedHoverPlanner, RelaxedHoverSequence
 from fma_msgs_py import topics
 from fma_msgs_py.config import ConfigError, load_world
 from fma_msgs_py.conversions import (MessageError, command_to_joy, event_to_msg,
@@ -67,6 +68,9 @@ class RelaxedHoverNode(Node):
             flying_fraction=declare(self, 'flying_fraction', dp.flying_fraction,
                                     'total load / weight above which the vehicle is flying',
                                     minimum=0.0, maximum=1.0))
+        self.use_entry = declare(self, 'entry', True,
+                                 'single loss: enter through the two-opposing hover (odd '
+                                 'propeller off until spinning), then the least-power one')
         precompute = declare(self, 'precompute', True,
                              'solve the hover solutions of every 1-3 propeller loss at start-up')
         try:
@@ -86,6 +90,7 @@ class RelaxedHoverNode(Node):
         self.detector = PropellerLossDetector(self.vehicle_model.num_propellers,
                                               model.mass * world.gravity, det)
         self.loop: RelaxedHoverPositionLoop | None = None
+        self.sequence: RelaxedHoverSequence | None = None
         self.target: np.ndarray | None = None
         self.estimate = None
         self.reference: tuple[float, np.ndarray] | None = None
@@ -138,6 +143,11 @@ class RelaxedHoverNode(Node):
             return
         self.estimate = state
         if self.loop is not None:
+            if self.sequence.update(state.angular_velocity):
+                self._new_loop()
+                self.get_logger().info(f'{self.vehicle}: spinning, entry done: flying the '
+                                       f'least-power relaxed hover')
+                self._event('entry_done', 1, f'{self.vehicle}: relaxed-hover entry done')
             self.loop.add_estimate(state.stamp, state.position, state.velocity)
 
     def _on_reference(self, msg: Odometry) -> None:
@@ -146,7 +156,9 @@ class RelaxedHoverNode(Node):
 
     def _on_rotors(self, msg: JointState) -> None:
         try:
-            grew = self.detector.update(self._now(), list(msg.effort))
+            off = (set(self.sequence.flying) - set(self.detector.failed)
+                   if self.sequence is not None else ())
+            grew = self.detector.update(self._now(), list(msg.effort), switched_off=off)
         except ValueError as exc:
             self.get_logger().warning(f'ignoring rotor state: {exc}', throttle_duration_sec=2.0)
             return
@@ -164,10 +176,8 @@ class RelaxedHoverNode(Node):
             return
         sol = design.model.solution
         first = self.loop is None
-        self.loop = RelaxedHoverPositionLoop(self.loop_params, sol.period, sol.thrust_axis_cosine)
-        if self.estimate is not None:
-            self.loop.add_estimate(self.estimate.stamp, self.estimate.position,
-                                   self.estimate.velocity)
+        self.sequence = RelaxedHoverSequence(self.planner, failed, use_entry=self.use_entry)
+        self._new_loop()
         if first:
             fresh_ref = self.reference is not None and now - self.reference[0] < 0.5
             if fresh_ref:
@@ -179,12 +189,24 @@ class RelaxedHoverNode(Node):
             f'{self.vehicle}: lost propellers {text}: relaxed hover (omega '
             f'{np.round(sol.omega, 2).tolist()} rad/s, {sol.power:.1f} W), holding '
             f'{None if self.target is None else np.round(self.target, 3).tolist()}')
-        self.event_pub.publish(event_to_msg(ArenaEvent(
-            stamp=now, source='relaxed_hover', kind='engaged', body=self.vehicle, level=2,
-            message=f'{self.vehicle}: lost propellers {text}, relaxed hover',
-            values={'failed': text, 'spin_rate': f'{sol.spin_rate:.3f}',
-                    'power_w': f'{sol.power:.2f}'})))
+        self._event('engaged', 2, f'{self.vehicle}: lost propellers {text}, relaxed hover',
+                    {'failed': text, 'spin_rate': f'{sol.spin_rate:.3f}',
+                     'power_w': f'{sol.power:.2f}',
+                     'entry': ','.join(map(str, self.sequence.flying))})
         self._tick()
+
+    def _new_loop(self) -> None:
+        sol = self.sequence.design.model.solution
+        self.loop = RelaxedHoverPositionLoop(self.loop_params, sol.period, sol.thrust_axis_cosine)
+        if self.estimate is not None:
+            self.loop.add_estimate(self.estimate.stamp, self.estimate.position,
+                                   self.estimate.velocity)
+
+    def _event(self, kind: str, level: int, message: str,
+               values: dict[str, str] | None = None) -> None:
+        self.event_pub.publish(event_to_msg(ArenaEvent(
+            stamp=self._now(), source='relaxed_hover', kind=kind, body=self.vehicle,
+            level=level, message=message, values=values or {})))
 
     # --- output ---------------------------------------------------------------------------
     def _tick(self) -> None:
@@ -197,7 +219,7 @@ class RelaxedHoverNode(Node):
         self.cmd_pub.publish(command_to_joy(RadioCommand(
             stamp=est.stamp, thrust=float(accel), rates=(0.0, 0.0, 0.0),
             relaxed_hover=RelaxedHoverCommand(
-                failed=self.detector.failed, direction=tuple(float(v) for v in n_des),
+                failed=self.sequence.flying, direction=tuple(float(v) for v in n_des),
                 attitude=tuple(float(q) for q in est.quaternion)))))
 
     def _publish_state(self) -> None:
@@ -207,6 +229,7 @@ class RelaxedHoverNode(Node):
                                   message='relaxed hover' if self.engaged else 'monitoring')
         values = {'mode': 'relaxed_hover' if self.engaged else 'monitoring',
                   'failed': ','.join(map(str, self.detector.failed)) or 'none',
+                  'entering': str(self.sequence is not None and self.sequence.entering).lower(),
                   'forwarded_commands': str(self.forwarded)}
         if self.detector.detected_at is not None:
             values['detected_at'] = f'{self.detector.detected_at:.4f}'
