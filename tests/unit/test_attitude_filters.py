@@ -173,6 +173,12 @@ def test_scalar_update_equals_the_matrix_update_and_gate_rejects_outliers():
     assert a.update(rm, 2.5)
     assert b.update(AsVector(), np.array([2.5, b.x[0]]))
     assert np.allclose(a.x, b.x, atol=1e-9) and np.allclose(a.P, b.P, atol=1e-9)
+    b.predict(ip, u)
+    b.predict(ip, u)                                                       # position-attitude correlation
+    assert b.update(rm, 2.4, reset=False) and np.any(b.x[-3:] != 0.0)       # fuse, reset later
+    att = b.attitude
+    b.predict(ip, (u[0], u[1], 0.0))                                       # dt = 0: only the pending reset
+    assert np.all(b.x[-3:] == 0.0) and np.allclose(b.attitude, att)
     x_before = a.x.copy()
     assert not a.update(rm, 50.0, max_nis=9.0)
     assert np.array_equal(a.x, x_before) and a.last_nis > 9.0

@@ -67,6 +67,7 @@ class EKFA:
         self.reset_mode = ResetMode.parse(reset_mode)
         self.unscented = unscented
         self._resets = 0
+        self._reset_pending = False
         self.last_innovation: Array | float | None = None
         self.last_innovation_cov: Array | float | None = None
         self.last_nis = float('nan')
@@ -88,7 +89,10 @@ class EKFA:
         """Step 1 (5.85)-(5.90), then (unless ``reset=False``) the prediction reset, Step 2.
 
         ``model.linearize`` must return a state array the filter may keep (not a buffer the
-        model reuses); ``F`` and ``Q`` may be reused buffers."""
+        model reuses); ``F`` and ``Q`` may be reused buffers. A measurement reset still
+        pending from ``update(..., reset=False)`` is done first (§6.1: ``delta_m = 0``)."""
+        if self._reset_pending:
+            self.reset()
         x_p, F, Q = model.linearize(self.x, self.R_ref, u)
         P = F @ self.P @ F.T
         P += Q
@@ -140,10 +144,13 @@ class EKFA:
             self.P = 0.5 * (P + P.T)
         if reset:
             self.reset()
+        else:
+            self._reset_pending = True
         return True
 
     def reset(self) -> None:
         """Move the attitude-error mean into ``R_ref`` (Steps 2 and 4) with ``reset_mode``."""
+        self._reset_pending = False
         if self.reset_mode is ResetMode.UNSCENTED:
             if np.any(self.x[-3:] != 0.0):
                 self.x, self.P, self.R_ref = reset_unscented(self.x, self.P, self.R_ref, self.unscented)
