@@ -104,22 +104,25 @@ def cmd_reset_ensemble(args: argparse.Namespace) -> dict:
     out: dict = {'method': args.method, 'particles': args.particles, 'ensembles': []}
     plt = _figure()
     fig, axes = plt.subplots(1, 3, figsize=(14, 4))
-    for rho in args.rho:
+    for i, rho in enumerate(args.rho):
         e = rv.ensemble_errors(rho, args.instances, rng, n_particles=args.particles, method=args.method,
                                nodes_per_axis=args.nodes, progress=Progress(f'ensemble rho={rho:g}', args.quiet))
         out['ensembles'].append(e.summary())
-        for mode, style in (('first_order', '-'), ('none', ':'), ('unscented', '--')):
+        colour = f'C{i}'
+        for ax, mode, style in ((axes[0], 'first_order', '-'), (axes[0], 'none', ':'),
+                                (axes[1], 'unscented', '-'), (axes[1], 'first_order', ':')):
             v = np.sort(e.eps_sigma[mode])
-            axes[0 if mode != 'unscented' else 1].plot(v, np.linspace(0, 1, v.size), style,
-                                                       label=f'{mode} rho={rho:g}')
+            ax.plot(v, np.linspace(0, 1, v.size), style, color=colour, label=f'{mode} rho={rho:g}')
         r = np.sort(e.eps_sigma['none'] / e.eps_sigma['first_order'])
-        axes[2].plot(r, 1 - np.linspace(0, 1, r.size), label=f'rho={rho:g}')
+        axes[2].plot(r, 1 - np.linspace(0, 1, r.size), color=colour, label=f'rho={rho:g}')
     out['paper_rho_1'] = {'first_order_p95': 0.005, 'none_p95': 0.039, 'p_ratio_ge_5': 0.86, 'p_ratio_ge_20': 0.20}
     axes[0].set_title('eps_Sigma: first order (solid), unchanged (dotted)')
-    axes[1].set_title('eps_Sigma: unscented')
+    axes[1].set_title('eps_Sigma: unscented (solid), first order (dotted)')
     axes[2].set_title('P(ratio unchanged / first order >= r)')
+    from matplotlib.ticker import NullFormatter
     for ax in axes:
         ax.set_xscale('log')
+        ax.xaxis.set_minor_formatter(NullFormatter())
         ax.legend(fontsize=7)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel('fraction of instances')
