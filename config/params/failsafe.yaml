@@ -19,4 +19,4 @@ relaxed_hover:
     persistence: 3                     # consecutive low-load samples (200 Hz) = 15 ms
     flying_fraction: 0.15              # total load / weight above which the vehicle flies
     entry: true                        # single loss: enter via the two-opposing hover, then least power
-    precompute: true                   # solve every 1-3 propeller loss at start-up (~5 s)
+    precompute: true                   # solve every 1-3 propeller loss at start-up (background thread)

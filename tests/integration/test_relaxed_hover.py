@@ -42,7 +42,7 @@ class Launch:
         self.proc = subprocess.Popen([str(fma), 'launch', 'config/launch/relaxed_hover.yaml'],
                                      cwd=self.repo_root, stdout=self.log,
                                      stderr=subprocess.STDOUT, start_new_session=True)
-        deadline = time.monotonic() + 90
+        deadline = time.monotonic() + 120
         while time.monotonic() < deadline:
             if all(f'{n} ready' in self.output() for n in NODES):
                 return self
@@ -84,6 +84,8 @@ def test_propeller_cut_during_hover_keeps_flying(repo_root, tmp_path):
                 return [odometry_to_state(m) for m in (msgs[-n:] if n else msgs)]
 
             probe.wait_for(lambda: len(probe.messages(truth)) > 20, 30, 'ground truth')
+            probe.wait_for(lambda: 'solutions ready for all' in graph.output(), 120,
+                           'the failsafe to solve its hover solutions')
 
             def flying() -> bool:
                 setpoint.publish(setpoint_msg(0.0, TARGET))

@@ -6,6 +6,8 @@ period T_hvr and z_B . n of (3.20)). Nothing but the failed set travels over the
 """
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 
 from fma_failsafe.core.attitude_lqr import AttitudeDesign, design_lqr, linearise
@@ -19,14 +21,21 @@ class RelaxedHoverPlanner:
     def __init__(self, vehicle: Multicopter) -> None:
         self.vehicle = vehicle
         self._designs: dict[tuple[int, ...], AttitudeDesign] = {}
+        self._lock = threading.Lock()          # a node may precompute in a background thread
 
     def design(self, failed) -> AttitudeDesign:
         key = tuple(sorted(set(int(i) for i in failed)))
         design = self._designs.get(key)
         if design is None:
-            solution = solve_hover(self.vehicle, key)
-            design = self._designs[key] = design_lqr(linearise(self.vehicle, solution))
+            with self._lock:
+                design = self._designs.get(key)
+                if design is None:
+                    solution = solve_hover(self.vehicle, key)
+                    design = self._designs[key] = design_lqr(linearise(self.vehicle, solution))
         return design
+
+    def has(self, failed) -> bool:
+        return tuple(sorted(set(int(i) for i in failed))) in self._designs
 
     def solution(self, failed) -> HoverSolution:
         return self.design(failed).model.solution

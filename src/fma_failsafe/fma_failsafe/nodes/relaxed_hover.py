@@ -14,6 +14,8 @@ one, the position at detection). The vehicle's firmware runs the attitude LQR on
 """
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from nav_msgs.msg import Odometry
@@ -80,13 +82,8 @@ class RelaxedHoverNode(Node):
             raise ParameterError(f'parameter relaxed_hover.world_file: {exc}') from None
         self.vehicle_model = Multicopter.from_vehicle_model(model, gravity=world.gravity)
         self.planner = RelaxedHoverPlanner(self.vehicle_model)
-        if precompute:
-            n = self.vehicle_model.num_propellers
-            for failed in all_failure_sets(n, n - 1):
-                try:
-                    self.planner.design(failed)
-                except ValueError as exc:
-                    self.get_logger().warning(f'no relaxed hover for lost {list(failed)}: {exc}')
+        if precompute:          # in the background: ready at once, solved before they are needed
+            threading.Thread(target=self._precompute, daemon=True).start()
         self.detector = PropellerLossDetector(self.vehicle_model.num_propellers,
                                               model.mass * world.gravity, det)
         self.loop: RelaxedHoverPositionLoop | None = None
@@ -121,6 +118,16 @@ class RelaxedHoverNode(Node):
         self.get_logger().info(f'relaxed_hover: guarding {self.vehicle} ({model.name}), '
                                f'forwarding {names[topics.NOMINAL_COMMAND]} -> '
                                f'{names[topics.COMMAND]}')
+
+    def _precompute(self) -> None:
+        n = self.vehicle_model.num_propellers
+        sets = all_failure_sets(n, n - 1)
+        for failed in sets:
+            try:
+                self.planner.design(failed)
+            except ValueError as exc:
+                self.get_logger().warning(f'no relaxed hover for lost {list(failed)}: {exc}')
+        self.get_logger().info(f'relaxed hover solutions ready for all {len(sets)} failure sets')
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
