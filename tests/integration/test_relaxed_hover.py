@@ -23,7 +23,7 @@ from probe import Probe
 
 pytestmark = pytest.mark.integration
 NODES = ['arena', 'mocap', 'radio', 'mocap_estimator', 'controller', 'relaxed_hover']
-TARGET = np.array([0.0, 0.0, 2.0])
+TARGET = np.array([0.0, 0.0, 2.5])
 
 
 class Launch:
@@ -93,7 +93,7 @@ def test_propeller_cut_during_hover_keeps_flying(repo_root, tmp_path):
             probe.wait_for(flying, 30, 'the controller to take off', poll=0.5)
             probe.wait_for(lambda: len(states(200)) == 200 and all(
                 np.linalg.norm(s.position - TARGET) < 0.05 for s in states(200)), 60,
-                'hover at 2 m under the normal controller')
+                'hover at 2.5 m under the normal controller')
             # the normal controller's commands reach the radio through the failsafe's mux
             assert probe.messages(radio) and len(probe.messages(radio)[-1].axes) == 4
 

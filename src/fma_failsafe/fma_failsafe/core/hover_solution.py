@@ -9,8 +9,8 @@ Unknowns: the forces of the working propellers and the body rate omega^B. Condit
 That leaves N_working - 1 free parameters, chosen by the least total mechanical power (3.7)
 as P3 §5.2 does. Solved with SLSQP from a handful of starting rates (both spin directions,
 tilted and untilted), the conventional hover (omega = 0) tried as one more candidate; the
-feasible solution of least power wins. With one working propeller the problem is square and
-SLSQP acts as a Newton solver. The hover circle radius is (3.19).
+feasible solution of least power wins. With one working propeller the problem is square and is
+solved by Powell's hybrid (Newton-type) method from the same starts. The hover circle radius is (3.19).
 """
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import minimize
+from scipy.optimize import minimize, root
 
 from fma_failsafe.core.multicopter import Z_B, Multicopter
 
@@ -103,6 +103,12 @@ def _starts(vehicle: Multicopter, n_working: int) -> list[NDArray[np.float64]]:
 def _solve_from(vehicle: Multicopter, idx: NDArray[np.intp], x0: NDArray[np.float64],
                 conventional: bool) -> NDArray[np.float64] | None:
     n = len(idx)
+    if n == 1 and not conventional:               # square system (no free parameter): Newton
+        sol = root(lambda x: _constraints(vehicle, idx, x, False), x0, method='hybr')
+        x = sol.x
+        ok = (np.all(np.isfinite(x)) and x[0] > 0
+              and np.max(np.abs(_constraints(vehicle, idx, x, False))) <= _RESIDUAL_TOL)
+        return x if ok else None
 
     def objective(x):
         forces, omega = _unpack(x, n)
