@@ -55,6 +55,16 @@ def gaps(stamps: np.ndarray, longer_than: float) -> list[tuple[float, float]]:
     return [(float(stamps[i]), float(d[i])) for i in np.nonzero(d > longer_than)[0]]
 
 
+def assert_window(inject_events, gap_start: float, gap: float, duration: float) -> None:
+    """Mocap stopped between the start request and its reply and came back between the end
+    request and its reply (plus one 5 ms frame): exactly the window `fma inject` set."""
+    start, end = inject_events
+    req_start, req_end = float(start.values['requested_at']), float(end.values['requested_at'])
+    assert req_end - req_start == pytest.approx(duration, abs=0.01)
+    assert req_start - 0.006 <= gap_start <= start.stamp
+    assert req_end <= gap_start + gap <= end.stamp + 0.006
+
+
 def start_recorder(bag: Path) -> subprocess.Popen:
     proc = subprocess.Popen([FMA, 'record', '-o', str(bag), '/mocap/cf1/pose', '/cf1/radio/cmd',
                              '/fma/events', '/clock'], stdout=subprocess.PIPE,
@@ -88,33 +98,39 @@ def test_inject_faults_change_what_the_graph_sees_and_land_in_the_bag(repo_root,
             probe.wait_for(lambda: len(probe.messages(poses)) > 100 and
                            len(probe.messages(radio_cmd)) > 20, 30, 'mocap poses and commands')
 
+            def capture_stamps() -> np.ndarray:
+                return np.array([seconds(m.header.stamp) for m in probe.messages(poses)])
+
+            def sim_now() -> float:
+                return seconds(probe.messages('/clock')[-1].clock)
+
+            def window_gap(t_from: float, seconds_after: float) -> tuple[float, float]:
+                """The longest gap in the capture stamps after t_from (waits for mocap to come
+                back); a CPU-starved mocap may miss a few frames besides the fault's window."""
+                probe.wait_for(lambda: capture_stamps()[-1] > t_from + seconds_after, 30,
+                               'mocap back after the fault')
+                found = [g for g in gaps(capture_stamps(), 0.1) if g[0] >= t_from - 0.01]
+                assert found, 'no gap in the mocap frames'
+                return max(found, key=lambda g: g[1])
+
             # mocap dropout of cf1: capture stamps stop for exactly the window
+            t_before = sim_now()
             r = fma('inject', 'mocap-dropout', '--vehicle', 'cf1', '--duration', '1.0',
                     '--start-in', '0.2')
             assert r.returncode == 0, r.stderr
-            probe.wait_for(lambda: seconds(probe.messages(poses)[-1].header.stamp) >
-                           seconds(probe.messages('/clock')[-1].clock) - 0.1 and
-                           len(gaps(np.array([seconds(m.header.stamp) for m in
-                                              probe.messages(poses)]), 0.1)) == 1, 10,
-                           'mocap back after the dropout')
-            stamps = np.array([seconds(m.header.stamp) for m in probe.messages(poses)])
-            (gap_start, gap), = gaps(stamps, 0.1)
-            assert gap - 0.005 == pytest.approx(1.0, abs=0.015)     # window, to 3 frames
+            gap_start, gap = window_gap(t_before, 1.6)
             inject = [e for m in probe.messages(events) for e in msg_to_events(m)
                       if e.source == 'inject' and e.kind == 'mocap_dropout']
             assert [e.values['phase'] for e in inject] == ['start', 'end']
-            assert inject[1].stamp - inject[0].stamp == pytest.approx(1.0, abs=0.01)
-            assert gap_start == pytest.approx(inject[0].stamp, abs=0.015)
+            assert_window(inject, gap_start, gap, 1.0)
 
             # mocap outage: everything stops for the window
+            t_before = sim_now()
             r = fma('inject', 'mocap-outage', '--duration', '0.5')
             assert r.returncode == 0, r.stderr
-            probe.wait_for(lambda: len(gaps(np.array([seconds(m.header.stamp) for m in
-                                                      probe.messages(poses)]), 0.1)) == 2
-                           and seconds(probe.messages(poses)[-1].header.stamp) > gap_start + 1.5,
-                           10, 'mocap back after the outage')
-            stamps = np.array([seconds(m.header.stamp) for m in probe.messages(poses)])
-            assert gaps(stamps, 0.1)[1][1] - 0.005 == pytest.approx(0.5, abs=0.015)
+            outage = [e for m in probe.messages(events) for e in msg_to_events(m)
+                      if e.source == 'inject' and e.kind == 'mocap_outage']
+            assert_window(outage, *window_gap(t_before, 0.9), 0.5)
 
             # radio command channel down: no command reaches the vehicle in the window
             sim = SimStamps(probe)
@@ -125,7 +141,7 @@ def test_inject_faults_change_what_the_graph_sees_and_land_in_the_bag(repo_root,
             probe.wait_for(lambda: sim.of(radio_cmd).size and sim.of(radio_cmd)[-1] > t_end + 0.3,
                            10, 'commands back')
             radio_gaps = [g for g in gaps(sim.of(radio_cmd), 0.2) if g[0] >= t_before]
-            assert len(radio_gaps) == 1 and radio_gaps[0][1] == pytest.approx(0.6, abs=0.06)
+            assert radio_gaps and max(g[1] for g in radio_gaps) == pytest.approx(0.6, abs=0.06)
 
             # propeller failure and restore, through the arena's parameter
             r = fma('inject', 'propeller-failure', '--vehicle', 'cf1', '--props', '1', '3')

@@ -81,8 +81,10 @@ def plan_from_args(client, args: argparse.Namespace) -> fl.Fault:
         raise CliError(f'{args.fault}: {exc}') from None
 
 
-def _event_values(fault: fl.Fault, phase: str, duration: float | None) -> dict[str, str]:
-    values = {'phase': phase, 'node': fault.node, **fault.details,
+def _event_values(fault: fl.Fault, phase: str, duration: float | None,
+                  requested: float) -> dict[str, str]:
+    values = {'phase': phase, 'node': fault.node, 'requested_at': f'{requested:.4f}',
+              **fault.details,
               **{k: ','.join(map(str, v)) if isinstance(v, list) else str(v)
                  for k, v in (fault.start if phase == 'start' else fault.restore).items()}}
     if duration is not None:
@@ -92,21 +94,26 @@ def _event_values(fault: fl.Fault, phase: str, duration: float | None) -> dict[s
 
 def start_fault(client, fault: fl.Fault, duration: float | None = None,
                 source: str = 'inject') -> float:
-    """Apply the fault now and announce it; returns the (sim) time it started."""
-    client.set_parameters(fault.node, fault.start)
+    """Apply the fault now and announce it; returns the (sim) time it was requested.
+
+    The change takes effect between ``requested_at`` (event value) and the event's stamp
+    (the owner's reply): one service round trip.
+    """
     t = client.now()
+    client.set_parameters(fault.node, fault.start)
     client.publish_event(fault.kind, body=','.join(fault.vehicles), level=1,
-                         message=fault.describe(), values=_event_values(fault, 'start', duration),
-                         source=source)
+                         message=fault.describe(),
+                         values=_event_values(fault, 'start', duration, t), source=source)
     return t
 
 
 def end_fault(client, fault: fl.Fault, source: str = 'inject') -> None:
     """Restore the values from before the fault and announce it."""
+    t = client.now()
     client.set_parameters(fault.node, fault.restore)
     client.publish_event(fault.kind, body=','.join(fault.vehicles), level=0,
                          message=f'{fault.name} ended: /{fault.node} restored',
-                         values=_event_values(fault, 'end', None), source=source)
+                         values=_event_values(fault, 'end', None, t), source=source)
 
 
 def run(args: argparse.Namespace) -> int:

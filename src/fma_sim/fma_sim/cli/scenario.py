@@ -192,7 +192,7 @@ class Timeline:
                 n += 1
                 heapq.heappush(queue, (e.at, n, 'start', e, fault))
                 continue
-            entry = {'at': round(at, 4)}
+            entry = {'at': round(at, 4), 'requested_s': round(self.client.now(), 4)}
             try:
                 if what == 'end':
                     entry['event'] = f'fault {fault.name} end'
