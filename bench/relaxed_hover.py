@@ -9,7 +9,6 @@ import json
 import time
 from pathlib import Path
 
-import numpy as np
 from scipy.spatial.transform import Rotation
 
 from fma_failsafe.core.attitude_lqr import control_frame, design_lqr, linearise

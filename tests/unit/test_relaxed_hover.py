@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from fma_failsafe.core.attitude_lqr import control_frame, design_lqr, linearise
+from fma_failsafe.core.attitude_lqr import control_frame
 from fma_failsafe.core.failure_detector import DetectorParams, PropellerLossDetector
 from fma_failsafe.core.multicopter import Multicopter
 from fma_failsafe.core.onboard_relaxed_hover import GyroAttitude, RelaxedHoverOnboard
