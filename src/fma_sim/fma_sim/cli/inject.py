@@ -127,7 +127,7 @@ def run(args: argparse.Namespace) -> int:
         fault = plan_from_args(client, args)
         sim = client.wait_for_clock(timeout=1.0)
         unit = 'sim s' if sim else 'wall s'
-        client.wait_for_event_subscribers(timeout=0.5)
+        client.wait_for_event_subscribers(timeout=2.0)
         if args.start_in > 0:
             print(f'{fault.name}: starting in {args.start_in:g} {unit}', flush=True)
             client.sleep_until(client.now() + args.start_in)

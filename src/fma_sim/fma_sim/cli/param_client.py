@@ -159,9 +159,15 @@ class GraphClient:
             raise CliError('; '.join(f'/{node} refused {k}: {why}' for k, why in refused))
 
     # -- events -------------------------------------------------------------------------
-    def wait_for_event_subscribers(self, timeout: float = 1.0) -> int:
+    def wait_for_event_subscribers(self, timeout: float = 2.0) -> int:
+        """Wait until every /fma/events subscriber the graph knows (a recorder among them) is
+        matched to our publisher, so an event is not missed by one that is still connecting."""
         end = time.monotonic() + timeout
-        while self.events.get_subscription_count() == 0 and time.monotonic() < end:
+        while time.monotonic() < end:
+            matched = self.events.get_subscription_count()
+            known = self.node.count_subscribers(topics.EVENTS.pattern)
+            if matched and matched >= known:
+                break
             self.executor.spin_once(timeout_sec=0.02)
         return self.events.get_subscription_count()
 

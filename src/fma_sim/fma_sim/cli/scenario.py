@@ -257,6 +257,7 @@ def run(args: argparse.Namespace) -> int:
             with GraphClient('fma_scenario') as client:
                 if not client.wait_for_clock(timeout=30.0):
                     raise CliError('no /clock from the scenario graph within 30 s', EXIT_FAILED)
+                client.wait_for_event_subscribers(timeout=5.0)    # the recorder
                 timeline = Timeline(client, s)
                 print(f'[scenario] {s.name}: {len(s.events)} events over {s.duration:g} s of '
                       f'sim time', flush=True)
