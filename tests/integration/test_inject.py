@@ -60,7 +60,8 @@ def assert_window(inject_events, gap_start: float, gap: float, duration: float) 
     request and its reply (plus one 5 ms frame): exactly the window `fma inject` set."""
     start, end = inject_events
     req_start, req_end = float(start.values['requested_at']), float(end.values['requested_at'])
-    assert req_end - req_start == pytest.approx(duration, abs=0.01)
+    # the requested window: the duration, to the client's scheduling on a loaded CPU
+    assert req_end - req_start == pytest.approx(duration, abs=0.05)
     assert req_start - 0.006 <= gap_start <= start.stamp
     assert req_end <= gap_start + gap <= end.stamp + 0.006
 

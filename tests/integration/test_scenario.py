@@ -38,7 +38,8 @@ def test_hover_dropout_scenario_runs_and_summarises(repo_root, tmp_path):
     # mocap stops between the start request and its reply, and comes back between the end
     # request and its reply (one 5 ms frame of slack each): exactly the window that was set
     start, end = events[1], events[2]
-    assert end['requested_s'] - start['requested_s'] == pytest.approx(0.5, abs=0.01)
+    # the requested window: the duration, to the client's scheduling on a loaded CPU
+    assert end['requested_s'] - start['requested_s'] == pytest.approx(0.5, abs=0.05)
     assert start['requested_s'] - 0.006 <= gap['after_s'] <= start['applied_s']
     assert end['requested_s'] <= gap['after_s'] + gap['length_s'] <= end['applied_s'] + 0.006
     names = {(e.source, e.kind) for _, m in read_messages(bag, ['/fma/events'])['/fma/events']

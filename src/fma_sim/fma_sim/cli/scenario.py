@@ -207,11 +207,11 @@ class Timeline:
                     elif e.kind == 'service':
                         entry['reply'] = self._service(e.spec)
                     else:
-                        start_fault(self.client, fault, e.spec.get('duration'),
-                                    source='scenario')
-                        if e.spec.get('duration') is not None:
+                        t0 = start_fault(self.client, fault, e.spec.get('duration'),
+                                         source='scenario')
+                        if e.spec.get('duration') is not None:   # the window from the start
                             n += 1
-                            heapq.heappush(queue, (at + e.spec['duration'], n, 'end', e, fault))
+                            heapq.heappush(queue, (t0 + e.spec['duration'], n, 'end', e, fault))
                 entry['ok'] = True
             except (CliError, fl.FaultError, ValueError, TypeError, AttributeError) as exc:
                 entry.update(ok=False, error=str(exc))
