@@ -13,7 +13,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Joy
 
 from fma_msgs_py import topics

@@ -130,7 +130,6 @@ class Timeline:
     """Runs the scenario events on the graph client at their sim times."""
 
     def __init__(self, client, s: Scenario) -> None:
-        from geometry_msgs.msg import PoseStamped  # noqa: F401 (rclpy side)
         from fma_msgs_py import topics
 
         self.client, self.s = client, s
