@@ -103,14 +103,17 @@ def declare(node: Any, name: str, default: Any, description: str, *,
 
 
 def string_list(node: Any, name: str, default: list[str], description: str) -> list[str]:
-    """A string-array parameter (ROS cannot infer the type of an empty default)."""
+    """A string-array parameter; ``''`` entries are dropped, so ``['']`` means "none".
+
+    ROS cannot type an empty list, so an empty default is declared as ``['']``: the parameter
+    then always has a value (GetParameters answers nothing at all for a parameter declared
+    without one) and a YAML file or ``ros2 param set`` can say ``['']`` for "none".
+    """
     from rcl_interfaces.msg import ParameterDescriptor
-    from rclpy.parameter import Parameter
 
     try:
-        value = node.declare_parameter(name, Parameter.Type.STRING_ARRAY,
+        value = node.declare_parameter(name, list(default) or [''],
                                        ParameterDescriptor(description=description)).value
     except Exception as exc:
         raise ParameterError(f'parameter {node.get_name()}.{name}: {exc}') from None
-    # '' entries are dropped: a YAML file can say [''] for "none" (ROS cannot type an empty list)
-    return [v for v in (default if value is None else value) if v]
+    return [v for v in value if v]
