@@ -29,8 +29,12 @@ test: $(STAMP)  ## run the whole test suite (unit + real-process integration)
 demo: $(STAMP)  ## take off, hover, fly waypoints, land; record a bag under out/; print a summary
 	$(VENV)/bin/fma demo
 
-bench: $(STAMP)  ## benchmarks (JSON on stdout)
+bench: $(STAMP)  ## benchmarks (JSON on stdout; bag_throughput takes ~90 s)
 	$(PY) bench/sim_speed.py
+	$(PY) bench/primitives.py
+	$(PY) bench/attitude_kf.py
+	$(PY) bench/relaxed_hover.py
+	$(PY) bench/bag_throughput.py
 
 clean:  ## remove build products (keeps .venv)
 	rm -rf out build install log .pytest_cache
