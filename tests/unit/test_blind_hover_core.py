@@ -139,3 +139,22 @@ def test_params_from_flat_rejects_unknown_and_bad_values():
     with pytest.raises(ValueError, match='model_weight'):
         BlindHoverParams.from_flat({'estimator.model_weight': 1.5})
     assert BlindHoverParams.from_flat(BlindHoverParams().flat()) == BlindHoverParams()
+
+
+def test_lost_gyro_samples_are_filled_so_the_estimate_keeps_the_vehicle_clock():
+    """A sample lost on a best-effort topic must not shorten the estimator's integration:
+    feeding every 4th sample gives the same angle and velocity as feeding all of them."""
+    every, sparse = _watchdog(), _watchdog()
+    cmd = RadioCommand(stamp=0.0, thrust=G, rates=(0.0, 0.0, 0.0))
+    for wd in (every, sparse):
+        wd.on_command(cmd, 0.0)
+    gyro = (0.0, 0.2, 0.0)
+    for k in range(1, 402):
+        every.step(k * DT, gyro)
+        if k % 4 == 1:
+            sparse.step(k * DT, gyro)
+    assert sparse.cycles == every.cycles == 401
+    assert sparse.missed_cycles == 300 and every.missed_cycles == 0
+    assert sparse.estimator.pitch == pytest.approx(every.estimator.pitch, rel=1e-3)
+    assert sparse.estimator.vx == pytest.approx(every.estimator.vx, rel=1e-3)
+    assert every.estimator.pitch == pytest.approx(0.2 * 400 * DT, rel=0.02)

@@ -36,6 +36,7 @@ def graph_trial(v0: float, height: float = 2.0, timeout: float = 120.0) -> dict:
         overrides['controller'] = {'max_tilt_deg': 60.0}
     truth: list[tuple[float, float, float, float, float, float]] = []
     events: list = []
+    status: dict[str, str] = {}
     with NodeGraph(NODES, overrides=overrides) as graph:
         ctx = rclpy.Context()
         rclpy.init(context=ctx)
@@ -58,6 +59,10 @@ def graph_trial(v0: float, height: float = 2.0, timeout: float = 120.0) -> dict:
         node.create_subscription(topics.message_class(topics.EVENTS.msg_type), '/fma/events',
                                  lambda m: events.extend(msg_to_events(m)),
                                  topics.qos_profile(topics.EVENTS.qos))
+        node.create_subscription(
+            topics.message_class(topics.FAILSAFE_STATE.msg_type), '/cf1/failsafe/state',
+            lambda m: status.update({v.key: v.value for v in m.status[0].values}),
+            topics.qos_profile(topics.FAILSAFE_STATE.qos))
         sp = node.create_publisher(topics.message_class(topics.SETPOINT.msg_type),
                                    '/cf1/setpoint', topics.qos_profile(topics.SETPOINT.qos))
         tp = node.create_publisher(topics.message_class(topics.TRAJECTORY.msg_type),
@@ -97,7 +102,8 @@ def graph_trial(v0: float, height: float = 2.0, timeout: float = 120.0) -> dict:
     arr = np.array(truth)
     modes = [(round(e.stamp, 4), e.kind) for e in events if e.source == 'blind_hover']
     start = next((t for t, k in modes if k == 'emergency_hover'), None)
-    out = {'v0': v0, 'cut_time': cut, 'modes': modes, 'node_died': died}
+    out = {'v0': v0, 'cut_time': cut, 'modes': modes, 'node_died': died,
+           'watchdog_status': status}
     i_cut = int(np.searchsorted(arr[:, 0], cut))
     out['speed_at_cut'] = round(float(np.linalg.norm(arr[min(i_cut, len(arr) - 1), 3:])), 3)
     if start is not None:

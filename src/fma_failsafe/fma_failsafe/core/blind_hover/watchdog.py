@@ -59,6 +59,9 @@ class BlindHoverWatchdog:
         self.stationary = False
         self.output: RadioCommand | None = None     # what the firmware executes now
         self.cycles = 0
+        self.missed_cycles = 0                      # cycles filled in for lost gyro samples
+        self.last_step: float | None = None         # onboard time of the last cycle
+        self.held_gyro = (0.0, 0.0, 0.0)
 
     @property
     def mode(self) -> Mode:
@@ -103,10 +106,25 @@ class BlindHoverWatchdog:
     # --- every cycle ------------------------------------------------------------------------
     def step(self, now: float, gyro: ArrayLike) -> RadioCommand | None:
         """One onboard cycle at ``now`` with the gyro sample; the emergency command (or motors
-        off) to send, None while offboard commands pass through."""
-        self.now = now
-        self.cycles += 1
+        off) to send, None while offboard commands pass through.
+
+        The estimator integrates a fixed ``dt`` per cycle, so a gap of n cycles since the last
+        sample (a gyro sample lost on the way, e.g. a best-effort topic under CPU load) is
+        filled with n - 1 cycles on the held sample before this one: the estimate then spans
+        the same time as the vehicle's flight instead of falling behind it."""
         g = (float(gyro[0]), float(gyro[1]), float(gyro[2]))
+        dt = self.params.estimator.dt
+        if self.last_step is not None:
+            gap = int(round((now - self.last_step) / dt)) - 1
+            for i in range(min(gap, self.params.estimator.max_delay_cycles)):
+                self.missed_cycles += 1
+                self._cycle(self.last_step + dt, self.held_gyro)
+        self.held_gyro = g
+        return self._cycle(now, g)
+
+    def _cycle(self, now: float, g: tuple[float, float, float]) -> RadioCommand | None:
+        self.now = self.last_step = now
+        self.cycles += 1
         out = self.output
         motors_on = out is not None and out.armed and out.thrust > 0
         self.calibrator.on_gyro(now, g, motors_on, self.stationary)
@@ -145,6 +163,7 @@ class BlindHoverWatchdog:
                 'roll_deg': f'{math.degrees(e.roll):.2f}', 'pitch_deg': f'{math.degrees(e.pitch):.2f}',
                 'vx': f'{e.vx:.3f}', 'vy': f'{e.vy:.3f}',
                 'update_age': f'{e.update_age(self.now):.3f}', 'updates': str(e.updates),
+                'cycles': str(self.cycles), 'missed_cycles': str(self.missed_cycles),
                 'gyro_bias': ','.join(f'{b:.5f}' for b in c.gyro_bias),
                 'thrust_scale': f'{c.thrust_scale:.4f}',
                 'hover_calibrations': str(c.hover_calibrations)}
