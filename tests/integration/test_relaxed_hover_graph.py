@@ -5,12 +5,6 @@ vehicle keeps flying: it spins up to its relaxed hover and holds position on the
 attitude loop."""
 from __future__ import annotations
 
-import os
-import signal
-import subprocess
-import sys
-import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,48 +13,12 @@ from rcl_interfaces.srv import SetParameters
 
 from fma_msgs_py import topics
 from fma_msgs_py.conversions import msg_to_events, odometry_to_state, setpoint_msg
+from fma_sim.graph import NodeGraph
 from probe import Probe
 
 pytestmark = pytest.mark.integration
 NODES = ['arena', 'mocap', 'radio', 'mocap_estimator', 'controller', 'relaxed_hover']
 TARGET = np.array([0.0, 0.0, 2.5])
-
-
-class Launch:
-    """`fma launch config/launch/relaxed_hover.yaml` as a child process (stopped on exit)."""
-
-    def __init__(self, repo_root: Path, log: Path) -> None:
-        self.repo_root, self.log_path = repo_root, log
-        self.proc: subprocess.Popen | None = None
-
-    def output(self) -> str:
-        return self.log_path.read_text(errors='replace')
-
-    def __enter__(self) -> 'Launch':
-        fma = Path(sys.executable).parent / 'fma'
-        self.log = self.log_path.open('w')
-        self.proc = subprocess.Popen([str(fma), 'launch', 'config/launch/relaxed_hover.yaml'],
-                                     cwd=self.repo_root, stdout=self.log,
-                                     stderr=subprocess.STDOUT, start_new_session=True)
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline:
-            if all(f'{n} ready' in self.output() for n in NODES):
-                return self
-            if self.proc.poll() is not None:
-                break
-            time.sleep(0.2)
-        self.__exit__()
-        raise RuntimeError(f'graph did not come up:\n{self.output()[-3000:]}')
-
-    def __exit__(self, *exc) -> None:
-        if self.proc is not None and self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGINT)
-            try:
-                self.proc.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                os.killpg(self.proc.pid, signal.SIGKILL)
-                self.proc.wait(timeout=5)
-        self.log.close()
 
 
 def _events(probe: Probe, topic: str, name: str) -> list:
@@ -69,8 +27,9 @@ def _events(probe: Probe, topic: str, name: str) -> list:
 
 
 @pytest.mark.timeout(400)
-def test_propeller_cut_during_hover_keeps_flying(repo_root, tmp_path):
-    with Launch(repo_root, tmp_path / 'launch.log') as graph:
+def test_propeller_cut_during_hover_keeps_flying(repo_root):
+    with NodeGraph.from_launch_file('config/launch/relaxed_hover.yaml', NODES,
+                                    ready_timeout=120, workdir=repo_root) as graph:
         probe = Probe('relaxed_hover_probe')
         try:
             truth = probe.record(topics.TRUTH_ODOM, body='cf1')

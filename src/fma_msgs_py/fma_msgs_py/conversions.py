@@ -10,7 +10,6 @@ from geometry_msgs.msg import (Point, PointStamped, PoseStamped, Quaternion, Tra
                                Vector3)
 from nav_msgs.msg import Odometry
 from numpy.typing import ArrayLike, NDArray
-from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import Imu, JointState, Joy
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 

@@ -5,6 +5,9 @@ project's ``config/params`` files plus optional per-node overrides::
 
     with NodeGraph(['arena', 'mocap'], overrides={'arena': {'rate': 0.0}}) as graph:
         ...   # every node has printed its ready line; graph.output() is the launch log
+
+    with NodeGraph.from_launch_file('config/launch/relaxed_hover.yaml', ['arena', ...]):
+        ...   # an existing launch file; waits for the ready lines of the nodes named
 """
 from __future__ import annotations
 
@@ -51,6 +54,21 @@ class NodeGraph:
         self.ready_timeout = ready_timeout
         self.nodes = nodes
         self.proc: subprocess.Popen | None = None
+
+    @classmethod
+    def from_launch_file(cls, launch_file: str | Path, ready_nodes: list[str],
+                         ready_timeout: float = 60.0,
+                         workdir: str | Path | None = None) -> 'NodeGraph':
+        """Run an existing launch file; ``ready_nodes`` are the node names to wait for."""
+        graph = cls.__new__(cls)
+        graph.workdir = Path.cwd() if workdir is None else Path(workdir)
+        graph.tmp = Path(tempfile.mkdtemp(prefix='fma_graph_'))
+        graph.launch_file = graph.workdir / launch_file
+        graph.log = (graph.tmp / 'launch.log').open('w+')
+        graph.ready_timeout = ready_timeout
+        graph.nodes = list(ready_nodes)
+        graph.proc = None
+        return graph
 
     def __enter__(self) -> 'NodeGraph':
         fma = Path(sys.executable).parent / 'fma'
