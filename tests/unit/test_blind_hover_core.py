@@ -158,3 +158,32 @@ def test_lost_gyro_samples_are_filled_so_the_estimate_keeps_the_vehicle_clock():
     assert sparse.estimator.pitch == pytest.approx(every.estimator.pitch, rel=1e-3)
     assert sparse.estimator.vx == pytest.approx(every.estimator.vx, rel=1e-3)
     assert every.estimator.pitch == pytest.approx(0.2 * 400 * DT, rel=0.02)
+
+
+def test_commands_during_a_gyro_gap_do_not_look_timed_out():
+    """Commands keep coming while no gyro sample arrives for 0.2 s (> the 0.1 s timeout):
+    the next cycle sees a fresh command, not one as old as the gap; without any command
+    in the gap the timeout does fire."""
+    fed, starved = _watchdog(command_timeout=0.1), _watchdog(command_timeout=0.1)
+    cmd = RadioCommand(stamp=0.0, thrust=G, rates=(0.0, 0.0, 0.0))
+    for wd in (fed, starved):
+        wd.on_command(cmd, 0.0)
+        wd.on_offboard_state([0, 0, 1.5], [0, 0, 0], [0, 0, 0, 1], [0, 0, 0], 0.0, 0.0)
+        for k in range(1, 9):
+            wd.step(k * DT, (0.0, 0.0, 0.0))
+    for _ in range(10):                  # 50 Hz commands during the gap, onboard clock frozen
+        fed.on_command(cmd, 8 * DT)
+    fed.step(8 * DT + 0.2, (0.0, 0.0, 0.0))
+    starved.step(8 * DT + 0.2, (0.0, 0.0, 0.0))
+    assert fed.mode is Mode.NORMAL and not fed.drain_transitions()
+    assert starved.mode is Mode.EMERGENCY_HOVER
+    assert starved.drain_transitions()[0].reason == 'command_timeout'
+
+
+def test_first_gyro_sample_late_after_commands_is_no_timeout():
+    """At start-up commands arrive before the first gyro sample (onboard clock still 0)."""
+    wd = _watchdog(command_timeout=0.1)
+    wd.on_command(RadioCommand(stamp=0.0, thrust=G, rates=(0.0, 0.0, 0.0)), 0.0)
+    wd.on_offboard_state([0, 0, 0.1], [0, 0, 0], [0, 0, 0, 1], [0, 0, 0], 1.0, 0.0)
+    wd.step(1.17, (0.0, 0.0, 0.0))
+    assert wd.mode is Mode.NORMAL

@@ -1,7 +1,13 @@
 """One blind-hover run on the real node graph (arena with ``command_input: onboard``, mocap,
-radio, estimator, controller, watchdog as processes): hover (v0 = 0) or fly along +x at v0,
-cut mocap at x = 0 with the mocap node's ``outage`` parameter, measure the ground-truth speed
-2 s after the watchdog's emergency-hover event."""
+radio, estimator, controller, watchdog as processes): hover (v0 = 0) or fly the run-up of
+:class:`~.blind_hover_scenarios.RunUp` (as in process: +x, the diagonal above 5 m/s), cut
+mocap at the cut point with the mocap node's ``outage`` parameter, measure the ground-truth
+speed ``hover_duration`` after the watchdog's emergency-hover entry (or at floor/net contact).
+
+Every wait is on sim-time conditions (truth stamps, events), so a slow machine only makes the
+run longer; the emergency entry measured from is the one after the cut that was followed by
+the crash landing, and a run whose truth does not reach the end time says so
+(``end_speed`` None, ``incomplete``) instead of reading the last sample."""
 from __future__ import annotations
 
 import math
@@ -16,14 +22,16 @@ OVERRIDES = {'arena': {'command_input': 'onboard', 'world_file': 'config/worlds/
              'blind_hover_watchdog': {'world_file': 'config/worlds/single_p4.yaml'}}
 
 
-def graph_trial(v0: float, height: float = 2.0, timeout: float = 120.0) -> dict:
+def graph_trial(v0: float, height: float = 2.0, timeout: float = 300.0,
+                hover_duration: float = 2.0) -> dict:
     import rclpy
     from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
     from rcl_interfaces.srv import SetParameters
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
 
-    from fma_failsafe.experiments.blind_hover_scenarios import run_up, run_up_distance
+    from fma_failsafe.experiments.blind_hover_scenarios import (ARENA_HALF, FLOOR_CONTACT,
+                                                                RunUp, run_up)
     from fma_msgs_py import topics
     from fma_msgs_py.quaternion import rotate_xyzw
     from fma_msgs_py.conversions import (msg_to_events, seconds, setpoint_msg,
@@ -34,7 +42,7 @@ def graph_trial(v0: float, height: float = 2.0, timeout: float = 120.0) -> dict:
     overrides = dict(OVERRIDES)
     if v0 > 3.0:
         overrides['controller'] = {'max_tilt_deg': 60.0}
-    truth: list[tuple[float, float, float, float, float, float]] = []
+    truth: list[tuple[float, ...]] = []        # t, x, y, z, vx, vy, vz (world)
     events: list = []
     status: dict[str, str] = {}
     with NodeGraph(NODES, overrides=overrides) as graph:
@@ -52,7 +60,7 @@ def graph_trial(v0: float, height: float = 2.0, timeout: float = 120.0) -> dict:
             v = rotate_xyzw(np.array([q.x, q.y, q.z, q.w]), np.array(
                 [m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z]))
             p = m.pose.pose.position
-            truth.append((seconds(m.header.stamp), p.x, p.z, *v))
+            truth.append((seconds(m.header.stamp), p.x, p.y, p.z, *v))
         node.create_subscription(topics.message_class(topics.TRUTH_ODOM.msg_type),
                                  '/cf1/truth/odom', on_truth,
                                  topics.qos_profile(topics.TRUTH_ODOM.qos))
@@ -70,28 +78,45 @@ def graph_trial(v0: float, height: float = 2.0, timeout: float = 120.0) -> dict:
         client = node.create_client(SetParameters, '/mocap/set_parameters')
         spin.start()
         deadline = time.monotonic() + timeout
-        accel = 12.0 if v0 > 5.0 else 5.0
-        x_start = 0.0 if v0 <= 0 else max(-(run_up_distance(v0, accel) + 0.6 + 0.15 * v0), -4.6)
+        geo = RunUp.for_speed(v0)
+        cut = math.nan
+
+        def blind_events(*kinds: str) -> list:
+            return [e for e in list(events) if e.source == 'blind_hover' and e.kind in kinds
+                    and e.stamp >= cut]
         try:
+            settled_at = None
             while time.monotonic() < deadline:
-                sp.publish(setpoint_msg(0.0, [x_start, 0.0, height]))
-                time.sleep(0.5)
-                if truth and abs(truth[-1][2] - height) < 0.05 and truth[-1][0] > 6.0:
+                sp.publish(setpoint_msg(0.0, [*geo.start, height]))
+                time.sleep(0.2)
+                if not truth:
+                    continue
+                t, x, y, z = truth[-1][:4]
+                near = abs(z - height) < 0.05 and math.hypot(x - geo.start[0],
+                                                             y - geo.start[1]) < 0.05
+                settled_at = (settled_at or t) if near else None
+                if settled_at is not None and t - settled_at > 1.0 and t > 6.0:
                     break
             if v0 > 0:
-                tp.publish(trajectory_to_msg(run_up(x_start, height, v0, accel, truth[-1][0] + 0.2),
-                                             'cf1'))
-                while time.monotonic() < deadline and truth[-1][1] < 0.0:
+                tp.publish(trajectory_to_msg(run_up(geo.start, height, v0, geo.accel,
+                                                    truth[-1][0] + 0.2,
+                                                    heading_deg=geo.heading_deg), 'cf1'))
+                while time.monotonic() < deadline and geo.along(truth[-1][1:3]) < \
+                        geo.cut_distance:
                     time.sleep(0.001)
             cut = truth[-1][0]
             client.wait_for_service(timeout_sec=10.0)
             client.call_async(SetParameters.Request(parameters=[Parameter(
                 name='outage', value=ParameterValue(type=ParameterType.PARAMETER_BOOL,
                                                     bool_value=True))]))
-            while time.monotonic() < deadline and not any(
-                    e.source == 'blind_hover' and e.kind in ('idle', 'motors_off') for e in events):
+            # until the landing is over (or the vehicle is down) and the truth covers the
+            # emergency hover plus a margin, in sim time
+            while time.monotonic() < deadline:
+                landed = blind_events('idle', 'motors_off')
+                hover = blind_events('emergency_hover')
+                if landed and hover and truth[-1][0] > hover[-1].stamp + hover_duration + 0.5:
+                    break
                 time.sleep(0.1)
-            time.sleep(0.5)
         finally:
             stop.set()
             spin.join(timeout=2.0)
@@ -100,15 +125,47 @@ def graph_trial(v0: float, height: float = 2.0, timeout: float = 120.0) -> dict:
             rclpy.try_shutdown(context=ctx)
         died = 'died' in graph.output()
     arr = np.array(truth)
-    modes = [(round(e.stamp, 4), e.kind) for e in events if e.source == 'blind_hover']
-    start = next((t for t, k in modes if k == 'emergency_hover'), None)
-    out = {'v0': v0, 'cut_time': cut, 'modes': modes, 'node_died': died,
-           'watchdog_status': status}
-    i_cut = int(np.searchsorted(arr[:, 0], cut))
-    out['speed_at_cut'] = round(float(np.linalg.norm(arr[min(i_cut, len(arr) - 1), 3:])), 3)
-    if start is not None:
-        i = min(int(np.searchsorted(arr[:, 0], start + 2.0)), len(arr) - 1)
-        out['end_speed'] = round(float(np.linalg.norm(arr[i, 3:])), 3)
-        out['end_time'] = float(arr[i, 0])
-    out['min_height_after_cut'] = round(float(arr[i_cut:, 2].min()), 3) if len(arr) else math.nan
-    return out
+    modes = [(round(e.stamp, 4), e.kind, e.values.get('reason', '')) for e in events
+             if e.source == 'blind_hover']
+    out = {'v0': v0, 'cut_time': cut, 'run_up': geo.describe(), 'modes': modes,
+           'node_died': died, 'watchdog_status': status,
+           'timed_out': time.monotonic() >= deadline}
+    return out | measure(arr, cut, modes, hover_duration, FLOOR_CONTACT, ARENA_HALF)
+
+
+def measure(arr: np.ndarray, cut: float, modes: list[tuple], hover_duration: float,
+            floor_contact: float, arena_half: float) -> dict:
+    """Speed at the cut and ``hover_duration`` after the emergency entry (rows t, x, y, z, vx,
+    vy, vz), or just before floor/net contact, as in :func:`.speed_trial`."""
+    out: dict = {}
+    if len(arr) == 0 or not math.isfinite(cut):
+        return out | {'end_speed': None, 'incomplete': 'no truth or no cut'}
+    i_cut = min(int(np.searchsorted(arr[:, 0], cut)), len(arr) - 1)
+    at_cut = float(np.linalg.norm(arr[i_cut, 4:]))
+    out['speed_at_cut'] = round(at_cut, 3)
+    # the entry that lasted: the last emergency_hover after the cut before the crash landing
+    landing = next((t for t, k, *_ in modes if k == 'crash_landing' and t >= cut), math.inf)
+    entries = [t for t, k, *_ in modes if k == 'emergency_hover' and cut <= t <= landing]
+    after = arr[:, 0] > cut
+    out['min_height_after_cut'] = round(float(arr[after, 3].min()), 3) if after.any() else None
+    if not entries:
+        return out | {'end_speed': None, 'incomplete': 'no emergency hover after the cut'}
+    start = entries[-1]
+    end_t, ended_by = start + hover_duration, 'hover_duration'
+    floor = np.nonzero(after & (arr[:, 3] < floor_contact))[0]
+    net = np.nonzero(after & (np.maximum(np.abs(arr[:, 1]), np.abs(arr[:, 2]))
+                              > arena_half - 0.25))[0]
+    if floor.size and arr[floor[0], 0] < end_t:
+        end_t, ended_by = arr[floor[0], 0] - 0.01, 'floor_contact'
+    if net.size and arr[net[0], 0] < end_t:
+        end_t, ended_by = arr[net[0], 0] - 0.01, 'net_contact'
+    if arr[-1, 0] < end_t:
+        return out | {'end_speed': None, 'emergency_start': start,
+                      'incomplete': f'truth ends at {arr[-1, 0]:.3f} s, before {end_t:.3f} s'}
+    i = int(np.searchsorted(arr[:, 0], end_t))
+    end = float(np.linalg.norm(arr[i, 4:]))
+    return out | {'emergency_start': start, 'end_time': float(arr[i, 0]),
+                  'end_speed': round(end, 3), 'ended_by': ended_by,
+                  'end_position': [round(float(c), 3) for c in arr[i, 1:4]],
+                  'kinetic_energy_reduction':
+                      round(1.0 - (end / at_cut) ** 2, 3) if at_cut > 0.5 else None}

@@ -1,10 +1,11 @@
 """The runs of the P4 §5 experiment on :class:`ClosedLoop` (one process, seeded noise).
 
-* :func:`speed_trial`: take off, run up along +x to ``v0`` (a jerk-limited acceleration
-  profile), cut all mocap at x = 0 (the data channel then has nothing new to send), and let
+* :func:`speed_trial`: take off, run up to ``v0`` (a jerk-limited acceleration profile;
+  along +x with the cut at x = 0 as in the thesis, along the arena diagonal above 5 m/s, see
+  :class:`RunUp`), cut all mocap (the data channel then has nothing new to send), and let
   the watchdog take over when the offboard commands carry the mocap-lost flag. Reports the
-  speed magnitude after ``hover_duration`` of emergency hover, or at floor contact if that
-  comes first (P4 §5.3).
+  speed magnitude after ``hover_duration`` of emergency hover, or at floor/net contact if
+  that comes first (P4 §5.3), and the kinetic-energy reduction from the cut.
 * :func:`command_loss_trial`: the command channel goes down in hover: emergency hover, crash
   landing, motors off; reports the touchdown speed.
 * :func:`recovery_trial`: mocap out for ``outage`` seconds in hover, then back: the watchdog
@@ -13,6 +14,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -22,17 +24,24 @@ from fma_failsafe.core.blind_hover.switching import Mode
 from fma_failsafe.experiments.blind_hover_loop import ClosedLoop, MODE_CODES
 from fma_msgs_py.records import Trajectory, TrajectoryPoint
 
+DIAGONAL_ABOVE = 5.0        # m/s: faster runs fly the arena diagonal (see RunUp)
 FLOOR_CONTACT = 0.08          # m: height of the centre of mass at floor contact (box 0.04 m)
 ARENA_HALF = 5.0
 
 
-def run_up(x_start: float, height: float, v0: float, accel: float, start: float,
-           jerk_time: float = 0.2, cruise: float = 4.0, dt: float = 0.01) -> Trajectory:
-    """Hover at ``x_start``, accelerate along +x to ``v0`` (peak ``accel``, ramps of
-    ``jerk_time``), then cruise."""
+def run_up(start_xy, height: float, v0: float, accel: float, start: float,
+           jerk_time: float = 0.2, cruise: float = 4.0, dt: float = 0.01,
+           heading_deg: float = 0.0) -> Trajectory:
+    """Hover at ``start_xy``, accelerate along ``heading_deg`` (0 = +x) to ``v0`` (peak
+    ``accel``, ramps of ``jerk_time``), then cruise."""
+    u = np.array([math.cos(math.radians(heading_deg)), math.sin(math.radians(heading_deg))])
+    x0 = np.asarray(start_xy, dtype=float)[:2]
+
+    def pos(s_: float) -> tuple[float, float, float]:
+        return (float(x0[0] + s_ * u[0]), float(x0[1] + s_ * u[1]), height)
     jerk = accel / jerk_time
-    x, v, a, t = x_start, 0.0, 0.0, 0.0
-    points = [TrajectoryPoint(0.0, (x, 0.0, height))]
+    s_, v, a, t = 0.0, 0.0, 0.0, 0.0
+    points = [TrajectoryPoint(0.0, pos(0.0))]
     phase = 'up'
     while True:
         if phase == 'up':
@@ -42,21 +51,74 @@ def run_up(x_start: float, height: float, v0: float, accel: float, start: float,
         if phase == 'down':
             a = max(a - jerk * dt, 0.0)
         v = min(v + a * dt, v0)
-        x += v * dt
+        s_ += v * dt
         t += dt
-        points.append(TrajectoryPoint(round(t, 6), (x, 0.0, height), (v, 0.0, 0.0), (a, 0.0, 0.0)))
+        points.append(TrajectoryPoint(round(t, 6), pos(s_), (float(v * u[0]), float(v * u[1]),
+                                                             0.0),
+                                      (float(a * u[0]), float(a * u[1]), 0.0)))
         if phase == 'down' and a <= 0.0:
             break
     for i in range(1, int(cruise / 0.05) + 1):
         tc = t + 0.05 * i
-        points.append(TrajectoryPoint(round(tc, 6), (x + v0 * 0.05 * i, 0.0, height),
-                                      (v0, 0.0, 0.0)))
+        points.append(TrajectoryPoint(round(tc, 6), pos(s_ + v0 * 0.05 * i),
+                                      (float(v0 * u[0]), float(v0 * u[1]), 0.0)))
     return Trajectory(start=start, points=tuple(points))
 
 
 def run_up_distance(v0: float, accel: float, jerk_time: float = 0.2) -> float:
-    traj = run_up(0.0, 1.0, v0, accel, 0.0, jerk_time, cruise=0.0)
+    traj = run_up((0.0, 0.0), 1.0, v0, accel, 0.0, jerk_time, cruise=0.0)
     return traj.points[-1].position[0]
+
+
+@dataclass(frozen=True)
+class RunUp:
+    """Where a speed run starts, which way it flies and where mocap is cut.
+
+    Up to ``DIAGONAL_ABOVE`` m/s the run is the thesis's: along +x, cut at x = 0. Faster, the
+    10 m arena is too short for the straight run (8 m/s: 5.5 m of run-up and settling, then
+    some 6 m of braking under the 60 deg limit; P4's vehicle hit the floor before 2 s, ours
+    holds its height and would reach the net at x = 4.8 m at ~5 m/s): the run then flies the
+    arena diagonal (45 deg) from the corner and mocap is cut once it has settled at v0, which
+    leaves 7.6 m to the opposite nets. The direction is physically irrelevant: yaw stays 0
+    and the onboard estimator and emergency controller work in the yawed frame, both
+    channels alike (x and y each carry v0 / sqrt 2)."""
+
+    start: tuple[float, float]       # hover point before the run-up (x, y), m
+    heading_deg: float               # direction of flight, 0 = +x
+    cut_distance: float              # along-track distance from start at which mocap is cut
+    accel: float                     # m/s^2, peak run-up acceleration
+
+    @property
+    def unit(self) -> np.ndarray:
+        h = math.radians(self.heading_deg)
+        return np.array([math.cos(h), math.sin(h)])
+
+    def along(self, xy) -> float:
+        return float(np.dot(np.asarray(xy, float)[:2] - self.start, self.unit))
+
+    @property
+    def cut_point(self) -> tuple[float, float]:
+        p = np.asarray(self.start) + self.cut_distance * self.unit
+        return (float(p[0]), float(p[1]))
+
+    def describe(self) -> dict:
+        return {'start': list(self.start), 'heading_deg': self.heading_deg,
+                'cut_point': [round(c, 3) for c in self.cut_point],
+                'cut_distance': round(self.cut_distance, 3), 'accel': self.accel}
+
+    @staticmethod
+    def for_speed(v0: float, accel: float | None = None) -> 'RunUp':
+        if accel is None:
+            accel = 12.0 if v0 > 5.0 else 5.0
+        if v0 <= 0:
+            return RunUp((0.0, 0.0), 0.0, 0.0, accel)
+        needed = run_up_distance(v0, accel) + 0.6 + 0.15 * v0     # run-up + settling
+        if v0 <= DIAGONAL_ABOVE:
+            back = min(needed, ARENA_HALF - 0.4)
+            return RunUp((-back, 0.0), 0.0, back, accel)
+        corner = ARENA_HALF - 0.5
+        return RunUp((-corner, -corner), 45.0, min(needed, 2 * corner * math.sqrt(2) - 1.0),
+                     accel)
 
 
 def _take_off(loop: ClosedLoop, position, rest: float = 2.0, settle: float = 3.5) -> None:
@@ -87,17 +149,14 @@ def speed_trial(world: str | Path, v0: float, seed: int, params: BlindHoverParam
                 max_tilt_deg: float = 60.0) -> dict:
     """One run of P4 §5.1 from ``v0`` m/s; the result dict plus the trace arrays."""
     loop = ClosedLoop(world, seed, params, max_tilt_deg=max_tilt_deg)
-    if accel is None:
-        accel = 12.0 if v0 > 5.0 else 5.0
+    geo = RunUp.for_speed(v0, accel)
+    _take_off(loop, [*geo.start, height])
     if v0 > 0:
-        x_start = max(-(run_up_distance(v0, accel) + 0.6 + 0.15 * v0), -(ARENA_HALF - 0.4))
-    else:
-        x_start = 0.0
-    _take_off(loop, [x_start, 0.0, height])
-    if v0 > 0:
-        loop.flight.set_trajectory(loop.time, run_up(x_start, height, v0, accel, loop.time))
-        if not loop.run_until(lambda: loop.truth().position[0] >= 0.0, timeout=10.0):
-            raise RuntimeError(f'v0={v0}: the run-up never reached x = 0')
+        loop.flight.set_trajectory(loop.time, run_up(geo.start, height, v0, geo.accel,
+                                                     loop.time, heading_deg=geo.heading_deg))
+        if not loop.run_until(lambda: geo.along(loop.truth().position) >= geo.cut_distance,
+                              timeout=10.0):
+            raise RuntimeError(f'v0={v0}: the run-up never reached the cut point')
     cut = loop.time
     at_cut = _sample(loop, cut)
     loop.mocap.outage = True
@@ -109,10 +168,11 @@ def speed_trial(world: str | Path, v0: float, seed: int, params: BlindHoverParam
     tr = loop.trace.arrays()
     contact_idx = np.nonzero((tr['t'] > cut) & (tr['z'] < FLOOR_CONTACT))[0]
     contact_t = float(tr['t'][contact_idx[0]]) if contact_idx.size else None
-    wall_idx = np.nonzero((tr['t'] > cut) & (np.abs(tr['x']) > ARENA_HALF - 0.25))[0]
+    wall_idx = np.nonzero((tr['t'] > cut) & (np.maximum(np.abs(tr['x']), np.abs(tr['y']))
+                                             > ARENA_HALF - 0.25))[0]
     wall_t = float(tr['t'][wall_idx[0]]) if wall_idx.size else None
     result = {'v0': v0, 'seed': seed, 'cut_time': cut, 'speed_at_cut': at_cut['speed'],
-              'emergency_start': start, 'transitions': loop.transitions,
+              'emergency_start': start, 'transitions': loop.transitions, 'run_up': geo.describe(),
               'floor_contact_time': contact_t,
               'wall_contact': bool(wall_idx.size)}
     if start is None:

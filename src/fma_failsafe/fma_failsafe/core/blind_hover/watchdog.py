@@ -62,6 +62,8 @@ class BlindHoverWatchdog:
         self.missed_cycles = 0                      # cycles filled in for lost gyro samples
         self.last_step: float | None = None         # onboard time of the last cycle
         self.held_gyro = (0.0, 0.0, 0.0)
+        self.command_arrived = False                # a command came in since the last cycle
+        self.last_update_delay = math.nan           # s, onboard time - stamp of the last update
 
     @property
     def mode(self) -> Mode:
@@ -73,8 +75,14 @@ class BlindHoverWatchdog:
 
     # --- inputs -----------------------------------------------------------------------------
     def on_command(self, command: RadioCommand, now: float) -> RadioCommand | None:
-        """A radio command arrived; returned when it goes to the firmware right away."""
+        """A radio command arrived; returned when it goes to the firmware right away.
+
+        ``now`` is the onboard clock of the last cycle; the command counts as received in the
+        next cycle (:meth:`step`), as the firmware's loop would see it. Stamping it with the
+        last cycle alone made a command that came in during a gap in the gyro samples look
+        as old as the gap (a spurious command timeout, handed back by the next command)."""
         self.command, self.command_time = command, now
+        self.command_arrived = True
         self._switch(now)
         if self.switching.mode is Mode.NORMAL:
             self.output = command
@@ -86,6 +94,7 @@ class BlindHoverWatchdog:
                           stamp: float, now: float) -> None:
         """An offboard estimate arrived over the data channel (eqs. (4.21)-(4.22))."""
         u = offboard_update(position, velocity_world, quaternion_xyzw, stamp)
+        self.last_update_delay = now - float(stamp)
         rate = float(np.linalg.norm(np.asarray(angular_velocity, float)))
         cal = self.calibrator
         flying = self.mode is Mode.NORMAL and self.command is not None and self.command.armed
@@ -114,6 +123,9 @@ class BlindHoverWatchdog:
         the same time as the vehicle's flight instead of falling behind it."""
         g = (float(gyro[0]), float(gyro[1]), float(gyro[2]))
         dt = self.params.estimator.dt
+        if self.command_arrived:
+            self.command_time = max(self.command_time, now)
+            self.command_arrived = False
         if self.last_step is not None:
             gap = int(round((now - self.last_step) / dt)) - 1
             for i in range(min(gap, self.params.estimator.max_delay_cycles)):
@@ -164,6 +176,7 @@ class BlindHoverWatchdog:
                 'vx': f'{e.vx:.3f}', 'vy': f'{e.vy:.3f}',
                 'update_age': f'{e.update_age(self.now):.3f}', 'updates': str(e.updates),
                 'cycles': str(self.cycles), 'missed_cycles': str(self.missed_cycles),
+                'last_update_delay': f'{self.last_update_delay:.4f}',
                 'gyro_bias': ','.join(f'{b:.5f}' for b in c.gyro_bias),
                 'thrust_scale': f'{c.thrust_scale:.4f}',
                 'hover_calibrations': str(c.hover_calibrations)}
