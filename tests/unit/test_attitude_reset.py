@@ -141,3 +141,39 @@ def test_reset_mode_names():
         ResetMode.parse('second_order')
     x, P, R = reset_first_order(np.r_[0.0, 0.1, 0, 0], np.eye(4), np.eye(3), rotate_covariance=False)
     assert np.allclose(P, np.eye(4)) and np.allclose(R, rot([0.1, 0, 0]))
+
+
+def _conjugated_reset(mu, sig, C, square_root):
+    """Unscented reset of (C mu, C Sigma C^T) mapped back by C^T: equals the reset of
+    (mu, Sigma) iff the reset does not depend on the orientation of the error frame."""
+    from fma_estimator.core.attitude.reset import UnscentedResetSettings
+    p = rv.predict_reset('unscented', C @ mu, C @ sig @ C.T, UnscentedResetSettings(square_root=square_root))
+    return C.T @ p.g, C.T @ p.cov @ C
+
+
+def test_unscented_reset_does_not_depend_on_how_the_body_axes_are_labelled():
+    """rot(C d) = C rot(d) C^T, so the exact reset commutes with a rotation C of the error frame.
+    The principal-axis sigma points (default) keep that; a Cholesky factor does not."""
+    rng = np.random.default_rng(21)
+    mu, sig = (a[0] for a in rv.sample_ensemble(10.0, 1, rng))
+    C = rot(rng.standard_normal(3))
+    ref = rv.predict_reset('unscented', mu, sig)                                   # default settings
+    g, cov = _conjugated_reset(mu, sig, C, 'principal')
+    assert np.allclose(g, ref.g, atol=1e-12) and np.allclose(cov, ref.cov, atol=1e-12)
+    g, cov = _conjugated_reset(mu, sig, C, 'cholesky')
+    assert rv.covariance_error(cov, rv.predict_reset('unscented', mu, sig,
+                               rv.UnscentedResetSettings(square_root='cholesky')).cov, sig) > 1e-4
+
+
+def test_unscented_ensemble_p95_at_rho_5_and_10():
+    """Fig. 5.2 ensembles, exact truth (no particle noise). 1e4-instance reference values
+    (``python -m fma_estimator.consistency reset-ensemble --instances 10000``): p95 eps_Sigma
+    0.0027 (rho 5) / 0.029 (rho 10) with principal-axis points, 0.0044 / 0.045 with Cholesky.
+    400 instances here: the p95 scatters by ~±14 %, so ±25 % is ~3.5 of its standard deviations."""
+    for rho, target in ((5.0, 0.0027), (10.0, 0.029)):
+        kw = dict(rho_deg=rho, n_instances=400, modes=('unscented',), nodes_per_axis=8)
+        principal = rv.ensemble_errors(rng=np.random.default_rng(31), **kw).eps_sigma_exact['unscented']
+        chol = rv.ensemble_errors(rng=np.random.default_rng(31), settings=rv.UnscentedResetSettings(
+            square_root='cholesky'), **kw).eps_sigma_exact['unscented']
+        assert within(np.percentile(principal, 95), target, rel=0.25)
+        assert np.percentile(principal, 95) < 0.8 * np.percentile(chol, 95)

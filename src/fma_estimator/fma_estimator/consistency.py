@@ -24,6 +24,8 @@ from pathlib import Path
 import numpy as np
 
 from fma_estimator.core.attitude import reset_validation as rv
+from fma_estimator.core.attitude.reset import UnscentedResetSettings
+from fma_estimator.core.attitude.sigma_points import SQUARE_ROOTS
 from fma_estimator.core.attitude.consistency_stats import summarize
 from fma_estimator.core.attitude.spinning_body import SpinningScenario
 from fma_estimator.core.attitude.spinning_monte_carlo import FILTERS, run_monte_carlo
@@ -101,12 +103,14 @@ def cmd_reset_example(args: argparse.Namespace) -> dict:
 
 def cmd_reset_ensemble(args: argparse.Namespace) -> dict:
     rng = np.random.default_rng(args.seed)
-    out: dict = {'method': args.method, 'particles': args.particles, 'ensembles': []}
+    out: dict = {'method': args.method, 'particles': args.particles, 'square_root': args.square_root,
+                 'ensembles': []}
     plt = _figure()
     fig, axes = plt.subplots(1, 3, figsize=(14, 4))
     for i, rho in enumerate(args.rho):
         e = rv.ensemble_errors(rho, args.instances, rng, n_particles=args.particles, method=args.method,
-                               nodes_per_axis=args.nodes, progress=Progress(f'ensemble rho={rho:g}', args.quiet))
+                               nodes_per_axis=args.nodes, settings=UnscentedResetSettings(square_root=args.square_root),
+                               progress=Progress(f'ensemble rho={rho:g}', args.quiet))
         out['ensembles'].append(e.summary())
         colour = f'C{i}'
         for ax, mode, style in ((axes[0], 'first_order', '-'), (axes[0], 'none', ':'),
@@ -183,6 +187,8 @@ def build_parser() -> argparse.ArgumentParser:
     n.add_argument('--particles', type=int, default=1_000_000, help='particles per instance (paper: 1e6)')
     n.add_argument('--method', choices=('wishart', 'particles'), default='wishart',
                    help='draw the sample statistics (wishart, fast) or every particle')
+    n.add_argument('--square-root', choices=SQUARE_ROOTS, default=UnscentedResetSettings().square_root,
+                   help='sqrt(n Sigma) of the unscented reset sigma points (5.58)')
     n.add_argument('--nodes', type=int, default=8, help='Gauss-Hermite nodes per axis for the exact truth')
     n.add_argument('--png', default='out/consistency-reset-ensemble.png', help='plot file ("" = none)')
     f = sub.add_parser('filters', parents=[common], help='NEES/NIS Monte Carlo on a spinning body')

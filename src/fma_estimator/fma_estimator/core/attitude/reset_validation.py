@@ -68,7 +68,7 @@ def predict_reset(mode: ResetMode | str, mu_pre: ArrayLike, sigma_pre: ArrayLike
     mu = np.asarray(mu_pre, dtype=float)
     sig = np.asarray(sigma_pre, dtype=float)
     if mode is ResetMode.UNSCENTED:
-        post, g, passes = unscented_reset_points(generate_sigma_points(mu, sig), settings)
+        post, g, passes = unscented_reset_points(generate_sigma_points(mu, sig, settings.square_root), settings)
         return ResetPrediction(g, np.zeros(3), sigma_cov(post, np.zeros(3)), passes)
     if mode is ResetMode.FIRST_ORDER:
         T = first_order_covariance_rotation(mu)
@@ -145,6 +145,18 @@ def sample_ensemble(rho_deg: float, n_instances: int, rng: np.random.Generator) 
     return mu, np.einsum('jki,jkl->jil', s, s)
 
 
+def percentile_band(values: ArrayLike, q: float = 95.0, subset: int = 100, draws: int = 2000,
+                    seed: int = 0) -> list[float]:
+    """5 % and 95 % quantiles of the ``q``-th percentile of ``subset`` instances drawn (without
+    replacement) from ``values``: how far a small ensemble (the notes used 100) may scatter."""
+    v = np.asarray(values, dtype=float)
+    if v.size <= subset:
+        return [float('nan'), float('nan')]
+    rng = np.random.default_rng(seed)
+    p = np.array([np.percentile(rng.choice(v, subset, replace=False), q) for _ in range(draws)])
+    return [float(np.percentile(p, 5)), float(np.percentile(p, 95))]
+
+
 @dataclass
 class EnsembleErrors:
     """Errors per instance and mode: ``eps_mu[mode]``, ``eps_sigma[mode]`` (sample
@@ -160,6 +172,7 @@ class EnsembleErrors:
         out: dict = {'rho_deg': self.rho_deg, 'instances': int(len(next(iter(self.eps_sigma.values()))))}
         for mode, e in self.eps_sigma.items():
             out[mode] = {'eps_sigma_p50': float(np.percentile(e, 50)), 'eps_sigma_p95': float(np.percentile(e, 95)),
+                         'eps_sigma_p95_of_100_band': percentile_band(e),
                          'eps_mu_p95': float(np.percentile(self.eps_mu[mode], 95)),
                          'exact_eps_sigma_p95': float(np.percentile(self.eps_sigma_exact[mode], 95))}
         if 'none' in self.eps_sigma and 'first_order' in self.eps_sigma:

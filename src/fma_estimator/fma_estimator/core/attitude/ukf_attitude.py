@@ -68,10 +68,15 @@ class UKFA:
 
     def _reset_gaussian(self) -> None:
         """Measurement reset (Step 4): fresh points of ``(x, P)``, reset, statistics."""
-        pts = self._reset_points(generate_sigma_points(self.x, self.P))
+        pts = self._reset_points(generate_sigma_points(self.x, self.P, self._reset_square_root))
         x = sigma_mean(pts)
         self.x, self.P, self.R_ref = clear_residual(x, sigma_cov(pts, x), self.R_ref)
         self._points = pts
+
+    @property
+    def _reset_square_root(self) -> str:
+        """Square root of the measurement reset's fresh points: the unscented reset's own."""
+        return self.unscented.square_root if self.reset_mode is ResetMode.UNSCENTED else 'cholesky'
 
     def _count_reset(self) -> None:
         """Re-orthonormalise ``R_ref`` every 1000 resets (round-off hygiene)."""
