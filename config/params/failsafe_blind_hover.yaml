@@ -1,6 +1,7 @@
 # ROS parameters of the blind-hover watchdog (P4):
 #   ros2 run fma_failsafe blind_hover_watchdog --ros-args --params-file config/params/failsafe_blind_hover.yaml
-# Every value below is the node's default. Run the arena with command_input: onboard.
+# Every value below is the node's default except estimator.delay_source (see there). Run the
+# arena with command_input: onboard.
 
 blind_hover_watchdog:
   ros__parameters:
@@ -14,7 +15,11 @@ blind_hover_watchdog:
     estimator.delay_cycles: 21              # N, age of an offboard update (P4 §5.1: ~27 ms)
     estimator.model_weight: 0.5             # lambda of (4.18) (not reported in P4)
     estimator.replay: stored                # (4.22) as printed ('rebased': re-integrate angles)
-    estimator.delay_source: fixed           # 'fixed' = N (P4); 'stamp' = age from the update stamp
+    # 'fixed' = N (P4, default of the node); 'stamp' = age from the update's capture stamp on
+    # the shared sim clock. 'stamp' here: over the node graph the data channel delivers after
+    # 21-91 ms (mean 33 ms; in process a constant 26 ms = N), and with a fixed N the replay of
+    # (4.22) starts at the wrong cycle: 0.07-0.38 m/s after 2 s from 2 m/s instead of 0.08-0.12.
+    estimator.delay_source: stamp
     estimator.max_delay_cycles: 400         # history for 'stamp' ages (0.5 s)
     estimator.gravity: 9.81
     # emergency controller, P4 §4.2, eqs. (4.24), (4.30)

@@ -1,14 +1,19 @@
 """The blind-hover watchdog as a real process in the vehicle's command path (arena
 command_input: onboard): a short mocap outage in hover ends in a hand-back, a long one in a
-crash landing below 2.5 m/s vertical speed; no node dies."""
+crash landing below 2.5 m/s vertical speed; no node dies.
+
+Robust under CPU load: every wait is on a condition with a generous wall-clock limit, and the
+timing checks use the sim-time stamps of the events (the mocap node announces when it went
+out and came back, the watchdog stamps its transitions with its onboard clock), so a slow
+machine changes when things happen in wall time but not what is checked in sim time."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from geometry_msgs.msg import PoseStamped
 
 from fma_msgs_py import topics
 from fma_msgs_py.conversions import msg_to_events, seconds, setpoint_msg
+from fma_msgs_py.quaternion import rotate_xyzw
 from fma_sim.graph import NodeGraph
 from probe import Probe
 from test_faults import set_param
@@ -19,19 +24,23 @@ NODES = ['arena', 'mocap', 'radio', 'mocap_estimator', 'controller', 'blind_hove
 OVERRIDES = {'arena': {'command_input': 'onboard', 'world_file': 'config/worlds/single_p4.yaml'},
              'blind_hover_watchdog': {'world_file': 'config/worlds/single_p4.yaml'}}
 HEIGHT = 1.5
+HOVER_DURATION = 2.0          # s, switching.hover_duration (config/params default)
+CYCLE = 1.25e-3               # s, one onboard cycle
 
 
-def _events(probe: Probe, kind: str) -> list:
+def _events(probe: Probe, source: str, kind: str, after: float = -1.0) -> list:
     return [e for m in probe.messages('/fma/events') for e in msg_to_events(m)
-            if e.source == 'blind_hover' and e.kind == kind]
+            if e.source == source and e.kind == kind and e.stamp >= after]
 
 
-def _truth(probe: Probe) -> np.ndarray:
-    """Rows of (t, z, vz) of the ground truth."""
-    rows = []
-    for m in probe.messages('/cf1/truth/odom'):
-        rows.append((seconds(m.header.stamp), m.pose.pose.position.z, 0.0))
-    return np.array(rows)
+def _mocap_outage(probe: Probe, value: bool, after: float):
+    """Switch the mocap outage; the mocap node's announcement (its sim-time stamp)."""
+    assert set_param(probe, 'mocap', 'outage', value)[0]
+    text = str(value).lower()
+    probe.wait_for(lambda: [e for e in _events(probe, 'mocap', 'outage', after)
+                            if e.values.get('outage') == text], 30, f'mocap outage = {text}')
+    return [e for e in _events(probe, 'mocap', 'outage', after)
+            if e.values.get('outage') == text][0]
 
 
 def test_mocap_outage_recovery_then_crash_landing(repo_root):
@@ -43,43 +52,79 @@ def test_mocap_outage_recovery_then_crash_landing(repo_root):
             state = probe.record(topics.FAILSAFE_STATE, vehicle='cf1')
             setpoints = probe.publisher(topics.SETPOINT, vehicle='cf1')
 
-            def z() -> float:
+            def truth() -> tuple[float, float]:
                 msgs = probe.messages('/cf1/truth/odom')
-                return msgs[-1].pose.pose.position.z if msgs else 0.0
-            probe.wait_for(lambda: probe.messages(state), 30, 'failsafe state')
+                if not msgs:
+                    return 0.0, 0.0
+                return seconds(msgs[-1].header.stamp), msgs[-1].pose.pose.position.z
+            probe.wait_for(lambda: probe.messages(state), 60, 'failsafe state')
+            settled: list[float] = []
 
-            def hovering() -> bool:
+            def hovering() -> bool:       # 1 s of sim time within 5 cm of the setpoint
                 setpoints.publish(setpoint_msg(0.0, [0.0, 0.0, HEIGHT]))
-                return abs(z() - HEIGHT) < 0.05
-            probe.wait_for(hovering, 60, 'take-off through the watchdog', poll=0.5)
+                t, z = truth()
+                if abs(z - HEIGHT) >= 0.05:
+                    settled.clear()
+                    return False
+                settled.append(t)
+                return t - settled[0] > 1.0
+            probe.wait_for(hovering, 180, 'take-off through the watchdog', poll=0.2)
+            assert not _events(probe, 'blind_hover', 'emergency_hover'), \
+                'emergency before any fault (spurious command timeout?)'
+
             # short outage: emergency hover, then hand-back when mocap returns
-            assert set_param(probe, 'mocap', 'outage', True)[0]
-            probe.wait_for(lambda: _events(probe, 'emergency_hover'), 20, 'emergency hover')
-            assert set_param(probe, 'mocap', 'outage', False)[0]
+            out = _mocap_outage(probe, True, 0.0)
+            probe.wait_for(lambda: _events(probe, 'blind_hover', 'emergency_hover', out.stamp),
+                           60, 'emergency hover')
+            entry = _events(probe, 'blind_hover', 'emergency_hover', out.stamp)[0]
+            assert entry.values['reason'] == 'mocap_lost'
+            back = _mocap_outage(probe, False, entry.stamp)
             try:
-                probe.wait_for(lambda: _events(probe, 'normal'), 20, 'hand-back')
+                probe.wait_for(lambda: _events(probe, 'blind_hover', 'normal', back.stamp),
+                               60, 'hand-back')
             except AssertionError:
                 print(graph.output()[-4000:])
                 raise
-            assert _events(probe, 'normal')[0].values['reason'] == 'mocap back'
-            assert not _events(probe, 'crash_landing')
-            probe.wait_for(lambda: abs(z() - HEIGHT) < 0.1, 30, 'back at the setpoint')
+            handback = _events(probe, 'blind_hover', 'normal', back.stamp)[0]
+            assert handback.values['reason'] == 'mocap back'
+            # mocap -> estimator -> controller -> radio (50 Hz slots) -> watchdog, in sim time
+            assert handback.stamp - back.stamp < 0.2
+            # no other transition in between; the crash landing only if mocap came back later
+            # than the emergency hover lasts (a slow service call on a loaded machine)
+            between = [e for e in _events(probe, 'blind_hover', 'crash_landing', entry.stamp)
+                       if e.stamp < handback.stamp]
+            if back.stamp < entry.stamp + HOVER_DURATION - 0.05:
+                assert not between, (entry.stamp, back.stamp, between)
+            else:
+                assert all(e.stamp >= entry.stamp + HOVER_DURATION - CYCLE for e in between)
+            assert not _events(probe, 'blind_hover', 'motors_off')
+            probe.wait_for(lambda: abs(truth()[1] - HEIGHT) < 0.1, 60, 'back at the setpoint')
+
             # long outage: emergency hover 2 s, crash landing, motors off
-            assert set_param(probe, 'mocap', 'outage', True)[0]
-            probe.wait_for(lambda: _events(probe, 'idle'), 60, 'crash landing complete')
-            probe.wait_for(lambda: z() < 0.1, 20, 'on the floor')
-            odom = probe.messages('/cf1/truth/odom')
-            t = np.array([seconds(m.header.stamp) for m in odom])
-            zs = np.array([m.pose.pose.position.z for m in odom])
-            landing_start = _events(probe, 'crash_landing')[-1].stamp
-            sel = t > landing_start
-            vz = np.gradient(zs[sel], t[sel])
-            before_contact = zs[sel] > 0.06
-            touchdown_speed = float(np.max(-vz[before_contact]))
+            out = _mocap_outage(probe, True, handback.stamp)
+            probe.wait_for(lambda: _events(probe, 'blind_hover', 'idle', out.stamp), 120,
+                           'crash landing complete')
+            hover = _events(probe, 'blind_hover', 'emergency_hover', out.stamp)[0]
+            landing = _events(probe, 'blind_hover', 'crash_landing', out.stamp)[0]
+            idle = _events(probe, 'blind_hover', 'idle', out.stamp)[0]
+            assert landing.stamp - hover.stamp == pytest.approx(HOVER_DURATION, abs=2 * CYCLE)
+            assert idle.stamp > landing.stamp
+            probe.wait_for(lambda: truth()[1] < 0.1, 60, 'on the floor')
+            # vertical speed from each sample's own twist (body frame -> world), so a probe
+            # that drops best-effort samples under load thins the data but does not bias it
+            rows = []
+            for m in probe.messages('/cf1/truth/odom'):
+                q, v = m.pose.pose.orientation, m.twist.twist.linear
+                world = rotate_xyzw(np.array([q.x, q.y, q.z, q.w]), np.array([v.x, v.y, v.z]))
+                rows.append((seconds(m.header.stamp), m.pose.pose.position.z, world[2]))
+            arr = np.array(rows)
+            landing_rows = arr[(arr[:, 0] > landing.stamp) & (arr[:, 1] > 0.06)]
+            assert np.any(landing_rows[:, 1] < 0.35), 'no truth sample just before touchdown'
+            touchdown_speed = float(np.max(-landing_rows[:, 2]))
             assert 0.5 < touchdown_speed < 2.5
             assert graph.proc.poll() is None, graph.output()[-2000:]
-            last = probe.messages(state)[-1].status[0]
-            assert last.message in ('IDLE', 'MOTORS_OFF', 'CRASH_LANDING')
+            probe.wait_for(lambda: probe.messages(state)[-1].status[0].message in
+                           ('IDLE', 'MOTORS_OFF'), 30, 'final state')
         finally:
             probe.close()
     assert 'died' not in graph.output()

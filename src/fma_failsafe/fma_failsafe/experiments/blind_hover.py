@@ -6,7 +6,9 @@ v0 (IMU, mocap and radio noise differ). Reports the mean speed magnitude after 2
 emergency hover (at floor/net contact if earlier) beside the thesis's 0.3 / 0.6 / 1.1 / 2.0 m/s
 and 3.5 m/s at floor impact from 8 m/s; plus a command-radio loss run and a recovery run
 (mocap back after 1 s). Runs in one process (:mod:`.blind_hover_loop`); ``--graph`` also
-flies one v0 on the real node graph. Writes ``<output>.json`` and ``<output>.png``.
+flies the given v0 once each on the real node graph. Above 5 m/s the run flies the arena
+diagonal (the straight run does not fit in the 10 m arena; see
+:class:`.blind_hover_scenarios.RunUp`, recorded per run as ``run_up`` in the JSON). Writes ``<output>.json`` and ``<output>.png``.
 """
 from __future__ import annotations
 
@@ -55,8 +57,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help='override a watchdog parameter, e.g. estimator.delay_source=stamp')
     p.add_argument('--compare-delay', action='store_true',
                    help="also run every speed with estimator.delay_source=stamp")
-    p.add_argument('--graph', type=float, default=None, metavar='V0',
-                   help='also fly this v0 once on the real node graph (real time)')
+    p.add_argument('--graph', type=float, nargs='+', default=None, metavar='V0',
+                   help='also fly these v0 once each on the real node graph (real time, '
+                        '~25 s per run)')
     p.add_argument('--output', default='out/blind_hover', help='output prefix (.json, .png)')
     p.add_argument('--no-png', action='store_true', help='skip the plot')
     p.set_defaults(func=run)
@@ -153,11 +156,16 @@ def run(args: argparse.Namespace) -> int:
           f'{rec["min_height"]:.2f} m, crashed: {rec["crashed"]}')
     if args.graph is not None:
         from fma_failsafe.experiments.blind_hover_graph import graph_trial
-        print(f'node graph run at v0={args.graph:g} ...', file=sys.stderr, flush=True)
-        report['graph'] = graph_trial(args.graph, height=args.height)
-        g = report['graph']
-        print(f'node graph, v0={args.graph:g}: speed at cut {g.get("speed_at_cut")}, after 2 s '
-              f'{g.get("end_speed")} m/s; transitions {g.get("modes")}')
+        changed = {k: v for k, v in params.flat().items()
+                   if v != BlindHoverParams().flat()[k]}
+        report['graph'] = []
+        for v0 in args.graph:
+            print(f'node graph run at v0={v0:g} ...', file=sys.stderr, flush=True)
+            g = graph_trial(v0, height=args.height, watchdog_params=changed)
+            report['graph'].append(g)
+            print(f'node graph, v0={v0:g}: speed at cut {g.get("speed_at_cut")}, after 2 s '
+                  f'{g.get("end_speed")} m/s ({g.get("ended_by") or g.get("incomplete")}); '
+                  f'transitions {[m[:2] for m in g.get("modes", [])]}', flush=True)
     json_path = out.with_suffix('.json')
     json_path.write_text(json.dumps(report, indent=1, default=float))
     print(f'json: {json_path}')

@@ -23,7 +23,9 @@ OVERRIDES = {'arena': {'command_input': 'onboard', 'world_file': 'config/worlds/
 
 
 def graph_trial(v0: float, height: float = 2.0, timeout: float = 300.0,
-                hover_duration: float = 2.0) -> dict:
+                hover_duration: float = 2.0, watchdog_params: dict | None = None) -> dict:
+    """``watchdog_params``: flat watchdog parameters (``group.name``) for the node, e.g. the
+    experiment's ``--set`` overrides, so that both paths fly the same parameters."""
     import rclpy
     from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
     from rcl_interfaces.srv import SetParameters
@@ -39,12 +41,21 @@ def graph_trial(v0: float, height: float = 2.0, timeout: float = 300.0,
     from fma_sim.graph import NodeGraph
 
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    overrides = dict(OVERRIDES)
+    overrides = {k: dict(v) for k, v in OVERRIDES.items()}
+    overrides['blind_hover_watchdog'].update(watchdog_params or {})
+    if watchdog_params and 'switching.hover_duration' in watchdog_params:
+        hover_duration = float(watchdog_params['switching.hover_duration'])
     if v0 > 3.0:
         overrides['controller'] = {'max_tilt_deg': 60.0}
     truth: list[tuple[float, ...]] = []        # t, x, y, z, vx, vy, vz (world)
     events: list = []
     status: dict[str, str] = {}
+    delays: dict[str, float] = {}             # update count -> its delay on arrival (s)
+
+    def on_status(values: dict[str, str]) -> None:
+        status.update(values)
+        if values.get('updates', '0') != '0':
+            delays[values['updates']] = float(values.get('last_update_delay', 'nan'))
     with NodeGraph(NODES, overrides=overrides) as graph:
         ctx = rclpy.Context()
         rclpy.init(context=ctx)
@@ -69,7 +80,7 @@ def graph_trial(v0: float, height: float = 2.0, timeout: float = 300.0,
                                  topics.qos_profile(topics.EVENTS.qos))
         node.create_subscription(
             topics.message_class(topics.FAILSAFE_STATE.msg_type), '/cf1/failsafe/state',
-            lambda m: status.update({v.key: v.value for v in m.status[0].values}),
+            lambda m: on_status({v.key: v.value for v in m.status[0].values}),
             topics.qos_profile(topics.FAILSAFE_STATE.qos))
         sp = node.create_publisher(topics.message_class(topics.SETPOINT.msg_type),
                                    '/cf1/setpoint', topics.qos_profile(topics.SETPOINT.qos))
@@ -130,6 +141,10 @@ def graph_trial(v0: float, height: float = 2.0, timeout: float = 300.0,
     out = {'v0': v0, 'cut_time': cut, 'run_up': geo.describe(), 'modes': modes,
            'node_died': died, 'watchdog_status': status,
            'timed_out': time.monotonic() >= deadline}
+    d = np.array([v for v in delays.values() if math.isfinite(v)])
+    if d.size:
+        out['update_delay_s'] = {'min': round(float(d.min()), 4), 'mean': round(float(d.mean()), 4),
+                                 'max': round(float(d.max()), 4), 'n': int(d.size)}
     return out | measure(arr, cut, modes, hover_duration, FLOOR_CONTACT, ARENA_HALF)
 
 
