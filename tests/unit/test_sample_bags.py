@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
@@ -56,3 +57,21 @@ def test_hover_error_of_the_sample_is_below_two_centimetres():
     phases = fm.phases_from_events(events)['cf1']
     m = fm.vehicle_metrics('cf1', t, p, sp_t, sp_p, [], np.zeros((0, 3)), phases)
     assert m.hover.samples > 400 and m.hover.rms_3d < 0.02
+
+
+def test_blind_hover_sample_shows_the_p4_sequence():
+    """bags/blind_hover_outage: mocap out at 8 s for 5 s -> blind hover 2 s, crash landing,
+    motors off, hand-back when mocap returns (P4 §4.3), all on /fma/events."""
+    bag = BAG.parent / 'blind_hover_outage'
+    msgs = read_messages(bag, ['/fma/events', '/cf1/truth/odom'])
+    seq = [(m.header.stamp.sec + m.header.stamp.nanosec * 1e-9, s.name.split('/')[1])
+           for _, m in msgs['/fma/events'] for s in m.status if s.name.startswith('blind_hover/')]
+    kinds = [k for _, k in seq]
+    start = kinds.index('emergency_hover')
+    assert kinds[start:start + 4] == ['emergency_hover', 'crash_landing', 'idle', 'normal']
+    t = {k: s for s, k in seq[start:start + 4]}
+    assert t['crash_landing'] - t['emergency_hover'] == pytest.approx(2.0, abs=2.5e-3)
+    assert 8.0 < t['emergency_hover'] < 8.3 and 13.0 <= t['normal'] < 13.3
+    z = [(m.header.stamp.sec + m.header.stamp.nanosec * 1e-9, m.pose.pose.position.z)
+         for _, m in msgs['/cf1/truth/odom']]
+    assert min(h for s, h in z if s > t['idle'] + 0.5) < 0.1        # on the floor, motors off
