@@ -53,13 +53,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
 
 
-def check(args: argparse.Namespace) -> int:
-    s = load_scenario(args.file)
+def load_checked(path: Path):
+    """A scenario file whose metrics all resolve (CliError naming the file otherwise)."""
+    s = load_scenario(path)
     for m in s.metrics:
         try:
             scenario_metrics.resolve(m['metric'])
         except ValueError as exc:
             raise CliError(f'{s.path}: {exc}') from None
+    return s
+
+
+def check(args: argparse.Namespace) -> int:
+    s = load_checked(args.file)
     print(f'{s.path}: ok: {len(s.events)} events over {s.duration:g} s, '
           f'{len(s.metrics)} metrics, launch {s.launch}')
     return 0
@@ -234,12 +240,7 @@ class Timeline:
 
 
 def run(args: argparse.Namespace) -> int:
-    s = load_scenario(args.file)
-    for m in s.metrics:
-        try:
-            scenario_metrics.resolve(m['metric'])
-        except ValueError as exc:
-            raise CliError(f'{s.path}: {exc}') from None
+    s = load_checked(args.file)
     stamp = datetime.now().strftime('%Y%m%d-%H%M%S')
     output = args.output or Path('out/scenarios') / f'{s.name}-{stamp}'
     if output.exists():
