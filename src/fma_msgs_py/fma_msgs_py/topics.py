@@ -137,3 +137,15 @@ def message_class(msg_type: str) -> type:
         return getattr(importlib.import_module(f'{package}.{kind}'), name)
     except (ValueError, ImportError, AttributeError):
         raise ValueError(f'unknown message type {msg_type!r}') from None
+
+
+def create_publisher(node: Any, spec: TopicSpec, **names: str) -> Any:
+    """A publisher of ``spec`` on ``node``: its message type, filled-in name and QoS."""
+    return node.create_publisher(message_class(spec.msg_type), spec.name(**names),
+                                 qos_profile(spec.qos))
+
+
+def create_subscription(node: Any, spec: TopicSpec, callback: Any, **names: str) -> Any:
+    """A subscription to ``spec`` on ``node``: its message type, filled-in name and QoS."""
+    return node.create_subscription(message_class(spec.msg_type), spec.name(**names), callback,
+                                    qos_profile(spec.qos))

@@ -93,31 +93,19 @@ class RelaxedHoverNode(Node):
         self.reference: tuple[float, np.ndarray] | None = None
         self.forwarded = 0
 
-        names = {s: s.name(vehicle=self.vehicle) for s in
-                 (topics.COMMAND, topics.NOMINAL_COMMAND, topics.ESTIMATE_ODOM, topics.ROTORS,
-                  topics.REFERENCE, topics.FAILSAFE_STATE)}
-
-        def qos(spec: topics.TopicSpec):
-            return topics.qos_profile(spec.qos)
-
-        self.cmd_pub = self.create_publisher(Joy, names[topics.COMMAND], qos(topics.COMMAND))
-        self.state_pub = self.create_publisher(DiagnosticArray, names[topics.FAILSAFE_STATE],
-                                               qos(topics.FAILSAFE_STATE))
-        self.event_pub = self.create_publisher(DiagnosticArray, topics.EVENTS.name(),
-                                               qos(topics.EVENTS))
-        self.create_subscription(Joy, names[topics.NOMINAL_COMMAND], self._on_nominal,
-                                 qos(topics.NOMINAL_COMMAND))
-        self.create_subscription(Odometry, names[topics.ESTIMATE_ODOM], self._on_estimate,
-                                 qos(topics.ESTIMATE_ODOM))
-        self.create_subscription(JointState, names[topics.ROTORS], self._on_rotors,
-                                 qos(topics.ROTORS))
-        self.create_subscription(Odometry, names[topics.REFERENCE], self._on_reference,
-                                 qos(topics.REFERENCE))
+        v = self.vehicle
+        self.cmd_pub = topics.create_publisher(self, topics.COMMAND, vehicle=v)
+        self.state_pub = topics.create_publisher(self, topics.FAILSAFE_STATE, vehicle=v)
+        self.event_pub = topics.create_publisher(self, topics.EVENTS)
+        topics.create_subscription(self, topics.NOMINAL_COMMAND, self._on_nominal, vehicle=v)
+        topics.create_subscription(self, topics.ESTIMATE_ODOM, self._on_estimate, vehicle=v)
+        topics.create_subscription(self, topics.ROTORS, self._on_rotors, vehicle=v)
+        topics.create_subscription(self, topics.REFERENCE, self._on_reference, vehicle=v)
         self.create_timer(1.0 / rate_hz, self._tick)
         self.create_timer(0.1, self._publish_state)
         self.get_logger().info(f'relaxed_hover: guarding {self.vehicle} ({model.name}), '
-                               f'forwarding {names[topics.NOMINAL_COMMAND]} -> '
-                               f'{names[topics.COMMAND]}')
+                               f'forwarding {topics.NOMINAL_COMMAND.name(vehicle=v)} -> '
+                               f'{topics.COMMAND.name(vehicle=v)}')
 
     def _precompute(self) -> None:
         n = self.vehicle_model.num_propellers

@@ -16,7 +16,6 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from sensor_msgs.msg import Joy
 from std_srvs.srv import SetBool, Trigger
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
@@ -96,29 +95,18 @@ class ControllerNode(Node):
         except ValueError as exc:
             raise ParameterError(str(exc)) from None
         try:
-            names = {spec: spec.name(vehicle=self.vehicle) for spec in (
-                topics.ESTIMATE_ODOM, topics.SETPOINT, topics.TRAJECTORY, topics.COMMAND,
-                topics.REFERENCE)}
+            topics.COMMAND.name(vehicle=self.vehicle)          # validates the vehicle name
         except ValueError as exc:
             raise ParameterError(f'parameter vehicle: {exc}') from None
         self.manager = FlightManager(gains, limits, params)
-
-        def qos(spec: topics.TopicSpec):
-            return topics.qos_profile(spec.qos)
-
-        self.cmd_pub = self.create_publisher(Joy, names[topics.COMMAND], qos(topics.COMMAND))
-        self.ref_pub = self.create_publisher(Odometry, names[topics.REFERENCE],
-                                             qos(topics.REFERENCE))
-        self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS.name(),
-                                              qos(topics.DIAGNOSTICS))
-        self.event_pub = self.create_publisher(DiagnosticArray, topics.EVENTS.name(),
-                                               qos(topics.EVENTS))
-        self.create_subscription(Odometry, names[topics.ESTIMATE_ODOM], self._on_estimate,
-                                 qos(topics.ESTIMATE_ODOM))
-        self.create_subscription(PoseStamped, names[topics.SETPOINT], self._on_setpoint,
-                                 qos(topics.SETPOINT))
-        self.create_subscription(MultiDOFJointTrajectory, names[topics.TRAJECTORY],
-                                 self._on_trajectory, qos(topics.TRAJECTORY))
+        v = self.vehicle
+        self.cmd_pub = topics.create_publisher(self, topics.COMMAND, vehicle=v)
+        self.ref_pub = topics.create_publisher(self, topics.REFERENCE, vehicle=v)
+        self.diag_pub = topics.create_publisher(self, topics.DIAGNOSTICS)
+        self.event_pub = topics.create_publisher(self, topics.EVENTS)
+        topics.create_subscription(self, topics.ESTIMATE_ODOM, self._on_estimate, vehicle=v)
+        topics.create_subscription(self, topics.SETPOINT, self._on_setpoint, vehicle=v)
+        topics.create_subscription(self, topics.TRAJECTORY, self._on_trajectory, vehicle=v)
         self.create_service(Trigger, '~/land', self._on_land)
         self.create_service(SetBool, '~/arm', self._on_arm)
         self._last_warn: dict[str, float] = {}

@@ -76,26 +76,21 @@ class ArenaNode(Node):
         self.clock_every = _every(clock_hz, hz, 'clock_rate_hz')
         self.truth_every = _every(truth_hz, hz, 'truth_rate_hz')
 
-        self.clock_pub = self.create_publisher(ClockMsg, topics.CLOCK.pattern,
-                                               topics.qos_profile(topics.CLOCK.qos))
-        self.event_pub = self.create_publisher(DiagnosticArray, topics.EVENTS.pattern,
-                                               topics.qos_profile(topics.EVENTS.qos))
-        self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS.pattern,
-                                              topics.qos_profile(topics.DIAGNOSTICS.qos))
+        self.clock_pub = topics.create_publisher(self, topics.CLOCK)
+        self.event_pub = topics.create_publisher(self, topics.EVENTS)
+        self.diag_pub = topics.create_publisher(self, topics.DIAGNOSTICS)
         self.clock_msg = ClockMsg()
         self.pubs: dict[str, tuple] = {}
         self.imu_msgs: dict[str, Imu] = {}        # refilled in place every step
         self.bad_commands = {name: 0 for name in self.sim.vehicle_names}
         for name in self.sim.vehicle_names:
-            odom = self._publisher(topics.TRUTH_ODOM, body=name)
-            imu = self._publisher(topics.IMU, vehicle=name)
-            rotors = self._publisher(topics.ROTORS, vehicle=name)
+            odom = topics.create_publisher(self, topics.TRUTH_ODOM, body=name)
+            imu = topics.create_publisher(self, topics.IMU, vehicle=name)
+            rotors = topics.create_publisher(self, topics.ROTORS, vehicle=name)
             self.pubs[name] = (odom, imu, rotors)
             self.imu_msgs[name] = imu_to_msg(self.sim.imu(name), name)
-            self.create_subscription(
-                Joy, command_spec.name(vehicle=name),
-                lambda msg, n=name: self._on_command(n, msg),
-                topics.qos_profile(command_spec.qos))
+            topics.create_subscription(self, command_spec,
+                                       lambda msg, n=name: self._on_command(n, msg), vehicle=name)
 
         try:
             self._apply_propeller_failures(failures)
@@ -116,10 +111,6 @@ class ArenaNode(Node):
         self.get_logger().info(f'arena: {len(self.sim.vehicle_names)} vehicle(s) '
                                f'({", ".join(self.sim.vehicle_names)}), physics {hz:g} Hz, '
                                f'rate x{self.rate:g}')
-
-    def _publisher(self, spec: topics.TopicSpec, **names: str):
-        return self.create_publisher(topics.message_class(spec.msg_type), spec.name(**names),
-                                     topics.qos_profile(spec.qos))
 
     def _event(self, kind: str, body: str = '', level: int = 0, message: str = '',
                values: dict[str, str] | None = None) -> None:

@@ -9,8 +9,6 @@ onboard failsafe). Faults are parameters settable while running:
 from __future__ import annotations
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray
-from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from sensor_msgs.msg import Joy
@@ -51,18 +49,14 @@ class RadioNode(Node):
             self.links[v] = {ch: RadioChannel(f'{v} {ch}', self.settings[ch], rng)
                              for ch in _CHANNELS}
             self.out[v] = {
-                'command': self.create_publisher(Joy, topics.RADIO_COMMAND.name(vehicle=v),
-                                                 topics.qos_profile(topics.RADIO_COMMAND.qos)),
-                'data': self.create_publisher(Odometry, topics.RADIO_DATA.name(vehicle=v),
-                                              topics.qos_profile(topics.RADIO_DATA.qos))}
-            self.create_subscription(Joy, topics.COMMAND.name(vehicle=v),
-                                     lambda msg, n=v: self._on_command(n, msg),
-                                     topics.qos_profile(topics.COMMAND.qos))
-            self.create_subscription(Odometry, topics.ESTIMATE_ODOM.name(vehicle=v),
-                                     lambda msg, n=v: self.links[n]['data'].offer(msg),
-                                     topics.qos_profile(topics.ESTIMATE_ODOM.qos))
-        self.event_pub = self.create_publisher(DiagnosticArray, topics.EVENTS.pattern,
-                                               topics.qos_profile(topics.EVENTS.qos))
+                'command': topics.create_publisher(self, topics.RADIO_COMMAND, vehicle=v),
+                'data': topics.create_publisher(self, topics.RADIO_DATA, vehicle=v)}
+            topics.create_subscription(self, topics.COMMAND,
+                                       lambda msg, n=v: self._on_command(n, msg), vehicle=v)
+            topics.create_subscription(self, topics.ESTIMATE_ODOM,
+                                       lambda msg, n=v: self.links[n]['data'].offer(msg),
+                                       vehicle=v)
+        self.event_pub = topics.create_publisher(self, topics.EVENTS)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.create_timer(0.001, self._update)
         c = self.settings['command']
