@@ -59,3 +59,12 @@ def ros_isolation(worker_id: str):
 @pytest.fixture
 def repo_root() -> Path:
     return ROOT
+
+
+def pytest_collection_modifyitems(config, items) -> None:
+    """Integration tests (real node graphs) all run on one xdist worker, one after another
+    (`--dist loadgroup`): two graphs at once on a 2-core machine starve each other's
+    processes, which shows up as sim-time jitter, while the unit tests fill the other worker."""
+    for item in items:
+        if 'integration' in item.path.parts:
+            item.add_marker(pytest.mark.xdist_group('node_graphs'))
