@@ -12,12 +12,13 @@ export PYTHONUNBUFFERED := 1
 help:  ## list the targets
 	@grep -E '^[a-z]+:.*##' $(MAKEFILE_LIST) | sed 's/:.*## /\t/'
 
-$(STAMP): requirements.txt constraints.txt $(PKGS) tools/ament_prefix.py
+$(STAMP): requirements.txt constraints.txt $(PKGS) tools/ament_prefix.py tools/warm_kernels.py
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip==24.3.1
 	$(PY) -m pip install -q -c constraints.txt -r requirements.txt
 	for p in $(dir $(PKGS)); do $(PY) -m pip install -q --no-deps --no-build-isolation -e $$p || exit 1; done
 	$(PY) tools/ament_prefix.py --prefix $(VENV)
+	$(PY) tools/warm_kernels.py
 	@touch $(STAMP)
 
 venv: $(STAMP)  ## create/update the virtualenv (ROS 2 Jazzy wheels, MuJoCo, ...)

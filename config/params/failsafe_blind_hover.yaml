@@ -29,7 +29,8 @@ blind_hover_watchdog:
     controller.max_rate: 10.0               # rad/s
     controller.gravity: 9.81
     # switching logic, P4 §4.3
-    switching.command_timeout: 0.1          # s without a radio command (not given in P4)
+    switching.command_timeout: 0.2          # s without a radio command (not given in P4): 10 slots of the
+                                            # 50 Hz radio, so a starved offboard process is no false alarm
     switching.hover_duration: 2.0           # s of emergency hover
     switching.descent_accel: 1.0            # m/s^2, crash landing at c = g - 1
     switching.floor_height: 0.0             # m
