@@ -72,14 +72,20 @@ def phases_from_events(events: list[tuple[float, str, str]]) -> dict[str, list[P
     return phases
 
 
+def _sorted_reference(ref_t: ArrayLike, ref_p: ArrayLike, t: ArrayLike
+                      ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
+                                 NDArray[np.float64]]:
+    """Reference times/positions sorted by time, the query times, and an all-NaN output."""
+    ref_t, ref_p, t = np.asarray(ref_t, float), np.asarray(ref_p, float), np.asarray(t, float)
+    order = np.argsort(ref_t, kind='stable')
+    return ref_t[order], ref_p[order], t, np.full((len(t), 3), np.nan)
+
+
 def hold(ref_t: ArrayLike, ref_p: ArrayLike, t: ArrayLike) -> NDArray[np.float64]:
     """Zero-order hold of ``ref_p`` (N x 3) at times ``t``; NaN before the first sample."""
-    ref_t, ref_p, t = np.asarray(ref_t, float), np.asarray(ref_p, float), np.asarray(t, float)
-    out = np.full((len(t), 3), np.nan)
+    ref_t, ref_p, t, out = _sorted_reference(ref_t, ref_p, t)
     if len(ref_t) == 0:
         return out
-    order = np.argsort(ref_t, kind='stable')
-    ref_t, ref_p = ref_t[order], ref_p[order]
     idx = np.searchsorted(ref_t, t, side='right') - 1
     ok = idx >= 0
     out[ok] = ref_p[idx[ok]]
@@ -88,10 +94,13 @@ def hold(ref_t: ArrayLike, ref_p: ArrayLike, t: ArrayLike) -> NDArray[np.float64
 
 def interpolate(ref_t: ArrayLike, ref_p: ArrayLike, t: ArrayLike) -> NDArray[np.float64]:
     """Linear interpolation of ``ref_p`` at ``t``; NaN outside the reference's time span."""
-    ref_t, ref_p, t = np.asarray(ref_t, float), np.asarray(ref_p, float), np.asarray(t, float)
-    out = np.full((len(t), 3), np.nan)
+    ref_t, ref_p, t, out = _sorted_reference(ref_t, ref_p, t)
     if len(ref_t) == 0:
         return out
+    inside = (t >= ref_t[0]) & (t <= ref_t[-1])
+    for axis in range(3):
+        out[inside, axis] = np.interp(t[inside], ref_t, ref_p[:, axis])
+    return out
     order = np.argsort(ref_t, kind='stable')
     ref_t, ref_p = ref_t[order], ref_p[order]
     inside = (t >= ref_t[0]) & (t <= ref_t[-1])
