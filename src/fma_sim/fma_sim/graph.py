@@ -34,11 +34,10 @@ class NodeGraph:
     def __init__(self, nodes: list[str], overrides: dict[str, dict] | None = None,
                  ready_timeout: float = 60.0, workdir: str | Path | None = None) -> None:
         """``workdir``: the project directory holding ``config/`` (default: the cwd)."""
-        self.workdir = Path.cwd() if workdir is None else Path(workdir)
         unknown = [n for n in nodes if n not in NODES]
         if unknown:
             raise ValueError(f'unknown node(s) {unknown} (known: {", ".join(NODES)})')
-        self.tmp = Path(tempfile.mkdtemp(prefix='fma_graph_'))
+        self._prepare(nodes, ready_timeout, workdir)
         params = [str(self.workdir / 'config/params/sim.yaml'),
                   str(self.workdir / 'config/params/control.yaml')]
         if overrides:
@@ -50,9 +49,15 @@ class NodeGraph:
                   'nodes': [{'package': NODES[n], 'executable': n} for n in nodes]}
         self.launch_file = self.tmp / 'graph.yaml'
         self.launch_file.write_text(yaml.safe_dump(launch))
+
+    def _prepare(self, ready_nodes: list[str], ready_timeout: float,
+                 workdir: str | Path | None) -> None:
+        """State shared by both constructors: work dir, temp dir with the launch log, nodes."""
+        self.workdir = Path.cwd() if workdir is None else Path(workdir)
+        self.tmp = Path(tempfile.mkdtemp(prefix='fma_graph_'))
         self.log = (self.tmp / 'launch.log').open('w+')
         self.ready_timeout = ready_timeout
-        self.nodes = nodes
+        self.nodes = list(ready_nodes)
         self.proc: subprocess.Popen | None = None
 
     @classmethod
@@ -61,13 +66,8 @@ class NodeGraph:
                          workdir: str | Path | None = None) -> 'NodeGraph':
         """Run an existing launch file; ``ready_nodes`` are the node names to wait for."""
         graph = cls.__new__(cls)
-        graph.workdir = Path.cwd() if workdir is None else Path(workdir)
-        graph.tmp = Path(tempfile.mkdtemp(prefix='fma_graph_'))
+        graph._prepare(ready_nodes, ready_timeout, workdir)
         graph.launch_file = graph.workdir / launch_file
-        graph.log = (graph.tmp / 'launch.log').open('w+')
-        graph.ready_timeout = ready_timeout
-        graph.nodes = list(ready_nodes)
-        graph.proc = None
         return graph
 
     def __enter__(self) -> 'NodeGraph':
