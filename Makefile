@@ -23,9 +23,10 @@ $(STAMP): requirements.txt constraints.txt $(PKGS) tools/ament_prefix.py tools/w
 
 venv: $(STAMP)  ## create/update the virtualenv (ROS 2 Jazzy wheels, MuJoCo, ...)
 
-test: $(STAMP)  ## run the whole test suite (unit + real-process integration)
+test: $(STAMP)  ## run the whole test suite: unit tests on 2 workers, then the node graphs alone
 	-$(VENV)/bin/fastdds shm clean >/dev/null 2>&1
-	$(VENV)/bin/pytest -n 2 tests
+	$(VENV)/bin/pytest -n 2 tests/unit
+	$(VENV)/bin/pytest -n 0 tests/integration
 
 demo: $(STAMP)  ## take off, hover, fly waypoints, land; record a bag under out/; print a summary
 	$(VENV)/bin/fma demo
