@@ -143,3 +143,24 @@ def test_imu_message_refilled_in_place_matches_a_new_one():
     reused = cv.imu_to_msg(b, 'cf1', cv.imu_to_msg(a, 'cf1'))
     assert reused == cv.imu_to_msg(b, 'cf1')
     assert reused.header.frame_id == 'cf1/imu_link' and cv.seconds(reused.header.stamp) == 2.5
+
+
+def test_interception_target_round_trip_keeps_free_components() -> None:
+    import math
+
+    from fma_msgs_py.conversions import MessageError, msg_to_target, target_to_msg
+    from fma_msgs_py.records import InterceptionTarget
+
+    target = InterceptionTarget(stamp=1.0, time=2.5, position=(1.0, 2.0, 3.0),
+                                velocity=(0.0, math.nan, 1.0))
+    back = msg_to_target(target_to_msg(target, 'cf1'))
+    assert back.time == pytest.approx(2.5) and back.position == (1.0, 2.0, 3.0)
+    assert back.free_mask().tolist() == [[False] * 3, [False, True, False], [True] * 3]
+    with pytest.raises(ValueError, match='infinite'):
+        InterceptionTarget(stamp=0.0, time=1.0, position=(math.inf, 0.0, 0.0))
+    with pytest.raises(ValueError, match='before'):
+        InterceptionTarget(stamp=2.0, time=1.0, position=(0.0, 0.0, 0.0))
+    msg = target_to_msg(target, 'cf1')
+    msg.points = []
+    with pytest.raises(MessageError, match='exactly one point'):
+        msg_to_target(msg)

@@ -15,8 +15,9 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectory
 
 from fma_msgs_py import frames
 from fma_msgs_py.quaternion import rotate_xyzw, yaw_from_quaternion_xyzw, yaw_quaternion_xyzw
-from fma_msgs_py.records import (ArenaEvent, BodyState, ImuSample, RadioCommand,
-                                 RelaxedHoverCommand, RotorState, Trajectory, TrajectoryPoint)
+from fma_msgs_py.records import (ArenaEvent, BodyState, ImuSample, InterceptionTarget,
+                                 RadioCommand, RelaxedHoverCommand, RotorState, Trajectory,
+                                 TrajectoryPoint)
 
 
 class MessageError(ValueError):
@@ -279,6 +280,43 @@ def msg_to_trajectory(msg: MultiDOFJointTrajectory) -> Trajectory:
                                       velocity=tuple(vel), acceleration=tuple(acc), yaw=yaw))
     try:
         return Trajectory(start=seconds(msg.header.stamp), points=tuple(points))
+    except ValueError as exc:
+        raise MessageError(str(exc)) from None
+
+
+def target_to_msg(target: InterceptionTarget, vehicle: str) -> MultiDOFJointTrajectory:
+    """One-point trajectory: ``header.stamp`` = target stamp, ``time_from_start`` = time - stamp.
+
+    Free components travel as NaN (the one place fma puts NaN into a message on purpose).
+    """
+    msg = MultiDOFJointTrajectory()
+    msg.header.stamp = time_msg(target.stamp)
+    msg.header.frame_id = frames.WORLD
+    msg.joint_names = [vehicle]
+    pt = MultiDOFJointTrajectoryPoint()
+    pt.transforms = [Transform(translation=vector3(target.position),
+                               rotation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0))]
+    pt.velocities = [Twist(linear=vector3(target.velocity))]
+    pt.accelerations = [Twist(linear=vector3(target.acceleration))]
+    pt.time_from_start = duration_msg(target.time - target.stamp)
+    msg.points = [pt]
+    return msg
+
+
+def msg_to_target(msg: MultiDOFJointTrajectory) -> InterceptionTarget:
+    """Decode an interception target; raises :class:`MessageError` when malformed."""
+    if len(msg.points) != 1 or not msg.points[0].transforms:
+        raise MessageError(f'interception target needs exactly one point with a transform, got '
+                           f'{len(msg.points)} points')
+    pt = msg.points[0]
+    vel = xyz(pt.velocities[0].linear) if pt.velocities else np.full(3, np.nan)
+    acc = xyz(pt.accelerations[0].linear) if pt.accelerations else np.full(3, np.nan)
+    stamp = seconds(msg.header.stamp)
+    try:
+        return InterceptionTarget(stamp=stamp, time=stamp + seconds(pt.time_from_start),
+                                  position=tuple(map(float, xyz(pt.transforms[0].translation))),
+                                  velocity=tuple(map(float, vel)),
+                                  acceleration=tuple(map(float, acc)))
     except ValueError as exc:
         raise MessageError(str(exc)) from None
 

@@ -150,3 +150,35 @@ class ArenaEvent:
     level: int = 0                   # diagnostic_msgs level: 0 OK, 1 WARN, 2 ERROR
     message: str = ''
     values: dict[str, str] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class InterceptionTarget:
+    """A partially specified end state to reach at an absolute time (P1 §3.3 / P2 §2).
+
+    What a catch planner asks of a trajectory planner: be at ``position`` with ``velocity``
+    and ``acceleration`` (world frame, SI) at sim time ``time``. A NaN component is *free*
+    (not constrained), every other component must be finite.
+    """
+
+    stamp: float                                 # when the target was computed (sim time)
+    time: float                                  # interception time (sim time, s)
+    position: tuple[float, float, float]
+    velocity: tuple[float, float, float] = (math.nan, math.nan, math.nan)
+    acceleration: tuple[float, float, float] = (math.nan, math.nan, math.nan)
+
+    def __post_init__(self) -> None:
+        _finite('interception target stamp/time', (self.stamp, self.time))
+        for name in ('position', 'velocity', 'acceleration'):
+            values = getattr(self, name)
+            if len(values) != 3:
+                raise ValueError(f'interception target {name} needs 3 components')
+            if any(math.isinf(v) for v in values):
+                raise ValueError(f'interception target {name} is infinite: {list(values)}')
+        if self.time < self.stamp:
+            raise ValueError(f'interception time {self.time:.3f} s is before the target stamp '
+                             f'{self.stamp:.3f} s')
+
+    def free_mask(self) -> NDArray[np.bool_]:
+        """3x3 booleans (rows position, velocity, acceleration; columns x, y, z): True = free."""
+        return np.isnan(np.array([self.position, self.velocity, self.acceleration], dtype=float))

@@ -18,6 +18,12 @@ Conventions documented here once:
   joint (the vehicle): ``transforms`` = position and yaw, ``velocities`` /
   ``accelerations`` = linear world-frame derivatives, ``header.stamp`` = the
   trajectory's start time.
+* ``/<v>/planner/target`` is an :class:`fma_msgs_py.records.InterceptionTarget` as a
+  one-point ``MultiDOFJointTrajectory`` (see ``conversions.target_to_msg``): NaN = free.
+* ``/<v>/uwb/range`` is ``sensor_msgs/Range``: ``header.frame_id`` = anchor frame
+  ``uwb/anchor<id>``, ``range`` (m), ``variance`` (m^2), ``radiation_type`` 2 (radio);
+  anchor positions are in the latched ``/uwb/anchors`` (``visualization_msgs/MarkerArray``,
+  ``ns`` ``uwb_anchors``, marker ``id`` = anchor id, ``pose.position`` = anchor position).
 * ``/fma/events`` and ``/diagnostics`` use ``diagnostic_msgs/DiagnosticArray``:
   one status per event, ``name`` = ``<source>/<kind>``, ``hardware_id`` = body.
 """
@@ -104,10 +110,34 @@ DIAGNOSTICS = TopicSpec('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', Q
 EVENTS = TopicSpec('/fma/events', 'diagnostic_msgs/msg/DiagnosticArray', QosKind.EVENTS, None,
                    'faults injected, throws, catches, mission progress')
 
+# --- ball catching (P1 §9) and interception planning (P2) --------------------------------
+INTERCEPT_TARGET = TopicSpec('/{vehicle}/planner/target', 'trajectory_msgs/msg/MultiDOFJointTrajectory',
+                             QosKind.RELIABLE, 50.0,
+                             'interception target (partially specified end state at a time) for a '
+                             'trajectory planner such as the MPC')
+BALL_ESTIMATE = TopicSpec('/{body}/estimate/odom', 'nav_msgs/msg/Odometry', QosKind.SENSOR, 200.0,
+                          'estimated ball state (position, world velocity) from its mocap points')
+BALL_PREDICTION = TopicSpec('/{body}/prediction', 'nav_msgs/msg/Path', QosKind.RELIABLE, 10.0,
+                            'predicted flight of a ball to the floor')
+CATCHER_STATUS = TopicSpec('/{vehicle}/catcher/status', 'diagnostic_msgs/msg/DiagnosticArray',
+                           QosKind.RELIABLE, 50.0,
+                           'per planning cycle: candidates, survivors, compute time, catch time')
+CATCHER_CANDIDATES = TopicSpec('/{vehicle}/catcher/candidates',
+                               'visualization_msgs/msg/MarkerArray', QosKind.RELIABLE, 5.0,
+                               'thinned candidate primitives of the latest cycle (line strips)')
+# --- UWB ranging (P6) -----------------------------------------------------------------------
+UWB_ANCHORS = TopicSpec('/uwb/anchors', 'visualization_msgs/msg/MarkerArray', QosKind.LATCHED,
+                        None, 'UWB anchor ids and positions')
+UWB_RANGE = TopicSpec('/{vehicle}/uwb/range', 'sensor_msgs/msg/Range', QosKind.SENSOR, 200.0,
+                      'one two-way UWB range between the vehicle tag and one anchor')
+UWB_ESTIMATE = TopicSpec('/{vehicle}/uwb/odom', 'nav_msgs/msg/Odometry', QosKind.SENSOR, 200.0,
+                         'UWB + IMU state estimate (P6) with covariance')
+
 ALL_TOPICS: tuple[TopicSpec, ...] = (
     CLOCK, TRUTH_ODOM, IMU, ROTORS, MOCAP_POSE, MOCAP_POINT, ESTIMATE_ODOM, SETPOINT, TRAJECTORY,
     REFERENCE, COMMAND, NOMINAL_COMMAND, RADIO_COMMAND, ONBOARD_COMMAND, RADIO_DATA, FAILSAFE_STATE, DIAGNOSTICS,
-    EVENTS,
+    EVENTS, INTERCEPT_TARGET, BALL_ESTIMATE, BALL_PREDICTION, CATCHER_STATUS, CATCHER_CANDIDATES,
+    UWB_ANCHORS, UWB_RANGE, UWB_ESTIMATE,
 )
 
 
