@@ -3,14 +3,15 @@
 Points are the rows of a ``(2n, n)`` array. (5.58) accepts any ``sqrt(n Sigma)`` with
 ``sqrt^T sqrt = n Sigma``; two are offered:
 
-* ``'cholesky'`` (default, the usual choice of the paper's reference [5.1]): rows of the upper
+* ``'cholesky'`` (the default of the functions here, the usual choice of the paper's reference
+  [5.1]): rows of the upper
   Cholesky factor ``U``; a positive semi-definite ``Sigma`` that Cholesky refuses
   (zero-variance directions, as in the example (5.44)) falls back to ``'principal'``.
 * ``'principal'``: rows ``sqrt(n lambda_i) v_i^T`` of the eigen-decomposition, i.e. the points
   lie on the principal axes of ``Sigma``. Same mean and covariance, but the fourth moment along
   every principal axis is the Gaussian one, so for elongated covariances the unscented reset
-  is more accurate (P5 Fig. 5.2 ensembles: p95 covariance error 0.030 instead of 0.047 at
-  rho = 10, see ``reset_validation``).
+  is more accurate (P5 Fig. 5.2 ensembles, 10^4 instances: p95 covariance error 0.029 instead
+  of 0.045 at rho = 10, see ``reset_validation``); the reset's settings default to it.
 """
 from __future__ import annotations
 
