@@ -1,0 +1,129 @@
+"""The arena, UWB ranging, the P6 estimator and the offboard controller in one process.
+
+The node graph (``config/launch/uwb_hover.yaml``) runs the same cores as processes; this loop
+runs them back to back, faster than real time, for the many and long experiment runs. Per
+physics step (800 Hz): the IMU sample goes into the estimator; every 4th step (200 Hz) the
+rotor speeds, one round-robin range exchange and a truth sample; every 16th step (50 Hz) the
+flight manager, flying on the UWB estimate, sends its command over the radio channel. Mocap
+is not used at all: the truth is only logged.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from fma_estimator.core.uwb import EstimatorSettings, UwbEstimator
+from fma_msgs_py.config import load_world
+from fma_msgs_py.records import RadioCommand, Trajectory
+from fma_planner.core.flight_manager import FlightManager
+from fma_sim.core.radio_link import ChannelSettings, RadioChannel
+from fma_sim.core.simulation import ArenaSimulation
+from fma_sim.core.uwb_ranging import Anchor, RangingSettings, TwoWayRanging
+
+VEHICLE = 'cf1'
+COLUMNS = ('t', 'x', 'y', 'z', 'ex', 'ey', 'ez', 'yaw', 'eyaw', 'sx', 'sy', 'sz', 'syaw', 'nees',
+           'ranges_ok')
+
+
+@dataclass
+class LoopTrace:
+    """200 Hz log: truth, estimate, 1-sigma of position and yaw, NEES of the 9-state error."""
+
+    rows: list[list[float]] = field(default_factory=list)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        data = np.array(self.rows) if self.rows else np.zeros((0, len(COLUMNS)))
+        return {c: data[:, i] for i, c in enumerate(COLUMNS)}
+
+
+class UwbClosedLoop:
+    """One vehicle flying on the UWB + IMU estimate (module docstring)."""
+
+    def __init__(self, world_file: str | Path, anchors: tuple[Anchor, ...], seed: int = 1,
+                 ranging: RangingSettings | None = None,
+                 estimator: EstimatorSettings | None = None) -> None:
+        world = load_world(world_file)
+        self.sim = ArenaSimulation(world, seed=seed)
+        rng = np.random.default_rng(seed + 1000)
+        self.ranging = TwoWayRanging(anchors, ranging or RangingSettings(), rng)
+        spawn = world.vehicles[0]
+        est = estimator or EstimatorSettings()
+        est.initial_position = tuple(float(v) for v in spawn.position)
+        est.initial_yaw = float(spawn.yaw)
+        self.estimator = UwbEstimator(est, {a.id: a.position for a in anchors})
+        self.flight = FlightManager()
+        self.link = RadioChannel('command', ChannelSettings(50.0, 0.005), rng)
+        self.trace = LoopTrace()
+        self.k = 0
+        self.problems: list[str] = []
+        self.range_log: list[tuple[float, int, float, float, bool, bool]] = []  # t, id, z, true, nlos, used
+
+    @property
+    def time(self) -> float:
+        return self.sim.time
+
+    def step(self) -> None:
+        sim, est = self.sim, self.estimator
+        self.k += 1
+        k = self.k
+        sim.step(1)
+        t = sim.time
+        imu = sim.imu(VEHICLE)
+        if k % 4 == 0:
+            est.rotors(t, sim.rotors(VEHICLE).speeds)
+        problem = est.imu(t, imu.gyro, imu.accel)
+        if problem:
+            self.problems.append(problem)
+        if k % 4 == 0:
+            truth = sim.truth(VEHICLE)
+            if self.ranging.due(t):
+                sample = self.ranging.exchange(t, truth.position)
+                if sample is not None:
+                    before = est.counters['range_accepted']
+                    est.range(sample.stamp, sample.anchor_id, sample.range, sample.variance)
+                    self.range_log.append((t, sample.anchor_id, sample.range, sample.true_range,
+                                           sample.nlos, est.counters['range_accepted'] > before))
+            e = est.estimate()
+            if e is not None:
+                self.flight.set_estimate(t, e.position, e.velocity, e.quaternion, stamp=e.stamp)
+                self._log(t, truth, e)
+        if k % 16 == 0:
+            cmd = self.flight.step(t)
+            self.link.offer(RadioCommand(stamp=t, thrust=cmd.thrust, rates=cmd.rates,
+                                         armed=cmd.armed, mocap_lost=cmd.mocap_lost))
+        for cmd in self.link.update(t):
+            sim.send_command(VEHICLE, cmd)
+
+    def _log(self, t: float, truth, e) -> None:
+        err = self.estimator.error_state(truth.position, truth.velocity, truth.quaternion)
+        P = self.estimator.ekf.P
+        try:
+            nees = float(err @ np.linalg.solve(P, err))
+        except np.linalg.LinAlgError:
+            nees = math.nan
+        yaw = Rotation.from_quat(truth.quaternion).as_euler('ZYX')[0]
+        eyaw = Rotation.from_quat(e.quaternion).as_euler('ZYX')[0]
+        sd = np.sqrt(np.diag(P)[:3])
+        self.trace.rows.append([t, *truth.position, *e.position, yaw, eyaw, *sd, e.yaw_std, nees,
+                                float(self.estimator.counters['range_accepted'])])
+
+    def run_for(self, seconds: float, on_step: Callable[['UwbClosedLoop'], None] | None = None) -> None:
+        end = self.time + seconds - 1e-9
+        while self.time < end:
+            self.step()
+            if on_step is not None:
+                on_step(self)
+
+    def take_off(self, hover: tuple[float, float, float], settle: float = 4.0) -> None:
+        """Setpoint at ``hover`` after 0.5 s on the ground, then ``settle`` s of flight."""
+        self.run_for(0.5)
+        self.flight.set_setpoint(self.time, np.asarray(hover, dtype=float), 0.0)
+        self.run_for(settle)
+
+    def fly_trajectory(self, traj: Trajectory) -> None:
+        self.flight.set_trajectory(self.time, traj)
