@@ -86,7 +86,7 @@ class CondensedAxis:
         return np.flatnonzero(self.fixed)
 
 
-@lru_cache(maxsize=64)
+@lru_cache(maxsize=1024)
 def condensed_axis(n: int, dt: float, fixed: tuple[bool, bool, bool]) -> CondensedAxis:
     """Build (and cache) the condensed matrices of one axis; n >= 1 steps of dt seconds."""
     if n < 1:

@@ -54,6 +54,20 @@ class AxisBackend(Protocol):
               limits: AxisLimits) -> AxisSolution: ...
 
 
+def obviously_infeasible(z0: NDArray[np.float64], end: NDArray[np.float64],
+                         limits: AxisLimits) -> str:
+    """A reason when a fixed end acceleration lies outside the box (2.28), else ''.
+
+    Interior-point methods can spend their whole iteration budget on such a problem instead
+    of proving it infeasible, so it is decided before any solver runs.
+    """
+    a_f = float(end[2])
+    if not np.isnan(a_f) and not limits.acc_min <= a_f <= limits.acc_max:
+        return (f'end acceleration {a_f:.3f} m/s^2 outside [{limits.acc_min:.3f}, '
+                f'{limits.acc_max:.3f}]')
+    return ''
+
+
 def _fixed_mask(end: NDArray[np.float64]) -> tuple[bool, bool, bool]:
     m = ~np.isnan(np.asarray(end, dtype=float))
     return (bool(m[0]), bool(m[1]), bool(m[2]))
@@ -61,14 +75,20 @@ def _fixed_mask(end: NDArray[np.float64]) -> tuple[bool, bool, bool]:
 
 @dataclass
 class PiqpBackend:
-    """PIQP sparse interior point on the acceleration form, set up once per problem shape."""
+    """PIQP sparse interior point on the acceleration form, set up once per problem shape.
 
+    With ``fallback`` a PIQP run that ends without a verdict (iteration limit, numerics) is
+    decided by the quadprog reference backend instead (the time is counted in the result).
+    """
+
+    fallback: bool = True
     eps_abs: float = 1e-8
     eps_rel: float = 1e-9
     max_iter: int = 100
     name: str = 'piqp'
     _solvers: dict[tuple[int, float, tuple[bool, bool, bool]], object] = field(
         default_factory=dict, repr=False)
+    _reference: object = field(default_factory=lambda: QuadprogBackend(), repr=False)
 
     def _settings(self, solver: object) -> None:
         s = solver.settings                     # type: ignore[attr-defined]
@@ -82,6 +102,10 @@ class PiqpBackend:
         import piqp
 
         t0 = time.perf_counter()
+        reason = obviously_infeasible(z0, end, limits)
+        if reason:
+            return AxisSolution(SolveStatus.INFEASIBLE, np.empty(0), time.perf_counter() - t0,
+                                0, reason)
         fixed = _fixed_mask(end)
         axis = condensed_axis(n, dt, fixed)
         vec = acceleration_vectors(axis, z0, end, limits)
@@ -102,9 +126,16 @@ class PiqpBackend:
         if status == piqp.PIQP_SOLVED:
             jerk = jerk_from_acceleration(axis, float(z0[2]), np.array(solver.result.x))
             return AxisSolution(SolveStatus.SOLVED, jerk, time.perf_counter() - t0, iters)
-        kind = (SolveStatus.INFEASIBLE if status in (piqp.PIQP_PRIMAL_INFEASIBLE,)
-                else SolveStatus.FAILED)
-        return AxisSolution(kind, np.empty(0), time.perf_counter() - t0, iters, str(status))
+        if status == piqp.PIQP_PRIMAL_INFEASIBLE:
+            return AxisSolution(SolveStatus.INFEASIBLE, np.empty(0), time.perf_counter() - t0,
+                                iters, str(status))
+        if self.fallback:
+            ref = self._reference.solve(  # type: ignore[attr-defined]
+                n, dt, z0, end, limits)
+            return AxisSolution(ref.status, ref.jerk, time.perf_counter() - t0, iters,
+                                f'piqp: {status}; quadprog: {ref.status.value} {ref.detail}'.strip())
+        return AxisSolution(SolveStatus.FAILED, np.empty(0), time.perf_counter() - t0, iters,
+                            str(status))
 
 
 @dataclass
@@ -130,6 +161,10 @@ class QuadprogBackend:
         import quadprog
 
         t0 = time.perf_counter()
+        reason = obviously_infeasible(z0, end, limits)
+        if reason:
+            return AxisSolution(SolveStatus.INFEASIBLE, np.empty(0), time.perf_counter() - t0,
+                                0, reason)
         axis = condensed_axis(n, dt, _fixed_mask(end))
         cmat = self._matrix(axis)
         a0 = float(z0[2])
