@@ -132,12 +132,15 @@ UWB_RANGE = TopicSpec('/{vehicle}/uwb/range', 'sensor_msgs/msg/Range', QosKind.S
                       'one two-way UWB range between the vehicle tag and one anchor')
 UWB_ESTIMATE = TopicSpec('/{vehicle}/uwb/odom', 'nav_msgs/msg/Odometry', QosKind.SENSOR, 200.0,
                          'UWB + IMU state estimate (P6) with covariance')
+MPC_STATUS = TopicSpec('/{vehicle}/mpc/status', 'diagnostic_msgs/msg/DiagnosticArray',
+                       QosKind.RELIABLE, 50.0,
+                       'per interception-MPC cycle: outcome, solve time, horizon, cost')
 
 ALL_TOPICS: tuple[TopicSpec, ...] = (
     CLOCK, TRUTH_ODOM, IMU, ROTORS, MOCAP_POSE, MOCAP_POINT, ESTIMATE_ODOM, SETPOINT, TRAJECTORY,
     REFERENCE, COMMAND, NOMINAL_COMMAND, RADIO_COMMAND, ONBOARD_COMMAND, RADIO_DATA, FAILSAFE_STATE, DIAGNOSTICS,
     EVENTS, INTERCEPT_TARGET, BALL_ESTIMATE, BALL_PREDICTION, CATCHER_STATUS, CATCHER_CANDIDATES,
-    UWB_ANCHORS, UWB_RANGE, UWB_ESTIMATE,
+    UWB_ANCHORS, UWB_RANGE, UWB_ESTIMATE, MPC_STATUS,
 )
 
 
