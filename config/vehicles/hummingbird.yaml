@@ -13,6 +13,11 @@ motor_time_constant: 0.015          # s, first-order lag of the rotor speed (P3 
 thrust_min: 0.2                     # N per propeller while armed (test-bench range)
 thrust_max: 3.8                     # N per propeller
 collision_half_size: [0.2, 0.2, 0.04]   # m, collision box of frame + landing gear
+net:                                # catching net (P1 §9, Fig. 1.6); visual only, mass above includes it
+  offset: 0.18                      # m, net centre above the centre of mass along body z (P1 §9)
+  radius: 0.2                       # m, net opening (P1 gives none; about the propeller span)
+  depth: 0.1                        # m, height of the catch region (a cylinder about body z)
+  catch_speed_limit: 10.0           # m/s, fastest ball (relative to the net) that is held
 firmware:
   rate_hz: 800.0                    # onboard loop (P4 §2.3)
   rate_gains: [60.0, 60.0, 25.0]    # 1/s, body-rate loop p, q, r

@@ -173,6 +173,19 @@ class FirmwareConfig:
 
 
 @dataclass(frozen=True)
+class NetConfig:
+    """Catching net (P1 §9, Fig. 1.6): a body-fixed cylinder whose centre sits ``offset``
+    above the centre of mass along body z. A ball whose centre enters it with a relative
+    speed up to ``catch_speed_limit`` is caught. Visual only in MuJoCo (massless, no contacts:
+    the vehicle's ``mass`` and ``inertia`` include the net)."""
+
+    offset: float = 0.18              # m, P1 §9
+    radius: float = 0.2               # m, net opening (not given in P1)
+    depth: float = 0.1                # m, height of the catch cylinder
+    catch_speed_limit: float = 10.0   # m/s, largest ball speed relative to the net it holds
+
+
+@dataclass(frozen=True)
 class VehicleModel:
     """Physical quadrocopter model (P3 §2.1, §5.1), SI units, FLU body frame.
 
@@ -195,6 +208,7 @@ class VehicleModel:
     collision_half_size: tuple[float, float, float] = (0.2, 0.2, 0.04)
     firmware: FirmwareConfig = field(default_factory=FirmwareConfig)
     imu: ImuConfig = field(default_factory=ImuConfig)
+    net: NetConfig | None = None              # catching net (P1 §9); None = no net
 
     @property
     def num_propellers(self) -> int:
@@ -241,6 +255,15 @@ def parse_vehicle_model(data: Any, origin: str) -> VehicleModel:
         gyro_bias=tuple(im.vector('gyro_bias', 3, [0.0, 0.0, 0.0])),
         accel_bias=tuple(im.vector('accel_bias', 3, [0.0, 0.0, 0.0])))
     im.done()
+    net = None
+    if s.data.get('net') is not None:
+        ns = s.section('net')
+        net = NetConfig(offset=ns.positive('offset', 0.18), radius=ns.positive('radius', 0.2),
+                        depth=ns.positive('depth', 0.1),
+                        catch_speed_limit=ns.positive('catch_speed_limit', 10.0))
+        ns.done()
+    else:
+        s._used.add('net')
     model = VehicleModel(
         name=s.string('name', pattern=NAME_RE),
         mass=s.positive('mass'),
@@ -254,7 +277,7 @@ def parse_vehicle_model(data: Any, origin: str) -> VehicleModel:
         thrust_min=s.number('thrust_min', minimum=0.0),
         thrust_max=s.positive('thrust_max'),
         collision_half_size=tuple(s.vector('collision_half_size', 3, [0.2, 0.2, 0.04])),
-        firmware=firmware, imu=imu)
+        firmware=firmware, imu=imu, net=net)
     s.done()
     if model.thrust_min >= model.thrust_max:
         raise s.error('thrust_min', f'must be below thrust_max ({model.thrust_max:g} N), '
@@ -281,6 +304,24 @@ class VehicleSpawn:
 
 
 @dataclass(frozen=True)
+class BallConfig:
+    """A ball (P1 §9): a sphere with quadratic air drag ``F = -drag_coefficient |v| v``.
+
+    The default drag coefficient is 1/2 rho C_d A for a sphere of the default radius
+    (rho 1.2 kg/m^3, C_d 0.47): 5.4e-4 kg/m. P1 gives neither the ball nor its drag."""
+
+    name: str
+    mass: float = 0.03                # kg
+    radius: float = 0.035             # m
+    drag_coefficient: float = 5.4e-4  # kg/m
+
+    @property
+    def drag_per_mass(self) -> float:
+        """Drag coefficient divided by the mass (1/m): acceleration = -k |v| v."""
+        return self.drag_coefficient / self.mass
+
+
+@dataclass(frozen=True)
 class WorldConfig:
     """The arena (P4 §1: a 10 x 10 x 10 m room, nets on the sides, padded floor)."""
 
@@ -288,6 +329,18 @@ class WorldConfig:
     vehicles: tuple[VehicleSpawn, ...]
     physics_rate_hz: float = 800.0
     gravity: float = 9.81
+    balls: tuple[BallConfig, ...] = ()
+
+    def ball(self, name: str) -> BallConfig:
+        for b in self.balls:
+            if b.name == name:
+                return b
+        known = ', '.join(b.name for b in self.balls) or 'none'
+        raise ConfigError(f'unknown ball {name!r} (this world has: {known})')
+
+    @property
+    def ball_names(self) -> list[str]:
+        return [b.name for b in self.balls]
 
     def vehicle(self, name: str) -> VehicleSpawn:
         for v in self.vehicles:
@@ -335,10 +388,23 @@ def load_world(path: str | Path) -> WorldConfig:
         vehicles.append(VehicleSpawn(name=name, model=model, position=tuple(position),
                                      yaw=v.number('yaw', 0.0)))
         v.done()
+    balls = []
+    for b in (s.sections('balls') if s.data.get('balls') not in (None, []) else []):
+        balls.append(BallConfig(name=b.string('name', pattern=NAME_RE),
+                                mass=b.positive('mass', 0.03), radius=b.positive('radius', 0.035),
+                                drag_coefficient=b.number('drag_coefficient', 5.4e-4,
+                                                          minimum=0.0)))
+        b.done()
+    s._used.add('balls')
     s.done()
     names = [v.name for v in vehicles]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
         raise s.error('vehicles', f'duplicate vehicle names: {", ".join(dup)}')
+    ball_names = [b.name for b in balls]
+    dup = sorted({n for n in ball_names if ball_names.count(n) > 1 or n in names})
+    if dup:
+        raise s.error('balls', f'duplicate body names: {", ".join(dup)} (balls and vehicles '
+                               f'share one namespace)')
     return WorldConfig(size=tuple(size), vehicles=tuple(vehicles), physics_rate_hz=rate,
-                       gravity=gravity)
+                       gravity=gravity, balls=tuple(balls))

@@ -12,7 +12,8 @@ import sys
 from fma_msgs_py.config import ConfigError
 from fma_sim.cli.errors import EXIT_USAGE, CliError
 
-SUBCOMMANDS = ('launch', 'nodes', 'demo', 'summary', 'inject', 'record', 'replay', 'bag', 'scenario', 'experiment')
+SUBCOMMANDS = ('launch', 'nodes', 'demo', 'summary', 'inject', 'record', 'replay', 'bag', 'scenario', 'experiment',
+               'throw')
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -6,6 +6,7 @@ single-process experiments alike::
     world = load_world('config/worlds/single.yaml')
     sim = ArenaSimulation(world, seed=1)
     sim.send_command('cf1', RadioCommand(stamp=sim.time, thrust=9.81, rates=(0, 0, 0)))
+    sim.balls.throw('ball1', Throw(position=(3, 0, 1.2), velocity=(-3, 0, 4)))   # balls
     sim.step(800)                      # one second at the 800 Hz physics/firmware rate
     state = sim.truth('cf1')           # BodyState: world position/velocity, body rates
     imu = sim.imu('cf1')               # latest ImuSample (noise and bias applied)
@@ -26,6 +27,7 @@ from numpy.typing import NDArray
 from fma_msgs_py.config import ConfigError, VehicleSpawn, WorldConfig
 from fma_msgs_py.quaternion import ros_from_mujoco
 from fma_msgs_py.records import BodyState, ImuSample, RadioCommand, RotorState
+from fma_sim.core.ball_bodies import ArenaBalls
 from fma_sim.core.firmware import Firmware
 from fma_sim.core.imu_model import ImuModel
 from fma_sim.core.propulsion import Propulsion
@@ -62,6 +64,8 @@ class ArenaSimulation:
         self._vehicles: dict[str, _Vehicle] = {}
         for spawn in world.vehicles:
             self._vehicles[spawn.name] = self._bind(spawn)
+        self.balls = ArenaBalls(self.model, self.data, world, {   # see ball_bodies.py
+            n: (v.body_id, v.qpos, v.qvel, v.spawn.model) for n, v in self._vehicles.items()})
         mujoco.mj_forward(self.model, self.data)
         for v in self._vehicles.values():
             self._read_imu(v)
@@ -185,7 +189,7 @@ class ArenaSimulation:
 
     def step(self, n: int = 1) -> None:
         """Advance ``n`` physics/firmware steps."""
-        data, dt = self.data, self.dt
+        data, dt, balls = self.data, self.dt, self.balls
         for _ in range(n):
             now = float(data.time)
             for v in self._vehicles.values():
@@ -197,7 +201,11 @@ class ArenaSimulation:
                 data.ctrl[v.torque_ctrl] = p.torques
                 rot = data.xmat[v.body_id].reshape(3, 3)
                 data.xfrc_applied[v.body_id, 3:] = rot @ p.body_torque(omega)
+            if balls.active:
+                balls.before_step()
             mujoco.mj_step(self.model, data)
+            if balls.active:
+                balls.after_step()
             for v in self._vehicles.values():
                 self._read_imu(v)
         self.steps += n

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fma_msgs_py.config import VehicleModel, WorldConfig
+from fma_msgs_py.config import BallConfig, VehicleModel, WorldConfig
 
 
 def _fmt(values) -> str:
@@ -43,6 +43,14 @@ def _vehicle_xml(name: str, model: VehicleModel, position, yaw: float) -> tuple[
                          f'gear="0 0 1 0 0 0"/>')
         actuators.append(f'<general name="{name}_torque{i}" site="{name}_rotor{i}" '
                          f'gear="0 0 0 0 0 1"/>')
+    if model.net is not None:      # visual only: massless, no contacts (catch_detection.py)
+        net = model.net
+        visuals.append(f'<geom name="{name}_net" type="cylinder" pos="0 0 {net.offset:.6g}" '
+                       f'size="{net.radius:.6g} {net.depth / 2:.6g}" contype="0" conaffinity="0" '
+                       f'rgba="0.9 0.9 0.9 0.3" mass="0"/>')
+        visuals.append(f'<geom name="{name}_net_post" type="capsule" fromto="0 0 {hz:.6g} 0 0 '
+                       f'{net.offset - net.depth / 2:.6g}" size="0.004" contype="0" '
+                       f'conaffinity="0" rgba="0.15 0.15 0.15 1" mass="0"/>')
     sensors.append(f'<gyro name="{name}_gyro" site="{name}_imu"/>')
     sensors.append(f'<accelerometer name="{name}_accel" site="{name}_imu"/>')
     body = f'''
@@ -58,6 +66,23 @@ def _vehicle_xml(name: str, model: VehicleModel, position, yaw: float) -> tuple[
     return body, ''.join(actuators), ''.join(sensors)
 
 
+def ball_park_position(world: WorldConfig, index: int) -> tuple[float, float, float]:
+    """Where ball ``index`` waits out of play: in a row 1 m outside the +x wall."""
+    sx, sy, _ = world.size
+    return (sx / 2 + 1.0, -sy / 2 + 0.5 + 0.25 * index, 1.0)
+
+
+def _ball_xml(ball: BallConfig, position) -> str:
+    """A free sphere; it bounces off floor, walls and vehicle frames (condim 6: rolling
+    friction, so a ball on the floor comes to rest)."""
+    return f'''
+    <body name="{ball.name}" pos="{_fmt(position)}">
+      <freejoint name="{ball.name}_root"/>
+      <geom name="{ball.name}_geom" type="sphere" size="{ball.radius:.6g}" mass="{ball.mass:.9g}"
+            rgba="1.0 0.55 0.0 1" condim="6" friction="0.8 0.005 0.002"/>
+    </body>'''
+
+
 def build_world_xml(world: WorldConfig) -> str:
     """MJCF text of the arena with every vehicle of ``world``."""
     sx, sy, sz = world.size
@@ -68,6 +93,8 @@ def build_world_xml(world: WorldConfig) -> str:
         bodies.append(b)
         actuators.append(a)
         sensors.append(s)
+    for i, ball in enumerate(world.balls):
+        bodies.append(_ball_xml(ball, ball_park_position(world, i)))
     wall = 'rgba="0.6 0.6 0.6 0.15" contype="1" conaffinity="1"'
     return f'''<mujoco model="fma_arena">
   <option timestep="{dt:.9g}" gravity="0 0 {-world.gravity:.9g}" integrator="Euler"/>

@@ -3,12 +3,19 @@
 The only /clock publisher. Physics runs at the world's rate (800 Hz = one firmware
 cycle per step), paced to wall time x ``rate`` (``rate`` <= 0: as fast as possible).
 Publishes per vehicle ``/<v>/truth/odom``, ``/<v>/imu`` (every step), ``/<v>/rotors``;
-takes commands from ``/<v>/radio/cmd``.
+takes commands from ``/<v>/radio/cmd``. Balls of the world (``balls:``) are thrown by the
+``~/throw`` service (std_srvs/Trigger; the throw is set by the ``throw_*`` parameters first,
+see ``fma throw``); a ball in play publishes ``/<b>/truth/odom``; throws, catches, landings
+are ``arena/throw``, ``arena/catch``, ``arena/ball_landed`` events on /fma/events.
 """
 from __future__ import annotations
 
+import json
+import math
 import time
 from pathlib import Path
+
+import numpy as np
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import SetParametersResult
@@ -17,6 +24,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, Joy
+from std_srvs.srv import Trigger
 
 from fma_msgs_py import topics
 from fma_msgs_py.config import ConfigError, load_world
@@ -24,8 +32,14 @@ from fma_msgs_py.conversions import (MessageError, event_to_msg, imu_to_msg, joy
                                      rotors_to_msg, state_to_odometry, time_msg)
 from fma_msgs_py.node_process import ParameterError, declare, run_node, string_list
 from fma_msgs_py.records import ArenaEvent
+from fma_sim.core.balls import BallPhase
+from fma_sim.core.ball_bodies import BallEvent
 from fma_sim.core.propeller_faults import parse_propeller_failures
 from fma_sim.core.simulation import ArenaSimulation
+from fma_sim.core.throws import THROW_MODES, plan_throw
+
+_THROW_PARAMS = ('throw_ball', 'throw_vehicle', 'throw_mode', 'throw_position', 'throw_velocity',
+                 'throw_seed')
 
 
 def _every(rate_hz: float, physics_hz: float, name: str) -> int:
@@ -71,7 +85,9 @@ class ArenaNode(Node):
         if not path.is_file():
             raise ConfigError(f'world_file {world_file!r} not found (cwd {Path.cwd()})')
         self.world = load_world(path)
+        self.world_path = path
         self.sim = ArenaSimulation(self.world, seed=seed)
+        self._declare_thrower(seed)
         hz = self.world.physics_rate_hz
         self.clock_every = _every(clock_hz, hz, 'clock_rate_hz')
         self.truth_every = _every(truth_hz, hz, 'truth_rate_hz')
@@ -91,6 +107,9 @@ class ArenaNode(Node):
             self.imu_msgs[name] = imu_to_msg(self.sim.imu(name), name)
             topics.create_subscription(self, command_spec,
                                        lambda msg, n=name: self._on_command(n, msg), vehicle=name)
+        self.ball_pubs = {b: topics.create_publisher(self, topics.TRUTH_ODOM, body=b)
+                          for b in self.sim.balls.names}
+        self.create_service(Trigger, '~/throw', self._on_throw)
 
         try:
             self._apply_propeller_failures(failures)
@@ -112,6 +131,92 @@ class ArenaNode(Node):
                                f'({", ".join(self.sim.vehicle_names)}), physics {hz:g} Hz, '
                                f'rate x{self.rate:g}')
 
+    # --- the thrower ----------------------------------------------------------------------
+    def _declare_thrower(self, seed: int) -> None:
+        declare(self, 'throw_ball', '', "ball the next ~/throw launches ('' = the world's first)")
+        declare(self, 'throw_vehicle', '', "vehicle a random throw is aimed at ('' = the first)")
+        declare(self, 'throw_mode', 'random', "'random': the default throw distribution "
+                "(fma_sim/core/throws.py); 'explicit': throw_position + throw_velocity")
+        declare(self, 'throw_position', [4.0, 0.0, 1.2], 'explicit launch position (m, map)')
+        declare(self, 'throw_velocity', [-4.0, 0.0, 4.0], 'explicit launch velocity (m/s, map)')
+        declare(self, 'throw_seed', -1, 'seed of a random throw; -1 = the next of the '
+                'arena seed\'s sequence (the throw event reports the seed used)', minimum=-1)
+        try:
+            self._check_throw_settings({n: self.get_parameter(n).value for n in _THROW_PARAMS})
+        except ValueError as exc:
+            raise ParameterError(f'parameter arena.{exc}') from None
+        self.throw_seeds = np.random.default_rng([seed, 4711])
+
+    def _check_throw_settings(self, values: dict) -> None:
+        """Raises ValueError('<name>: <problem>') for an unusable thrower setting."""
+        for name, value in values.items():
+            if name == 'throw_ball' and value and value not in self.sim.balls.names:
+                raise ValueError(f'throw_ball: unknown ball {value!r} (the arena has: '
+                                 f'{", ".join(self.sim.balls.names) or "no balls"})')
+            if name == 'throw_vehicle' and value and value not in self.sim.vehicle_names:
+                raise ValueError(f'throw_vehicle: unknown vehicle {value!r} (the arena has: '
+                                 f'{", ".join(self.sim.vehicle_names)})')
+            if name == 'throw_mode' and value not in THROW_MODES:
+                raise ValueError(f'throw_mode: {value!r} is not one of {", ".join(THROW_MODES)}')
+            if name in ('throw_position', 'throw_velocity'):
+                v = list(value or [])
+                if len(v) != 3 or not all(isinstance(x, (int, float)) and math.isfinite(x)
+                                          for x in v):
+                    raise ValueError(f'{name}: must be 3 finite numbers, got {v}')
+            if name == 'throw_seed' and (not isinstance(value, int) or value < -1):
+                raise ValueError(f'throw_seed: must be an integer >= -1, got {value!r}')
+
+    def _on_throw(self, _request, response):
+        """~/throw: launch a ball as the throw_* parameters say; the reply is the throw as
+        JSON (ball, vehicle, position, velocity and, for a random throw, target and seed)."""
+        get = {n: self.get_parameter(n).value for n in _THROW_PARAMS}
+        balls = self.sim.balls.names
+        if not balls:
+            response.success = False
+            response.message = (f'world {self.world_path} has no balls (add a balls: list, '
+                                f'see config/worlds/catch.yaml)')
+            return response
+        ball = get['throw_ball'] or balls[0]
+        vehicle = get['throw_vehicle'] or self.sim.vehicle_names[0]
+        try:
+            self._check_throw_settings(get)
+            throw = plan_throw(get['throw_mode'], self.sim.truth(vehicle).position,
+                               self.world.ball(ball).drag_per_mass,
+                               position=list(get['throw_position']),
+                               velocity=list(get['throw_velocity']), seed=get['throw_seed'],
+                               next_seed=self.throw_seeds, gravity=self.world.gravity,
+                               arena_size=self.world.size)
+        except (ValueError, ConfigError) as exc:
+            response.success = False
+            response.message = f'throw refused: {exc}'
+            self.get_logger().warn(response.message)
+            return response
+        self.sim.balls.throw(ball, throw)
+        response.success = True
+        response.message = json.dumps({'ball': ball, 'vehicle': vehicle, 'time': self.sim.time,
+                                       'mode': get['throw_mode'], **throw.as_dict()})
+        self.get_logger().info(f'throw {ball} at {vehicle}: {response.message}')
+        return response
+
+    def _publish_ball_events(self) -> None:
+        for e in self.sim.balls.pop_events():
+            self._ball_event(e)
+
+    def _ball_event(self, e: BallEvent) -> None:
+        text = {'throw': f'{e.ball} thrown at {e.values.get("speed")} m/s',
+                'catch': f'{e.body} caught {e.ball} at {e.values.get("relative_speed")} m/s '
+                         f'relative',
+                'ball_landed': f'{e.ball} landed at {e.values.get("position")}',
+                'net_too_fast': f'{e.ball} hit the net of {e.body} too fast '
+                                f'({e.values.get("relative_speed")} m/s > '
+                                f'{e.values.get("limit")})'}.get(e.kind, e.kind)
+        body = e.body if e.kind in ('catch', 'net_too_fast') else e.ball
+        values = {'ball': e.ball, 'time': f'{e.time:.4f}',
+                  **{k: str(v) for k, v in e.values.items()}}
+        self._event(e.kind, body=body, level=1 if e.kind == 'net_too_fast' else 0,
+                    message=text, values=values)
+        self.get_logger().info(text)
+
     def _event(self, kind: str, body: str = '', level: int = 0, message: str = '',
                values: dict[str, str] | None = None) -> None:
         self.event_pub.publish(event_to_msg(ArenaEvent(
@@ -129,6 +234,11 @@ class ArenaNode(Node):
         return changed
 
     def _on_set_parameters(self, params) -> SetParametersResult:
+        try:
+            self._check_throw_settings({p.name: p.value for p in params
+                                        if p.name in _THROW_PARAMS})
+        except (TypeError, ValueError) as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
         for p in params:
             if p.name != 'propeller_failures':
                 continue
@@ -201,6 +311,14 @@ class ArenaNode(Node):
             if k % self.truth_every == 0:
                 odom.publish(state_to_odometry(sim.truth(name), name))
                 rotors.publish(rotors_to_msg(sim.rotors(name), name))
+        if self.ball_pubs:
+            balls = sim.balls
+            if balls.events:
+                self._publish_ball_events()
+            if k % self.truth_every == 0:
+                for name, pub in self.ball_pubs.items():
+                    if balls.phase(name) is not BallPhase.PARKED:
+                        pub.publish(state_to_odometry(balls.truth(name), name))
         if k % self.clock_every == 0:
             self._publish_clock()
 
@@ -221,6 +339,9 @@ class ArenaNode(Node):
             status.values.append(KeyValue(
                 key=f'{name}.failed_propellers',
                 value=','.join(map(str, self.sim.failed_propellers(name))) or 'none'))
+        for name in self.sim.balls.names:
+            status.values.append(KeyValue(key=f'{name}.phase',
+                                          value=self.sim.balls.phase(name).value))
         msg = DiagnosticArray(status=[status])
         msg.header.stamp = time_msg(self.sim.time)
         self.diag_pub.publish(msg)

@@ -1,0 +1,15 @@
+# The ball-catching arena (P1 §9): give this file after sim.yaml (later files win).
+#   fma launch with params: [../params/sim.yaml, ../params/catch_sim.yaml, ...]
+arena:
+  ros__parameters:
+    world_file: config/worlds/catch.yaml   # cf1 with its net + ball1 (parked until thrown)
+    # thrower (set by `fma throw`; ~/throw = std_srvs/Trigger):
+    throw_mode: random             # 'random' = default throw distribution, 'explicit' = below
+    throw_seed: -1                 # -1 = next seed of the arena's sequence
+    throw_position: [4.0, 0.0, 1.2]   # m, explicit throw
+    throw_velocity: [-4.0, 0.0, 4.0]  # m/s, explicit throw
+
+mocap:
+  ros__parameters:
+    vehicles: [cf1]
+    points: [ball1]                # /mocap/ball1/point at 200 Hz while the ball is in play
