@@ -20,6 +20,7 @@ setup(
         'console_scripts': [
             'controller=fma_planner.nodes.controller:main',
             'mission=fma_planner.nodes.mission:main',
+            'mpc=fma_planner.nodes.mpc:main',
         ],
     },
 )

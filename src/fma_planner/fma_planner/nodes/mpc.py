@@ -1,0 +1,192 @@
+"""mpc: interception MPC of P2 for one vehicle (shrinking horizon, replans every cycle).
+
+Subscribes ``/<v>/planner/target`` (InterceptionTarget: end state at a sim time, NaN =
+free; the same interface as the catcher's ``planner: mpc`` output) and
+``/<v>/estimate/odom``; every ``rate_hz`` (sim time) it solves the P2 problem from the
+estimate to the target and publishes the plan on ``/<v>/trajectory`` for the tracking
+controller. When the solver finds no solution or answers after ``timeout``, nothing is
+published, so the controller keeps flying the previous plan (P2 §4). Per cycle: outcome,
+solve time, horizon and cost on ``/<v>/mpc/status``; a summary on ``/diagnostics`` at 1 Hz.
+Logic: :mod:`fma_planner.core.interception_mpc.replanner`.
+"""
+from __future__ import annotations
+
+import math
+from collections import Counter
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+from fma_msgs_py import topics
+from fma_msgs_py.conversions import (MessageError, msg_to_target, odometry_to_state, time_msg,
+                                     trajectory_to_msg)
+from fma_msgs_py.node_process import ParameterError, declare, run_node
+from fma_msgs_py.quaternion import yaw_from_quaternion_xyzw
+from fma_msgs_py.records import BodyState
+from fma_planner.core.interception_mpc import InterceptionLimits, make_backend
+from fma_planner.core.interception_mpc.replanner import ReplanConfig, Replanner, ReplanResult
+
+# level of /<v>/mpc/status per outcome: 0 new plan, 1 previous plan kept, 2 nothing to fly
+_LEVEL_WITH_FALLBACK = 1
+_LEVEL_WITHOUT = 2
+
+
+class MpcNode(Node):
+    """Thin adapter around :class:`Replanner`."""
+
+    def __init__(self) -> None:
+        super().__init__('mpc')
+        self.vehicle = declare(self, 'vehicle', 'cf1', 'vehicle to plan for')
+        rate_hz = float(declare(self, 'rate_hz', 50.0, 'replanning rate (Hz, sim time); '
+                                'P2: the controller rate', minimum=1.0, maximum=500.0))
+        try:
+            limits = InterceptionLimits.from_vehicle(
+                f_min=declare(self, 'f_min', 5.0, 'min mass-normalised thrust (m/s^2), P2 §4',
+                              minimum=0.01),
+                f_max=declare(self, 'f_max', 20.0, 'max mass-normalised thrust (m/s^2), P2 §4',
+                              minimum=0.01),
+                omega_max=declare(self, 'omega_max', 25.0, 'body-rate limit (rad/s), P2 §4',
+                                  minimum=0.01),
+                horizontal_acc=(declare(self, 'horizontal_acc', 0.0,
+                                        'x/y acceleration box (m/s^2); 0 = split f_max '
+                                        'equally (2.33)', minimum=0.0) or None))
+            config = ReplanConfig(
+                limits=limits,
+                dt=declare(self, 'dt', 0.02, 'discretisation step (s), P2: 0.02',
+                           minimum=1e-3, maximum=1.0),
+                max_steps=declare(self, 'max_steps', 200, 'longest horizon N (P2: 200)',
+                                  minimum=1, maximum=2000),
+                timeout=declare(self, 'timeout', 0.015, 'a solve slower than this (s) is '
+                                'discarded and the previous plan kept', minimum=1e-4),
+                start_source=declare(self, 'start_source', 'estimate',
+                                     "start position/velocity: 'estimate' (P2) or 'plan'"))
+            self.backend_name = declare(self, 'backend', 'piqp', "QP solver: 'piqp' or 'quadprog'")
+            backend = make_backend(self.backend_name)
+            topics.TRAJECTORY.name(vehicle=self.vehicle)
+        except ValueError as exc:
+            raise ParameterError(f'mpc: {exc}') from None
+        self.estimate_timeout = declare(self, 'estimate_timeout', 0.2,
+                                        'no estimate for this long (s): do not plan',
+                                        minimum=1e-3)
+        self.replanner = Replanner(config, backend)
+        self.state: BodyState | None = None
+        self.state_time = -math.inf
+        self.counts: Counter[str] = Counter()
+        self.max_solve = 0.0
+        self._last_warn: dict[str, float] = {}
+        self._last_diag = -math.inf
+        v = self.vehicle
+        self.traj_pub = topics.create_publisher(self, topics.TRAJECTORY, vehicle=v)
+        self.status_pub = topics.create_publisher(self, topics.MPC_STATUS, vehicle=v)
+        self.diag_pub = topics.create_publisher(self, topics.DIAGNOSTICS)
+        topics.create_subscription(self, topics.INTERCEPT_TARGET, self._on_target, vehicle=v)
+        topics.create_subscription(self, topics.ESTIMATE_ODOM, self._on_estimate, vehicle=v)
+        self.create_timer(1.0 / rate_hz, self._tick)
+        ax = limits.axes
+        self.get_logger().info(
+            f'interception MPC for {v} at {rate_hz:g} Hz, {self.backend_name}, dt '
+            f'{config.dt:g} s, N <= {config.max_steps}; boxes x/y +-{ax[0].acc_max:.2f}, '
+            f'z [{ax[2].acc_min:.2f}, {ax[2].acc_max:.2f}] m/s^2, |j| <= {ax[0].jerk_max:.2f} m/s^3')
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _warn(self, key: str, text: str, period: float = 2.0) -> None:
+        now = self._now()
+        last = self._last_warn.get(key)
+        if last is None or now - last >= period or now < last:
+            self._last_warn[key] = now
+            self.get_logger().warning(text)
+
+    def _on_estimate(self, msg: Odometry) -> None:
+        try:
+            self.state = odometry_to_state(msg)
+        except MessageError as exc:
+            self._warn('estimate', f'ignoring estimate: {exc}')
+            return
+        self.state_time = self._now()
+
+    def _on_target(self, msg: MultiDOFJointTrajectory) -> None:
+        try:
+            target = msg_to_target(msg)
+        except MessageError as exc:
+            self._warn('target', f'ignoring interception target: {exc}')
+            return
+        now = self._now()
+        if target.time <= now:
+            self._warn('target', f'ignoring interception target at {target.time:.3f} s: '
+                                 f'not after now ({now:.3f} s)')
+            return
+        yaw = 0.0 if self.state is None else yaw_from_quaternion_xyzw(self.state.quaternion)
+        if self.replanner.target is None:
+            self.get_logger().info(f'target at t={target.time:.3f} s: {target.position}')
+        self.replanner.set_target(target, yaw)
+
+    def _tick(self) -> None:
+        now = self._now()
+        if self.replanner.target is None:
+            self._maybe_diagnostics(now)
+            return
+        if self.state is None or now - self.state_time > self.estimate_timeout:
+            self._warn('stale', 'no fresh estimate: not planning')
+            result = ReplanResult('no_estimate', has_fallback=False, message='no fresh estimate')
+        else:
+            try:
+                result = self.replanner.step(now, self.state.position, self.state.velocity)
+            except ValueError as exc:          # bad numbers must never kill the node
+                result = ReplanResult('failed', message=str(exc))
+        if result.trajectory is not None:
+            self.traj_pub.publish(trajectory_to_msg(result.trajectory, self.vehicle))
+        elif result.outcome not in ('done', 'idle'):
+            self._warn(result.outcome, f'mpc: {result.message}'
+                       + ('; flying the previous plan' if result.has_fallback else ''))
+        if result.outcome == 'done':
+            self.get_logger().info(f'mpc: {result.message}')
+            self.replanner.clear()
+        self.counts[result.outcome] += 1
+        if math.isfinite(result.solve_time):
+            self.max_solve = max(self.max_solve, result.solve_time)
+        self._publish_status(now, result)
+        self._maybe_diagnostics(now)
+
+    def _publish_status(self, now: float, r: ReplanResult) -> None:
+        level = (0 if r.trajectory is not None or r.outcome == 'done'
+                 else _LEVEL_WITH_FALLBACK if r.has_fallback else _LEVEL_WITHOUT)
+        values = [KeyValue(key='outcome', value=r.outcome),
+                  KeyValue(key='horizon_steps', value=str(r.steps)),
+                  KeyValue(key='horizon_s', value=f'{r.steps * self.replanner.config.dt:.3f}'),
+                  KeyValue(key='solve_ms', value='' if math.isnan(r.solve_time)
+                           else f'{1e3 * r.solve_time:.3f}'),
+                  KeyValue(key='cost', value='' if math.isnan(r.cost) else f'{r.cost:.4g}'),
+                  KeyValue(key='previous_plan', value=str(r.has_fallback and r.trajectory is None).lower()),
+                  KeyValue(key='backend', value=self.backend_name)]
+        status = DiagnosticStatus(level=bytes([level]), name=f'mpc/{self.vehicle}',
+                                  message=r.message or r.outcome, hardware_id=self.vehicle,
+                                  values=values)
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = time_msg(now)
+        self.status_pub.publish(msg)
+
+    def _maybe_diagnostics(self, now: float) -> None:
+        if 0.0 <= now - self._last_diag < 1.0:
+            return
+        self._last_diag = now
+        values = [KeyValue(key=k, value=str(v)) for k, v in sorted(self.counts.items())]
+        values.append(KeyValue(key='max_solve_ms', value=f'{1e3 * self.max_solve:.3f}'))
+        values.append(KeyValue(key='has_target', value=str(self.replanner.target is not None).lower()))
+        status = DiagnosticStatus(level=bytes([0]), name=f'{self.get_name()}/{self.vehicle}',
+                                  message='planning' if self.replanner.target else 'waiting for a target',
+                                  hardware_id=self.vehicle, values=values)
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = time_msg(now)
+        self.diag_pub.publish(msg)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(lambda: MpcNode(), args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
