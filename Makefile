@@ -35,6 +35,7 @@ bench: $(STAMP)  ## benchmarks (JSON on stdout; bag_throughput takes ~90 s)
 	$(PY) bench/sim_speed.py
 	$(PY) bench/primitives.py
 	$(PY) bench/attitude_kf.py
+	$(PY) bench/uwb_ekf.py
 	$(PY) bench/relaxed_hover.py
 	$(PY) bench/bag_throughput.py
 

@@ -108,7 +108,7 @@ class UwbEstimator:
         self.accel_models = [AccelerometerAxis(i) for i in range(3)]
         self.ekf: EKFA | None = None
         self.time = -math.inf
-        self.gyro = np.zeros(3)
+        self.gyro: tuple[float, float, float] = (0.0, 0.0, 0.0)
         self.thrust: float | None = None          # mass-normalised (m/s^2)
         self.theta_sum = 0.0
         self.rotor_time = -math.inf
@@ -143,14 +143,19 @@ class UwbEstimator:
     def imu(self, t: float, gyro: ArrayLike, accel: ArrayLike) -> str | None:
         """One IMU sample: the prediction (Steps 1-2 of EKF-A) over the time since the last
         one, then the accelerometer update. Returns a problem line or ``None``."""
-        g = np.asarray(gyro, dtype=float).reshape(-1)
-        a = np.asarray(accel, dtype=float).reshape(-1)
-        if g.size != 3 or a.size != 3 or not (np.all(np.isfinite(g)) and np.all(np.isfinite(a))
-                                              and math.isfinite(t)):
+        try:
+            gx, gy, gz = (float(v) for v in gyro)
+            ax, ay, az = (float(v) for v in accel)
+        except (TypeError, ValueError):
             self.counters['imu_rejected'] += 1
-            return f'IMU sample rejected: not finite (gyro {g.tolist()}, accel {a.tolist()})'
+            return f'IMU sample rejected: need 3 gyro and 3 accelerometer values, got {gyro!r}, {accel!r}'
+        if not math.isfinite(gx + gy + gz + ax + ay + az + t):
+            self.counters['imu_rejected'] += 1
+            return f'IMU sample rejected: not finite (gyro {[gx, gy, gz]}, accel {[ax, ay, az]}, t {t})'
+        g = (gx, gy, gz)
+        a = (ax, ay, az)
         if self.ekf is None:
-            self._start(t, a)
+            self._start(t, np.array(a))
             self.gyro = g
             return None
         dt = t - self.time
@@ -168,7 +173,7 @@ class UwbEstimator:
                 or c < self.s.ground_thrust_fraction * self.s.vehicle.gravity):
             # no motor speeds, or too little thrust to fly (on the ground the floor's normal
             # force, which (6.1) does not model, carries the vehicle): the measured specific force
-            c = float(a[2])
+            c = az
             self.counters['thrust_from_accelerometer'] += 1
         steps = max(1, int(math.ceil(dt / self.s.nominal_imu_dt - 1e-6))) if problem else 1
         h = dt / steps
@@ -182,12 +187,12 @@ class UwbEstimator:
             self._accelerometer(a, c)
         return problem
 
-    def _accelerometer(self, a: Array, c: float) -> None:
+    def _accelerometer(self, a: tuple[float, float, float], c: float) -> None:
         """(6.18) per axis, skipped where the drag gain is zero (no information)."""
         v = self.s.vehicle
         gains = (v.kappa_perp * self.theta_sum / v.mass, v.kappa_perp * self.theta_sum / v.mass,
                  v.kappa_par * self.theta_sum / v.mass)
-        z = (float(a[0]), float(a[1]), float(a[2]) - c)
+        z = (a[0], a[1], a[2] - c)
         for i in range(3):
             if gains[i] != 0.0:
                 self.ekf.update(self.accel_models[i].set(gains[i], self.s.accel_var[i]), z[i],
@@ -273,7 +278,7 @@ class UwbEstimator:
         twist[3:, 3:] = np.diag(self.s.gyro_var)
         return Estimate(stamp=self.time, position=f.x[:3].copy(),
                         quaternion=Rotation.from_matrix(R).as_quat(), velocity=R @ rho,
-                        body_velocity=rho, angular_velocity=self.gyro.copy(),
+                        body_velocity=rho, angular_velocity=np.array(self.gyro),
                         pose_covariance=pose, twist_covariance=twist, yaw_std=self.yaw_std())
 
     def error_state(self, position: ArrayLike, velocity_world: ArrayLike, quaternion_xyzw: ArrayLike

@@ -67,6 +67,11 @@ class UwbProcess(ProcessModel):
         self.exact = bool(exact_error_kinematics)
         self._F = np.eye(9)
         self._Q = np.zeros((9, 9))
+        blocks = [(0, 3), (0, 6), (3, 3), (3, 6)] + ([(6, 6)] if self.exact else [])
+        self._F_index = np.array([9 * (r + i) + c + j for r, c in blocks for i in range(3) for j in range(3)])
+        q_blocks = [(3, 3), (3, 6), (6, 3)]
+        self._Q_index = np.array([9 * (r + i) + c + j for r, c in q_blocks for i in range(3) for j in range(3)]
+                                 + [60, 70, 80])
         self._kp = vehicle.kappa_perp / vehicle.mass
         self._kz = vehicle.kappa_par / vehicle.mass
 
@@ -110,34 +115,39 @@ class UwbProcess(ProcessModel):
                         py + (r10 * ux + r11 * uy + r12 * uz) * dt,
                         pz + (r20 * ux + r21 * uy + r22 * uz) * dt,
                         ux + ax * dt, uy + ay * dt, uz + az * dt, bx, by, bz])
+        m = -2.0 * dt                                   # -2 R_ref S(rho) dt
+        n = -2.0 * g * dt                               # -2 g S(v) dt, v = R_ref^T e3
+        vals = [r00 * dt, r01 * dt, r02 * dt, r10 * dt, r11 * dt, r12 * dt, r20 * dt, r21 * dt, r22 * dt,
+                m * (r01 * uz - r02 * uy), m * (r02 * ux - r00 * uz), m * (r00 * uy - r01 * ux),
+                m * (r11 * uz - r12 * uy), m * (r12 * ux - r10 * uz), m * (r10 * uy - r11 * ux),
+                m * (r21 * uz - r22 * uy), m * (r22 * ux - r20 * uz), m * (r20 * uy - r21 * ux),
+                1.0 + cp * dt, wz * dt, -wy * dt,       # I + (C - S(w)) dt
+                -wz * dt, 1.0 + cp * dt, wx * dt,
+                wy * dt, -wx * dt, 1.0 + cz * dt,
+                0.0, -n * r22, n * r21, n * r22, 0.0, -n * r20, -n * r21, n * r20, 0.0]
+        if self.exact:                                  # I - S(b) + b b^T
+            vals += [1.0 + bx * bx, bz + bx * by, -by + bx * bz,
+                     -bz + by * bx, 1.0 + by * by, bx + by * bz,
+                     by + bz * bx, -bx + bz * by, 1.0 + bz * bz]
         F = self._F
-        F[0:3, 3:6] = ((r00 * dt, r01 * dt, r02 * dt), (r10 * dt, r11 * dt, r12 * dt),
-                       (r20 * dt, r21 * dt, r22 * dt))
-        # -2 R_ref S(rho) dt; S(rho) = [[0,-uz,uy],[uz,0,-ux],[-uy,ux,0]]
-        m = -2.0 * dt
-        F[0:3, 6:9] = ((m * (r01 * uz - r02 * uy), m * (r02 * ux - r00 * uz), m * (r00 * uy - r01 * ux)),
-                       (m * (r11 * uz - r12 * uy), m * (r12 * ux - r10 * uz), m * (r10 * uy - r11 * ux)),
-                       (m * (r21 * uz - r22 * uy), m * (r22 * ux - r20 * uz), m * (r20 * uy - r21 * ux)))
-        F[3:6, 3:6] = ((1.0 + cp * dt, wz * dt, -wy * dt),          # I + (C - S(w)) dt
-                       (-wz * dt, 1.0 + cp * dt, wx * dt),
-                       (wy * dt, -wx * dt, 1.0 + cz * dt))
-        n = -2.0 * g * dt                                           # -2 g S(v) dt, v = R_ref^T e3
-        F[3:6, 6:9] = ((0.0, -n * r22, n * r21), (n * r22, 0.0, -n * r20), (-n * r21, n * r20, 0.0))
-        if self.exact:
-            F[6:9, 6:9] = ((1.0 + bx * bx, bz + bx * by, -by + bx * bz),   # I - S(b) + b b^T
-                           (-bz + by * bx, 1.0 + by * by, bx + by * bz),
-                           (by + bz * bx, -bx + bz * by, 1.0 + bz * bz))
+        F.flat[self._F_index] = vals
         return x_p, F, self._noise(ux, uy, uz, dt)
 
     def _noise(self, ux: float, uy: float, uz: float, dt: float) -> Array:
         """``G diag(gyro_var, accel_var) G^T`` with ``G_rho = [S(rho) dt, I dt]``,
-        ``G_delta = [I dt / 2, 0]``."""
-        S = np.array([[0.0, -uz, uy], [uz, 0.0, -ux], [-uy, ux, 0.0]])
-        SG = S * self.gyro_var                                      # S(rho) diag(gyro_var)
+        ``G_delta = [I dt / 2, 0]``, written out in floats (``S(rho) diag(g) S(rho)^T`` and
+        ``S(rho) diag(g) / 2``)."""
+        g0, g1, g2 = self.gyro_var
         d2 = dt * dt
+        a = self.accel_var
+        h = 0.5 * d2
+        q = 0.25 * d2
+        rd = (0.0, -uz * g1 * h, uy * g2 * h, uz * g0 * h, 0.0, -ux * g2 * h, -uy * g0 * h, ux * g1 * h, 0.0)
         Q = self._Q
-        Q[3:6, 3:6] = (SG @ S.T + self.accel_var * np.eye(3)) * d2
-        Q[3:6, 6:9] = SG * (0.5 * d2)
-        Q[6:9, 3:6] = Q[3:6, 6:9].T
-        Q[6:9, 6:9] = np.diag(self.gyro_var) * (0.25 * d2)
+        Q.flat[self._Q_index] = [
+            (g1 * uz * uz + g2 * uy * uy + a) * d2, -g2 * ux * uy * d2, -g1 * ux * uz * d2,
+            -g2 * ux * uy * d2, (g0 * uz * uz + g2 * ux * ux + a) * d2, -g0 * uy * uz * d2,
+            -g1 * ux * uz * d2, -g0 * uy * uz * d2, (g0 * uy * uy + g1 * ux * ux + a) * d2,
+            *rd, rd[0], rd[3], rd[6], rd[1], rd[4], rd[7], rd[2], rd[5], rd[8],
+            g0 * q, g1 * q, g2 * q]
         return Q
