@@ -23,6 +23,7 @@ setup(
             'radio=fma_sim.nodes.radio:main',
             'recorder=fma_sim.nodes.recorder:main',
             'replay=fma_sim.nodes.replay:main',
+            'viz=fma_sim.nodes.viz:main',
             'fma=fma_sim.cli.main:main',
         ],
     },
