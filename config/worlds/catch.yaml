@@ -13,4 +13,4 @@ balls:
   - name: ball1
     mass: 0.03                      # kg (P1 gives no ball; a light foam ball)
     radius: 0.035                   # m
-    drag_coefficient: 5.4e-4        # kg/m: F = -c |v| v, c = rho C_d A / 2 (1.2 kg/m^3, C_d 0.47)
+    drag_coefficient: 1.1e-3        # kg/m: F = -c |v| v, c = rho C_d A / 2 (1.2 kg/m^3, C_d 0.47)

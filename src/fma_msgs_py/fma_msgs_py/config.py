@@ -308,12 +308,12 @@ class BallConfig:
     """A ball (P1 §9): a sphere with quadratic air drag ``F = -drag_coefficient |v| v``.
 
     The default drag coefficient is 1/2 rho C_d A for a sphere of the default radius
-    (rho 1.2 kg/m^3, C_d 0.47): 5.4e-4 kg/m. P1 gives neither the ball nor its drag."""
+    (rho 1.2 kg/m^3, C_d 0.47): 1.1e-3 kg/m. P1 gives neither the ball nor its drag."""
 
     name: str
     mass: float = 0.03                # kg
     radius: float = 0.035             # m
-    drag_coefficient: float = 5.4e-4  # kg/m
+    drag_coefficient: float = 1.1e-3  # kg/m
 
     @property
     def drag_per_mass(self) -> float:
@@ -392,7 +392,7 @@ def load_world(path: str | Path) -> WorldConfig:
     for b in (s.sections('balls') if s.data.get('balls') not in (None, []) else []):
         balls.append(BallConfig(name=b.string('name', pattern=NAME_RE),
                                 mass=b.positive('mass', 0.03), radius=b.positive('radius', 0.035),
-                                drag_coefficient=b.number('drag_coefficient', 5.4e-4,
+                                drag_coefficient=b.number('drag_coefficient', 1.1e-3,
                                                           minimum=0.0)))
         b.done()
     s._used.add('balls')

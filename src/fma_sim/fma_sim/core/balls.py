@@ -6,7 +6,7 @@ The ball's equation of motion, in world coordinates with z up::
 
 P1 §9 models the ball this way for its prediction but gives no drag value; the project's
 default (``fma_msgs_py.config.BallConfig``) is 1/2 rho C_d A / m for a 30 g, 35 mm-radius
-ball: k = 0.018 1/m, i.e. 1.2 m/s^2 of deceleration at 8 m/s.
+ball: k = 0.037 1/m, i.e. 2.3 m/s^2 of deceleration at 8 m/s.
 
 The arena applies :func:`drag_force` to each ball's MuJoCo body every physics step;
 :func:`integrate_flight` is an independent reference (scipy's adaptive RK45) used by the

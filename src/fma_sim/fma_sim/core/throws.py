@@ -11,8 +11,8 @@ The *default throw distribution* (:class:`ThrowDistribution`, all draws from one
 * time to the aim point: 0.9-1.3 s; the launch velocity that gets there at that time under
   gravity and the ball's quadratic drag is found by shooting on :func:`integrate_flight`.
 
-That gives launch speeds of about 5.5-8 m/s and balls arriving at the aim point at
-4-7 m/s, falling. :func:`explicit_throw` is the option of a given position and velocity.
+Over 500 seeds (vehicle hovering at 1 m): launch speeds 5.5-7.6 m/s (median 6.6), balls
+arriving at the aim point falling at 5.2-7.0 m/s, flights of 1.1-1.5 s to the floor. :func:`explicit_throw` is the option of a given position and velocity.
 """
 from __future__ import annotations
 

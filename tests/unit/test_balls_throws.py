@@ -1,0 +1,104 @@
+"""The thrower's default throw distribution (fma_sim/core/throws.py) and explicit throws."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fma_sim.core.balls import integrate_flight
+from fma_sim.core.throws import ThrowDistribution, aim, explicit_throw, plan_throw
+
+K = 1.1e-3 / 0.03          # drag per mass of the catch world's ball (1/m)
+HOVER = np.array([0.0, 0.0, 1.0])
+
+
+def draws(n: int, vehicle=HOVER, dist: ThrowDistribution | None = None):
+    dist = dist or ThrowDistribution()
+    return [dist.draw(vehicle, np.random.default_rng(s), K, seed=s) for s in range(n)]
+
+
+def test_same_seed_same_throw_other_seed_other_throw():
+    a = plan_throw('random', HOVER, K, seed=11)
+    b = plan_throw('random', HOVER, K, seed=11)
+    c = plan_throw('random', HOVER, K, seed=12)
+    assert a == b and a.seed == 11
+    assert a.velocity != c.velocity
+
+
+def test_seed_sequence_reports_the_seed_it_used():
+    seq = np.random.default_rng(1)
+    t = plan_throw('random', HOVER, K, next_seed=seq)
+    assert t.seed is not None and t == plan_throw('random', HOVER, K, seed=t.seed)
+
+
+def test_default_distribution_launches_from_a_few_metres_and_passes_within_reach():
+    dist = ThrowDistribution()
+    net = HOVER + [0.0, 0.0, 0.18]
+    speeds, arrivals = [], []
+    for t in draws(200):
+        p, v, target = np.array(t.position), np.array(t.velocity), np.array(t.target)
+        horizontal = np.linalg.norm(p[:2] - target[:2])
+        assert 3.0 <= horizontal <= 4.0
+        assert 1.0 <= p[2] <= 1.6
+        assert np.all(np.abs(p[:2]) <= 4.5)                      # inside the walls
+        assert np.linalg.norm(target[:2] - net[:2]) <= dist.target_radius + 1e-9
+        assert -0.2 <= target[2] - net[2] <= 0.3
+        # the drag flight (independent integration) passes through the aim point on time
+        flight = integrate_flight(p, v, K, t_max=t.time_to_target + 1.0, floor_z=0.035)
+        assert flight.duration > t.time_to_target
+        assert np.linalg.norm(flight.at(t.time_to_target) - target) < 2e-3
+        # so it comes within 0.7 m (+ the vertical spread) of the hovering vehicle's net
+        assert np.min(np.linalg.norm(flight.positions - net, axis=1)) < 0.8
+        speeds.append(np.linalg.norm(v))
+        i = np.searchsorted(flight.times, t.time_to_target)
+        arrivals.append(flight.velocities[i])
+    speeds = np.array(speeds)
+    arrivals = np.array(arrivals)
+    assert 5.0 < speeds.min() and speeds.max() < 8.5                # documented 5.5-8 m/s
+    assert np.all(arrivals[:, 2] < 0)                                # falling at the net
+    assert 3.5 < np.linalg.norm(arrivals, axis=1).min()
+    assert np.linalg.norm(arrivals, axis=1).max() < 7.5
+    # directions spread all around the vehicle
+    az = np.arctan2(*(np.array([t.position for t in draws(200)])[:, 1::-1].T))
+    assert np.histogram(az, bins=4, range=(-np.pi, np.pi))[0].min() > 25
+
+
+def test_vehicle_near_a_wall_gets_throws_from_inside_the_arena():
+    for t in draws(50, vehicle=np.array([4.0, -4.0, 1.0])):
+        assert np.all(np.abs(np.array(t.position)[:2]) <= 4.5)
+
+
+def test_vehicle_on_the_floor_is_aimed_at_its_hover_height():
+    t = draws(1, vehicle=np.array([0.0, 0.0, 0.0]))[0]
+    assert 1.18 - 0.2 <= t.target[2] <= 1.18 + 0.3
+
+
+def test_aim_hits_the_target_with_drag():
+    launch, target = np.array([3.0, 0.0, 1.2]), np.array([0.0, 0.5, 1.3])
+    v = aim(launch, target, 1.1, K)
+    end = integrate_flight(launch, v, K, t_max=1.1, floor_z=-np.inf).positions[-1]
+    assert np.linalg.norm(end - target) < 1e-4
+    v_free = aim(launch, target, 1.1, 0.0)
+    assert np.linalg.norm(v - v_free) > 0.1        # drag needs a harder throw
+
+
+def test_explicit_throw_is_checked():
+    t = plan_throw('explicit', HOVER, K, position=[4, 0, 1.2], velocity=[-4, 0, 4])
+    assert t.position == (4.0, 0.0, 1.2) and t.velocity == (-4.0, 0.0, 4.0) and t.seed is None
+    with pytest.raises(ValueError, match='outside the arena'):
+        explicit_throw([6.0, 0.0, 1.0], [0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match='finite'):
+        explicit_throw([1.0, 0.0, 1.0], [0.0, float('nan'), 0.0])
+    with pytest.raises(ValueError, match='3 numbers'):
+        explicit_throw([1.0, 0.0], [0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match='beyond a throw'):
+        explicit_throw([1.0, 0.0, 1.0], [40.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="'lob' is not one of random, explicit"):
+        plan_throw('lob', HOVER, K)
+    with pytest.raises(ValueError, match='vehicle position'):
+        ThrowDistribution().draw([0.0, float('nan'), 1.0], np.random.default_rng(0), K)
+
+
+def test_impossible_launch_region_is_refused():
+    dist = ThrowDistribution(launch_distance=(20.0, 30.0))
+    with pytest.raises(ValueError, match='fits inside the arena'):
+        dist.draw(HOVER, np.random.default_rng(0), K)
