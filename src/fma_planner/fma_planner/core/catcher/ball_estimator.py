@@ -15,8 +15,8 @@ rest in a net or on the floor, or carried by a vehicle, does not.
 
 Bad points are refused with a reason and never enter the window: non-finite values, a stamp
 not newer than the last one, a point older than ``stale_after`` at arrival, and a jump further
-than ``max_jump`` from the window's prediction. A gap longer than ``reset_gap`` restarts the
-window (a new throw).
+than ``max_jump`` from the window's prediction. A gap longer than ``reset_gap``, or
+``jumps_to_reset`` jumps in a row (the ball was moved), restarts the window (a new throw).
 """
 from __future__ import annotations
 
@@ -32,11 +32,12 @@ from fma_planner.core.catcher.ball_model import GRAVITY, BallModel
 
 @dataclass(frozen=True)
 class BallEstimatorConfig:
-    window: float = 0.15                 # s of points in one fit
+    window: float = 0.1                  # s of points in one fit
     min_points: int = 6                  # fewer: no estimate yet
     stale_after: float = 0.1             # s, a point older than this on arrival is refused
     reset_gap: float = 0.25              # s without points: the next one starts a new window
     max_jump: float = 0.3                # m from the window's prediction: outlier
+    jumps_to_reset: int = 3              # this many outliers in a row: the ball was moved
     drag_prior: float = 0.02             # 1/m, k0
     drag_prior_weight: float = 1.0e4     # w0, m^2/s^4 (one window at 5 m/s adds 625)
     drag_min_speed: float = 3.0          # m/s, slower windows do not update the drag
@@ -83,6 +84,7 @@ class BallEstimator:
         self.estimate: BallEstimate | None = None
         self.rejected = 0
         self.resets = 0
+        self._jumps = 0
 
     @property
     def drag(self) -> float:
@@ -119,7 +121,12 @@ class BallEstimator:
             jump = float(np.linalg.norm(p - predicted))
             if jump > c.max_jump:
                 self.rejected += 1
-                return f'ball point jumps {jump:.3f} m from the prediction (limit {c.max_jump:g} m)'
+                self._jumps += 1
+                if self._jumps < c.jumps_to_reset:
+                    return (f'ball point jumps {jump:.3f} m from the prediction '
+                            f'(limit {c.max_jump:g} m)')
+                self.reset()                    # the ball was moved (a new throw): start over
+        self._jumps = 0
         self._times.append(float(stamp))
         self._points.append(p)
         while self._times and stamp - self._times[0] > c.window:

@@ -76,10 +76,20 @@ class BallFlight:
         return pos, vel
 
 
+def _hermite(s: float, p0: float, m0: float, p1: float, m1: float) -> tuple[float, float]:
+    """Cubic Hermite value and d/ds at s in [0, 1] (tangents m scaled by the step)."""
+    s2, s3 = s * s, s * s * s
+    value = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * m0 + (-2 * s3 + 3 * s2) * p1 \
+        + (s3 - s2) * m1
+    slope = (6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * m0 + (-6 * s2 + 6 * s) * p1 \
+        + (3 * s2 - 2 * s) * m1
+    return value, slope
+
+
 def predict_flight(model: BallModel, t0: float, position: ArrayLike, velocity: ArrayLike,
                    end_height: float, horizon: float = 4.0, dt: float = 0.01) -> BallFlight:
     """RK4 integration of :class:`BallModel` from (t0, p, v) until z < ``end_height`` (the
-    crossing is interpolated onto the last sample) or ``horizon`` seconds."""
+    crossing, on the step's cubic Hermite curve, is the last sample) or ``horizon`` seconds."""
     p = [float(x) for x in np.asarray(position, dtype=float)]
     v = [float(x) for x in np.asarray(velocity, dtype=float)]
     if not (all(map(math.isfinite, p)) and all(map(math.isfinite, v))):
@@ -117,10 +127,16 @@ def predict_flight(model: BallModel, t0: float, position: ArrayLike, velocity: A
              vz + w * (a1[2] + 2 * a2[2] + 2 * a3[2] + a4[2])]
         t += dt
         if p[2] < end_height:
-            # linear interpolation back to the crossing
+            # the crossing on the cubic Hermite curve of the step (Newton from the secant)
             s = (pz - end_height) / (pz - p[2])
+            for _ in range(4):
+                z, dz = _hermite(s, pz, vz * dt, p[2], v[2] * dt)
+                if dz != 0.0:
+                    s = min(max(s - (z - end_height) / dz, 0.0), 1.0)
+            xy = [_hermite(s, (px, py)[i], (vx, vy)[i] * dt, p[i], v[i] * dt)[0]
+                  for i in range(2)]
             times.append(t - dt + s * dt)
-            ps.append((px + s * (p[0] - px), py + s * (p[1] - py), end_height))
+            ps.append((xy[0], xy[1], end_height))
             vs.append((vx + s * (v[0] - vx), vy + s * (v[1] - vy), vz + s * (v[2] - vz)))
             reached = True
             break
