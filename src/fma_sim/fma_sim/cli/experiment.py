@@ -10,6 +10,7 @@ import importlib
 
 EXPERIMENTS = {
     'blind-hover': 'fma_failsafe.experiments.blind_hover',
+    'mpc-completeness': 'fma_planner.experiments.mpc_completeness',
     'relaxed-hover': 'fma_failsafe.experiments.relaxed_hover',
 }
 

@@ -1,0 +1,1 @@
+"""Experiments of the planning papers (``fma experiment ...``)."""
