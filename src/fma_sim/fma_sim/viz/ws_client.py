@@ -44,8 +44,9 @@ class FoxgloveClient:
     """Connect, subscribe, receive. Use as a context manager."""
 
     def __init__(self, url: str, timeout: float = 10.0) -> None:
-        self.ws: ClientConnection = connect(url, subprotocols=SUBPROTOCOLS, open_timeout=timeout,
-                                            max_size=None)
+        self._connection = connect(url, subprotocols=SUBPROTOCOLS, open_timeout=timeout,
+                                   max_size=None)
+        self.ws: ClientConnection = self._connection.__enter__()
         self.channels: dict[int, Advertised] = {}
         self.server_info: dict[str, Any] = {}
         self.server_time_ns: int | None = None
@@ -59,7 +60,7 @@ class FoxgloveClient:
         self.close()
 
     def close(self) -> None:
-        self.ws.close()
+        self._connection.__exit__(None, None, None)
 
     def _handle_text(self, text: str) -> None:
         msg = json.loads(text)
