@@ -16,4 +16,5 @@ mpc:
     timeout: 0.015                 # s, a later answer is discarded (previous plan kept)
     start_source: estimate         # 'estimate' (P2: re-solve from the estimate) or 'plan'
     backend: piqp                  # 'piqp' (sparse interior point) or 'quadprog' (active set)
+    warm_up: true                  # set the solver up for every horizon and 3 end masks at start (~0.5 s)
     estimate_timeout: 0.2          # s without an estimate -> no planning

@@ -31,6 +31,9 @@ from fma_planner.core.interception_mpc.replanner import ReplanConfig, Replanner,
 # level of /<v>/mpc/status per outcome: 0 new plan, 1 previous plan kept, 2 nothing to fly
 _LEVEL_WITH_FALLBACK = 1
 _LEVEL_WITHOUT = 2
+# end masks (position, velocity, acceleration fixed) set up at start: the full end state,
+# free velocity (P1 §9 catch) and free acceleration
+_WARM_MASKS = ((True, True, True), (True, False, True), (True, True, False))
 
 
 class MpcNode(Node):
@@ -71,6 +74,8 @@ class MpcNode(Node):
                                         'no estimate for this long (s): do not plan',
                                         minimum=1e-3)
         self.replanner = Replanner(config, backend)
+        warm = self.replanner.warm_up(_WARM_MASKS) if declare(
+            self, 'warm_up', True, 'set the solver up for every horizon at start') else 0.0
         self.state: BodyState | None = None
         self.state_time = -math.inf
         self.counts: Counter[str] = Counter()
@@ -88,7 +93,8 @@ class MpcNode(Node):
         self.get_logger().info(
             f'interception MPC for {v} at {rate_hz:g} Hz, {self.backend_name}, dt '
             f'{config.dt:g} s, N <= {config.max_steps}; boxes x/y +-{ax[0].acc_max:.2f}, '
-            f'z [{ax[2].acc_min:.2f}, {ax[2].acc_max:.2f}] m/s^2, |j| <= {ax[0].jerk_max:.2f} m/s^3')
+            f'z [{ax[2].acc_min:.2f}, {ax[2].acc_max:.2f}] m/s^2, |j| <= {ax[0].jerk_max:.2f} m/s^3; '
+            f'solver set up in {warm:.2f} s')
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9

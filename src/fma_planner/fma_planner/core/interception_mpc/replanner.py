@@ -74,6 +74,20 @@ class Replanner:
         self.plan_start = math.nan
         self.yaw = 0.0
 
+    def warm_up(self, masks: tuple[tuple[bool, bool, bool], ...] = ((True, True, True),)
+                ) -> float:
+        """Set up the solver for every horizon 1..max_steps and end mask (a rest-to-rest
+        problem each) so the first cycles of a catch pay no setup; returns wall seconds."""
+        import time
+
+        t0 = time.perf_counter()
+        lim = self.config.limits.axes[0]
+        for fixed in masks:
+            end = np.where(fixed, 0.0, np.nan)
+            for n in range(1, self.config.max_steps + 1):
+                self.backend.solve(n, self.config.dt, np.zeros(3), end, lim)
+        return time.perf_counter() - t0
+
     def set_target(self, target: InterceptionTarget, yaw: float = 0.0) -> None:
         """A new or updated target; ``yaw`` (held along the plans) is taken from the first."""
         if self.target is None and self.plan is None:
@@ -116,10 +130,11 @@ class Replanner:
         if cfg.start_source == 'plan' and previous is not None:
             start[:] = previous
         else:
-            start[0] = pos + vel * (t0 - now)
-            start[1] = vel
             if previous is not None:
                 start[2] = previous[2]
+            tau = t0 - now                       # |tau| <= dt / 2: move the estimate onto the grid
+            start[0] = pos + vel * tau + start[2] * tau * tau / 2.0
+            start[1] = vel + start[2] * tau
         plan = plan_interception(start, target_end_state(target), n, cfg.limits, self.backend,
                                  cfg.dt)
         elapsed = plan.solve_time
