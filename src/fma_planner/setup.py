@@ -20,6 +20,7 @@ setup(
         'console_scripts': [
             'controller=fma_planner.nodes.controller:main',
             'mission=fma_planner.nodes.mission:main',
+            'catcher=fma_planner.nodes.catcher:main',
             'mpc=fma_planner.nodes.mpc:main',
         ],
     },

@@ -12,6 +12,10 @@ Modes:
   trajectory carries on into its stopping primitive. Back to WAITING when that is over and the
   ball is no longer in free flight.
 
+With ``home`` set, the cycle also says when to send the vehicle to its hover point: once at the
+start (take-off) and ``home_delay`` after each catch sequence (a no-feasible-catch throw
+never moved it).
+
 Inputs are validated here; bad ones come back as a text for the node to log, the state stays.
 """
 from __future__ import annotations
@@ -41,9 +45,15 @@ class SupervisorParams:
     vehicle_timeout: float = 0.1         # s without a vehicle estimate: no planning
     prediction_horizon: float = 4.0      # s, longest predicted flight
     prediction_step: float = 0.01        # s, RK4 step
+    home: tuple[float, float, float] | None = None   # hover point: sent at start, after a catch
+    home_delay: float = 1.0              # s after the stop ends before flying home
 
     def __post_init__(self) -> None:
-        for name in ('ball_timeout', 'vehicle_timeout', 'prediction_horizon', 'prediction_step'):
+        if self.home is not None and (len(self.home) != 3
+                                      or not all(math.isfinite(x) for x in self.home)):
+            raise ValueError(f'catcher home: expected 3 finite values, got {self.home}')
+        for name in ('ball_timeout', 'vehicle_timeout', 'prediction_horizon', 'prediction_step',
+                     'home_delay'):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f'catcher {name}: must be > 0, got {value}')
@@ -60,6 +70,7 @@ class CycleOutput:
     stats: CycleStats | None
     flight: BallFlight | None
     result: CycleResult | None
+    home: NDArray[np.float64] | None = None      # set: send this hover setpoint now
 
 
 @dataclass
@@ -87,6 +98,8 @@ class CatcherSupervisor:
         self.caught = False
         self.throws = 0
         self._last_ball_rx = -math.inf
+        self._home_at: float | None = None     # when the next home setpoint is due
+        self._home_started = False
 
     # --- inputs ---------------------------------------------------------------------------
     def add_ball_point(self, stamp: float, position: ArrayLike, now: float) -> str | None:
@@ -125,11 +138,33 @@ class CatcherSupervisor:
                 and now - self._last_ball_rx <= self.params.ball_timeout)
 
     def step(self, now: float) -> CycleOutput:
+        out = self._step(now)
+        home = self._home_due(now)
+        if home is not None:
+            out = CycleOutput(out.time, out.mode, out.status, out.new_plan, out.stats,
+                              out.flight, out.result, home)
+        return out
+
+    def _home_due(self, now: float) -> NDArray[np.float64] | None:
+        """The home setpoint when it is due: once a vehicle estimate is there, and
+        ``home_delay`` after a catch sequence ended while no ball flies."""
+        if self.params.home is None or self.vehicle is None:
+            return None
+        if not self._home_started:
+            self._home_started = True
+            return np.array(self.params.home, dtype=float)
+        if self._home_at is not None and now >= self._home_at and self.mode is Mode.WAITING:
+            self._home_at = None
+            return np.array(self.params.home, dtype=float)
+        return None
+
+    def _step(self, now: float) -> CycleOutput:
         in_flight = self.ball_in_flight(now)
         if self.mode is Mode.COMMITTED:
             over = self.plan is None or now >= self.plan.end_time
             if over and not in_flight:
                 self.mode, self.plan = Mode.WAITING, None
+                self._home_at = now + self.params.home_delay
             return self._out(now, 'committed')
         if not in_flight:
             if self.mode is Mode.TRACKING:
@@ -140,6 +175,7 @@ class CatcherSupervisor:
             return self._out(now, 'waiting')
         if self.mode is Mode.WAITING:
             self.caught = False
+            self._home_at = None
             self.mode, self.plan = Mode.TRACKING, None
             self.throws += 1
             if self.vehicle is not None:
