@@ -19,6 +19,7 @@ setup(
     entry_points={
         'console_scripts': [
             'mocap_estimator=fma_estimator.nodes.mocap_estimator:main',
+            'uwb_ekf=fma_estimator.nodes.uwb_ekf:main',
         ],
     },
 )

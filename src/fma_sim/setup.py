@@ -18,6 +18,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
+            'uwb=fma_sim.nodes.uwb:main',
             'arena=fma_sim.nodes.arena:main',
             'mocap=fma_sim.nodes.mocap:main',
             'radio=fma_sim.nodes.radio:main',

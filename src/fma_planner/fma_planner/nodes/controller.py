@@ -104,7 +104,12 @@ class ControllerNode(Node):
         self.ref_pub = topics.create_publisher(self, topics.REFERENCE, vehicle=v)
         self.diag_pub = topics.create_publisher(self, topics.DIAGNOSTICS)
         self.event_pub = topics.create_publisher(self, topics.EVENTS)
-        topics.create_subscription(self, topics.ESTIMATE_ODOM, self._on_estimate, vehicle=v)
+        source = declare(self, 'estimate_source', 'mocap',
+                         'state estimate to fly on: mocap (/<v>/estimate/odom) or uwb (/<v>/uwb/odom, P6)')
+        if source not in ('mocap', 'uwb'):
+            raise ParameterError(f"parameter estimate_source: {source!r} is not 'mocap' or 'uwb'")
+        topics.create_subscription(self, topics.UWB_ESTIMATE if source == 'uwb' else topics.ESTIMATE_ODOM,
+                                   self._on_estimate, vehicle=v)
         topics.create_subscription(self, topics.SETPOINT, self._on_setpoint, vehicle=v)
         topics.create_subscription(self, topics.TRAJECTORY, self._on_trajectory, vehicle=v)
         self.create_service(Trigger, '~/land', self._on_land)

@@ -1,0 +1,221 @@
+"""uwb_ekf: the UWB + IMU estimator of P6 (:mod:`fma_estimator.core.uwb`) for one vehicle.
+
+Inputs: ``/<v>/imu`` (every sample predicts, Steps 1-2 of EKF-A, and fuses the drag
+accelerometer), ``/<v>/rotors`` (thrust from the motor speeds, (6.4)), ``/<v>/uwb/range``
+(one gated scalar update per range; anchor id from ``header.frame_id = uwb/anchor<id>``)
+and the anchor positions from ``/uwb/anchors`` (latched) or ``anchors_file``. No mocap, no
+truth. Output: ``/<v>/uwb/odom`` (nav_msgs/Odometry, conventions of ``/<v>/estimate/odom``:
+pose + covariance in ``map`` with rotations about the world axes, twist = body velocity and
+gyro in the body frame) every ``publish_every`` IMU samples; ``/diagnostics`` at 1 Hz and
+whenever an input is rejected or yaw becomes weakly observable (yaw std above
+``yaw_warn_std_deg``). Bad input (NaN, negative range, unknown anchor, IMU gap, ...) is
+dropped with a throttled log line and counted in the diagnostic; the filter keeps running.
+"""
+from __future__ import annotations
+
+import math
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.node import Node
+from sensor_msgs.msg import Imu, JointState, Range
+from visualization_msgs.msg import MarkerArray
+
+from fma_estimator.core.uwb import EstimatorSettings, UwbEstimator, VehicleParams
+from fma_msgs_py import topics
+from fma_msgs_py.conversions import seconds, state_to_odometry, time_msg
+from fma_msgs_py.node_process import ParameterError, declare, run_node
+from fma_msgs_py.records import BodyState
+
+ANCHOR_PREFIX = 'uwb/anchor'
+
+
+def anchor_id_of(frame_id: str) -> int | None:
+    """``'uwb/anchor3'`` -> 3; ``None`` for anything else."""
+    if not frame_id.startswith(ANCHOR_PREFIX):
+        return None
+    tail = frame_id[len(ANCHOR_PREFIX):]
+    return int(tail) if tail.isdigit() else None
+
+
+def _triple(node: Node, name: str, default: list[float], description: str) -> tuple[float, float, float]:
+    value = declare(node, name, default, description)
+    if len(value) != 3 or not all(math.isfinite(v) for v in value):
+        raise ParameterError(f'parameter {name}: need 3 finite numbers, got {list(value)}')
+    return tuple(float(v) for v in value)
+
+
+class UwbEkfNode(Node):
+    def __init__(self) -> None:
+        super().__init__('uwb_ekf')
+        d = EstimatorSettings()
+        dv = VehicleParams()
+        self.vehicle = declare(self, 'vehicle', 'cf1', 'vehicle to estimate')
+        try:
+            topics.UWB_ESTIMATE.name(vehicle=self.vehicle)
+        except ValueError as exc:
+            raise ParameterError(f'parameter vehicle: {exc}') from None
+        vehicle = VehicleParams(
+            mass=declare(self, 'mass', dv.mass, 'vehicle mass (kg; P6: 0.56)', minimum=1e-3),
+            thrust_coefficient=declare(self, 'thrust_coefficient', dv.thrust_coefficient,
+                                       'kappa of f = kappa theta^2 (N s^2/rad^2) (6.4)', minimum=1e-12),
+            kappa_perp=declare(self, 'kappa_perp', dv.kappa_perp,
+                               'drag coefficient in the rotor plane (6.22), <= 0', maximum=0.0),
+            kappa_par=declare(self, 'kappa_par', dv.kappa_par,
+                              'drag coefficient along the thrust axis (6.23), <= 0', maximum=0.0),
+            gravity=declare(self, 'gravity', dv.gravity, 'gravity (m/s^2)', minimum=0.1))
+        s = EstimatorSettings(
+            vehicle=vehicle,
+            gyro_var=_triple(self, 'gyro_var', list(d.gyro_var), 'gyro noise variances (rad^2/s^2) (6.24)'),
+            accel_var=_triple(self, 'accel_var', list(d.accel_var),
+                              'accelerometer noise variances (m^2/s^4) (6.25)'),
+            accel_process_var=declare(self, 'accel_process_var', d.accel_process_var,
+                                      'acceleration process noise (m^2/s^4; P6: 9)', minimum=1e-12),
+            range_variance=declare(self, 'range_variance', d.range_variance,
+                                   'range variance used by the filter (m^2; P6: 0.0625); <= 0 = '
+                                   'the variance of each message'),
+            gate_threshold=declare(self, 'gate_threshold', d.gate_threshold,
+                                   'Mahalanobis gate on the range innovation (P6: 3)', minimum=1e-6),
+            gate_squared=declare(self, 'gate_squared', d.gate_squared,
+                                 'true: reject y^2/S > gate (P6 literal, 8.3 % of consistent '
+                                 'innovations at 3); false: reject |y|/sqrt(S) > gate (0.27 %)'),
+            reset_mode=declare(self, 'reset_mode', d.reset_mode,
+                               'attitude reset: first_order (P5) | none (P6 as published) | unscented'),
+            exact_error_kinematics=declare(self, 'exact_error_kinematics', d.exact_error_kinematics,
+                                           'd delta+/d delta = I - S(omega dt)/2 (false: P6 literal I)'),
+            use_accelerometer=declare(self, 'use_accelerometer', d.use_accelerometer,
+                                      'fuse the drag accelerometer (6.18) when kappa != 0'),
+            max_imu_gap=declare(self, 'max_imu_gap', d.max_imu_gap,
+                                'IMU gap reported and bridged above this (s)', minimum=1e-4),
+            rotor_timeout=declare(self, 'rotor_timeout', d.rotor_timeout,
+                                  'older motor speeds: thrust from the accelerometer (s)', minimum=1e-3),
+            max_range_age=declare(self, 'max_range_age', d.max_range_age,
+                                  'older ranges are dropped (s)', minimum=1e-3),
+            initial_position=_triple(self, 'initial_position', list(d.initial_position),
+                                     'position at start (m; the vehicle spawn point)'),
+            initial_yaw=math.radians(declare(self, 'initial_yaw_deg', 0.0, 'yaw at start (deg)')),
+            yaw_warn_std=math.radians(declare(self, 'yaw_warn_std_deg', math.degrees(d.yaw_warn_std),
+                                              'yaw std above which the diagnostic warns (deg)',
+                                              minimum=0.01)))
+        self.publish_every = int(declare(self, 'publish_every', 4,
+                                         'publish every n-th IMU sample (4 = 200 Hz)', minimum=1))
+        anchors_file = declare(self, 'anchors_file', '',
+                               "anchor layout file; '' = take the anchors from /uwb/anchors")
+        try:
+            self.est = UwbEstimator(s)
+        except ValueError as exc:
+            raise ParameterError(str(exc)) from None
+        if anchors_file:
+            from fma_sim.core.uwb_ranging import load_anchors
+            self.est.set_anchors({a.id: a.position for a in load_anchors(anchors_file)})
+        v = self.vehicle
+        self.odom_pub = topics.create_publisher(self, topics.UWB_ESTIMATE, vehicle=v)
+        self.diag_pub = topics.create_publisher(self, topics.DIAGNOSTICS)
+        topics.create_subscription(self, topics.IMU, self._on_imu, vehicle=v)
+        topics.create_subscription(self, topics.ROTORS, self._on_rotors, vehicle=v)
+        topics.create_subscription(self, topics.UWB_RANGE, self._on_range, vehicle=v)
+        topics.create_subscription(self, topics.UWB_ANCHORS, self._on_anchors)
+        self._n_imu = 0
+        self._last_diag = -math.inf
+        self._last_warn: dict[str, float] = {}
+        self._problem = ''
+        self._weak_yaw = False
+        self.get_logger().info(f'uwb_ekf for {v}: reset {s.reset_mode}, range variance '
+                               f'{s.range_variance:g} m^2, gate {s.gate_threshold:g} '
+                               f'({"y^2/S" if s.gate_squared else "|y|/sqrt(S)"})')
+
+    # --- inputs ---------------------------------------------------------------------------
+    def _on_anchors(self, msg: MarkerArray) -> None:
+        anchors = {}
+        for m in msg.markers:
+            p = m.pose.position
+            if m.ns == 'uwb_anchors' and all(math.isfinite(c) for c in (p.x, p.y, p.z)):
+                anchors[int(m.id)] = (p.x, p.y, p.z)
+        if anchors:
+            self.est.set_anchors(anchors)
+            self.get_logger().info(f'{len(anchors)} anchors: ids {sorted(anchors)}')
+
+    def _on_rotors(self, msg: JointState) -> None:
+        self._report('rotors', self.est.rotors(seconds(msg.header.stamp), list(msg.velocity)))
+
+    def _on_imu(self, msg: Imu) -> None:
+        w, a = msg.angular_velocity, msg.linear_acceleration
+        problem = self.est.imu(seconds(msg.header.stamp), (w.x, w.y, w.z), (a.x, a.y, a.z))
+        self._report('imu', problem)
+        self._n_imu += 1
+        if self._n_imu % self.publish_every == 0:
+            self._publish()
+
+    def _on_range(self, msg: Range) -> None:
+        ident = anchor_id_of(msg.header.frame_id)
+        if ident is None:
+            self.est.counters['ranges'] += 1
+            self.est.counters['range_unknown_anchor'] += 1
+            self._report('range', f"range rejected: frame_id '{msg.header.frame_id}' is not "
+                                  f"'{ANCHOR_PREFIX}<id>'")
+            return
+        self._report('range', self.est.range(seconds(msg.header.stamp), ident, float(msg.range),
+                                             float(msg.variance)))
+
+    def _report(self, key: str, problem: str | None) -> None:
+        if not problem:
+            return
+        now = self.get_clock().now().nanoseconds * 1e-9
+        self._problem = problem
+        last = self._last_warn.get(key)
+        if last is None or now - last >= 1.0 or now < last:
+            self._last_warn[key] = now
+            self.get_logger().warning(problem)
+            self._publish_diagnostics(now)
+
+    # --- output ---------------------------------------------------------------------------
+    def _publish(self) -> None:
+        e = self.est.estimate()
+        if e is None:
+            return
+        self.odom_pub.publish(state_to_odometry(BodyState(
+            stamp=e.stamp, position=e.position, quaternion=e.quaternion, velocity=e.velocity,
+            angular_velocity=e.angular_velocity, pose_covariance=e.pose_covariance,
+            twist_covariance=e.twist_covariance), self.vehicle))
+        weak = self.est.yaw_weakly_observable()
+        if weak != self._weak_yaw:
+            self._weak_yaw = weak
+            text = (f'yaw weakly observable: yaw std {math.degrees(e.yaw_std):.1f} deg > '
+                    f'{math.degrees(self.est.s.yaw_warn_std):g} deg (fly some motion to observe it)'
+                    if weak else f'yaw observable again: std {math.degrees(e.yaw_std):.1f} deg')
+            (self.get_logger().warning if weak else self.get_logger().info)(text)
+            self._publish_diagnostics(e.stamp)
+        if e.stamp - self._last_diag >= 1.0 or e.stamp < self._last_diag:
+            self._publish_diagnostics(e.stamp)
+
+    def _publish_diagnostics(self, now: float) -> None:
+        self._last_diag = now
+        c = self.est.counters
+        rejected = sum(v for k, v in c.items() if k.startswith('range_') and k not in
+                       ('range_accepted', 'range_gated')) + c['imu_rejected'] + c['rotors_rejected']
+        values = [KeyValue(key=k, value=str(v)) for k, v in c.items()]
+        values += [KeyValue(key='yaw_std_deg', value=f'{math.degrees(self.est.yaw_std()):.2f}'),
+                   KeyValue(key='yaw_weakly_observable', value=str(self._weak_yaw).lower()),
+                   KeyValue(key='anchors', value=','.join(map(str, sorted(self.est.anchors)))),
+                   KeyValue(key='gated_by_anchor', value=','.join(
+                       f'{k}:{v}' for k, v in sorted(self.est.gated_by_anchor.items()))),
+                   KeyValue(key='last_problem', value=self._problem)]
+        level = 1 if (self._weak_yaw or rejected or c['imu_gaps']) else 0
+        if not self.est.started:
+            level, message = 1, 'waiting for IMU'
+        elif self._weak_yaw:
+            message = 'yaw weakly observable'
+        else:
+            message = f'{c["range_accepted"]} ranges used, {c["range_gated"]} gated, {rejected} rejected'
+        msg = DiagnosticArray(status=[DiagnosticStatus(
+            level=bytes([level]), name=f'{self.get_name()}/{self.vehicle}', message=message,
+            hardware_id=self.vehicle, values=values)])
+        msg.header.stamp = time_msg(now if math.isfinite(now) else 0.0)
+        self.diag_pub.publish(msg)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(UwbEkfNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
