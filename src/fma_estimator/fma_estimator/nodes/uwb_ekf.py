@@ -14,6 +14,7 @@ dropped with a throttled log line and counted in the diagnostic; the filter keep
 from __future__ import annotations
 
 import math
+import re
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
@@ -161,6 +162,7 @@ class UwbEkfNode(Node):
             return
         now = self.get_clock().now().nanoseconds * 1e-9
         self._problem = problem
+        key = f'{key}:{re.sub(r"[-+0-9.e]+|nan|inf", "#", problem)[:48]}'   # throttle per kind of problem
         last = self._last_warn.get(key)
         if last is None or now - last >= 1.0 or now < last:
             self._last_warn[key] = now
