@@ -10,8 +10,10 @@ import importlib
 
 EXPERIMENTS = {
     'blind-hover': 'fma_failsafe.experiments.blind_hover',
+    'catch': 'fma_planner.experiments.catch',
     'mpc-completeness': 'fma_planner.experiments.mpc_completeness',
     'relaxed-hover': 'fma_failsafe.experiments.relaxed_hover',
+    'uwb': 'fma_estimator.experiments.uwb',
 }
 
 
