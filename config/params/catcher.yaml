@@ -8,7 +8,8 @@ catcher:
     ball: ball1                    # /mocap/ball1/point in, /ball1/estimate/odom + prediction out
     planner: primitive             # 'primitive': /cf1/trajectory; 'mpc': /cf1/planner/target
     rate_hz: 50.0                  # planning cycles per second (sim time)
-    trajectory_rate_hz: 100.0      # samples per second of the published trajectory
+    trajectory_rate_hz: 50.0       # samples per second of the catching part of /cf1/trajectory
+    stop_rate_hz: 20.0             # ... and of its stopping part (message size: ~5 ms per 100 points)
     # limits of catching and stopping primitives (P1 §9) and the input test's smallest section
     f_min: 5.0
     f_max: 25.0
@@ -46,3 +47,4 @@ catcher:
     candidates_rate_hz: 5.0
     candidates_max: 60
     prediction_rate_hz: 10.0
+    infeasible_report_cycles: 5    # cycles without any plan before "no feasible catch" is announced

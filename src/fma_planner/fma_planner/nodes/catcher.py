@@ -15,7 +15,7 @@ and publishes:
   ``/<v>/catcher/candidates`` (MarkerArray line strips of a thinned set, 5 Hz);
 * ``/<v>/setpoint`` (with ``fly_home``): the ``home`` hover point once at start (take-off) and after each catch;
 * ``catcher/<what>`` events on ``/fma/events``: ``tracking``, ``no_feasible_catch`` (once per
-  throw), ``committed``.
+  throw, after ``infeasible_report_cycles`` cycles in a row without any plan), ``committed``.
 
 NaN, stale or out-of-order ball points and NaN estimates are refused with a throttled
 warning; the node keeps its state.
@@ -77,15 +77,21 @@ class CatcherNode(Node):
                                  f'{", ".join(PLANNERS)}')
         rate_hz = float(declare(self, 'rate_hz', 50.0, 'planning rate (Hz, sim time)',
                                 minimum=1.0, maximum=500.0))
-        self.traj_rate = float(declare(self, 'trajectory_rate_hz', 100.0,
-                                       'sample rate of the published trajectory (Hz)',
-                                       minimum=10.0, maximum=1000.0))
+        self.traj_rate = float(declare(self, 'trajectory_rate_hz', 50.0,
+                                       'samples per second of the catching part of the '
+                                       'published trajectory', minimum=10.0, maximum=1000.0))
+        self.stop_rate = float(declare(self, 'stop_rate_hz', 20.0,
+                                       'samples per second of its stopping part',
+                                       minimum=5.0, maximum=1000.0))
         self.viz_period = 1.0 / float(declare(self, 'candidates_rate_hz', 5.0,
                                               'rate of the candidate markers (Hz)',
                                               minimum=0.1, maximum=5.0))
         self.viz_paths = int(declare(self, 'candidates_max', 60,
                                      'candidate primitives per marker message', minimum=1,
                                      maximum=1000))
+        self.infeasible_report = int(declare(
+            self, 'infeasible_report_cycles', 5, "cycles in a row without any plan before "
+            "'no feasible catch' is logged and announced (once per throw)", minimum=1))
         self.pred_period = 1.0 / float(declare(self, 'prediction_rate_hz', 10.0,
                                                'rate of the ball prediction path (Hz)',
                                                minimum=0.1, maximum=50.0))
@@ -181,6 +187,7 @@ class CatcherNode(Node):
         self._last_viz = -math.inf
         self._last_pred = -math.inf
         self._reported_infeasible = False
+        self._infeasible_cycles = 0
         self._last_mode = Mode.WAITING
         self.create_timer(1.0 / rate_hz, self._tick)
         self.get_logger().info(
@@ -242,7 +249,11 @@ class CatcherNode(Node):
             if e.source != 'arena':
                 continue
             if e.kind == 'throw' and e.values.get('ball', e.body) == self.ball_name:
-                self.sup.on_throw()
+                try:
+                    thrown_at = float(e.values.get('time', e.stamp))
+                except ValueError:
+                    thrown_at = e.stamp
+                self.sup.on_throw(thrown_at)
                 self._reported_infeasible = False
             elif (e.kind == 'catch' and e.body == self.vehicle
                   and e.values.get('ball', self.ball_name) == self.ball_name):
@@ -275,7 +286,8 @@ class CatcherNode(Node):
     def _publish_plan(self, out: CycleOutput) -> None:
         plan = out.new_plan
         if self.planner == 'primitive':
-            traj = plan_to_trajectory(plan, self.traj_rate, yaw=self.sup.yaw)
+            traj = plan_to_trajectory(plan, self.traj_rate, yaw=self.sup.yaw,
+                                      stop_rate_hz=self.stop_rate)
             self.plan_pub.publish(trajectory_to_msg(traj, self.vehicle))
             return
         p, v, a = plan.catch_state()
@@ -296,7 +308,9 @@ class CatcherNode(Node):
                     'catch_time': f'{plan.catch_time:.4f}', 'end_time': f'{plan.end_time:.4f}'}
                 self._event('committed', f'flying the plan to the end ({out.status})', values)
             self._last_mode = out.mode
-        if out.status == 'no_feasible_catch' and not self._reported_infeasible:
+        self._infeasible_cycles = (self._infeasible_cycles + 1
+                                   if out.status == 'no_feasible_catch' else 0)
+        if self._infeasible_cycles == self.infeasible_report and not self._reported_infeasible:
             self._reported_infeasible = True
             stats = out.stats
             self.get_logger().warning(

@@ -85,6 +85,7 @@ class BallEstimator:
         self.rejected = 0
         self.resets = 0
         self._jumps = 0
+        self.track_start: float | None = None   # stamp of the first point since the reset
 
     @property
     def drag(self) -> float:
@@ -127,6 +128,8 @@ class BallEstimator:
                             f'(limit {c.max_jump:g} m)')
                 self.reset()                    # the ball was moved (a new throw): start over
         self._jumps = 0
+        if self.track_start is None:
+            self.track_start = float(stamp)
         self._times.append(float(stamp))
         self._points.append(p)
         while self._times and stamp - self._times[0] > c.window:
@@ -140,6 +143,7 @@ class BallEstimator:
         self._times.clear()
         self._points.clear()
         self.estimate = None
+        self.track_start = None
         self.resets += 1
 
     def _fit(self) -> None:

@@ -27,16 +27,18 @@ def _points(P: Primitives, times: NDArray, offset: float, yaw: float) -> list[Tr
             for m, t in enumerate(times)]
 
 
-def plan_to_trajectory(plan: CatchPlan, rate_hz: float = 100.0, yaw: float = 0.0) -> Trajectory:
-    """Catching primitive from ``plan.start`` to the catch, then the stopping primitive, sampled
-    at ``rate_hz`` (both ends of each part included); after its end the controller holds the
-    last point at rest."""
-    if not rate_hz > 0.0:
-        raise ValueError(f'rate_hz: must be > 0, got {rate_hz}')
+def plan_to_trajectory(plan: CatchPlan, rate_hz: float = 50.0, yaw: float = 0.0,
+                       stop_rate_hz: float | None = None) -> Trajectory:
+    """Catching primitive from ``plan.start`` to the catch sampled at ``rate_hz``, then the
+    stopping primitive at ``stop_rate_hz`` (default: the same; both ends of each part
+    included). After its end the controller holds the last point at rest."""
+    stop_rate_hz = rate_hz if stop_rate_hz is None else stop_rate_hz
+    if not (rate_hz > 0.0 and stop_rate_hz > 0.0):
+        raise ValueError(f'rate_hz, stop_rate_hz: must be > 0, got {rate_hz}, {stop_rate_hz}')
     Tc = float(plan.catching.T[0])
     Ts = float(plan.stopping.T[0])
     catching = _points(plan.catching, _sample_times(Tc, rate_hz), 0.0, yaw)
-    stopping = _points(plan.stopping, _sample_times(Ts, rate_hz)[1:], Tc, yaw)
+    stopping = _points(plan.stopping, _sample_times(Ts, stop_rate_hz)[1:], Tc, yaw)
     return Trajectory(start=plan.start, points=tuple(catching + stopping))
 
 
@@ -70,8 +72,8 @@ def candidate_paths(result: CycleResult, max_paths: int = 60, samples: int = 12,
     n_bad = min(bad.size, rest - n_good)
     picks += [('feasible', int(i)) for i in rng.choice(good, n_good, replace=False)]
     picks += [('rejected', int(i)) for i in rng.choice(bad, n_bad, replace=False)]
-    for kind, i in picks:
-        one = P[i]
-        t = np.linspace(0.0, float(one.T[0]), samples)
-        paths.append(CandidatePath(kind=kind, positions=one.position(t)[0]))
-    return paths
+    if not picks:
+        return []
+    sub = P[np.array([i for _, i in picks])]
+    pos = sub.position(np.linspace(0.0, 1.0, samples)[None, :] * sub.T[:, None])
+    return [CandidatePath(kind=kind, positions=pos[m]) for m, (kind, _) in enumerate(picks)]

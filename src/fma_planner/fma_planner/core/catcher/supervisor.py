@@ -124,12 +124,20 @@ class CatcherSupervisor:
         if self.mode is Mode.TRACKING:
             self.mode = Mode.COMMITTED
 
-    def on_throw(self) -> None:
-        """A new throw: forget the last plan and the previous throw's outcome."""
-        self.ball.reset()
+    def on_throw(self, throw_time: float) -> None:
+        """The arena reports a throw at sim time ``throw_time``. The event may arrive after the
+        ball's first points (it travels on another topic): a track that began after the throw
+        and plans made after it are kept; anything older (a ball carried in the net, the
+        previous catch) is forgotten."""
+        start = self.ball.track_start
+        if start is not None and start < throw_time - 1e-6:
+            self.ball.reset()
         self.caught = False
-        self.plan = None
-        self.mode = Mode.WAITING
+        if self.plan is not None and self.plan.start < throw_time:
+            self.plan = None
+            self.mode = Mode.WAITING
+        elif self.mode is Mode.COMMITTED:
+            self.mode = Mode.WAITING
 
     # --- the cycle ------------------------------------------------------------------------
     def ball_in_flight(self, now: float) -> bool:

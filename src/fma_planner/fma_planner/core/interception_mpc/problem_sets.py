@@ -41,7 +41,8 @@ class SweepResult:
 
     horizons: NDArray[np.int64]
     status: NDArray[np.object_]
-    seconds: NDArray[np.float64]           # around the whole backend call
+    seconds: NDArray[np.float64]           # wall time around the whole backend call
+    cpu_seconds: NDArray[np.float64]       # CPU time of this thread in the same call
 
     @property
     def solved(self) -> NDArray[np.bool_]:
@@ -54,14 +55,17 @@ def sweep(backend: AxisBackend, horizons: NDArray[np.int64], ends: NDArray[np.fl
     """Solve problem i (from rest, ``horizons[i]`` steps, end ``ends[i]``) with ``backend``."""
     status = np.empty(len(ends), dtype=object)
     seconds = np.empty(len(ends))
+    cpu = np.empty(len(ends))
     for i, (n, end) in enumerate(zip(horizons, ends)):
+        c0 = time.thread_time()
         t0 = time.perf_counter()
         sol = backend.solve(int(n), dt, REST, end, limits)
         seconds[i] = time.perf_counter() - t0
+        cpu[i] = time.thread_time() - c0
         status[i] = sol.status
         if progress is not None and (i + 1) % 1000 == 0:
             progress(i + 1, len(ends))          # type: ignore[operator]
-    return SweepResult(np.asarray(horizons), status, seconds)
+    return SweepResult(np.asarray(horizons), status, seconds, cpu)
 
 
 def primitive_box_feasible(ends: NDArray[np.float64], duration: float,
