@@ -55,3 +55,18 @@ uwb_ekf:
 controller:
   ros__parameters:
     estimate_source: uwb                  # fly on /<v>/uwb/odom instead of /<v>/estimate/odom
+
+# config/launch/uwb_rectangle.yaml: the mission flies a 4 x 3 m horizontal rectangle at 1 m
+# height through setpoints (shaped by the controller at max_speed 1 m/s, like P6's slow
+# rectangle at 1 m/s) on the UWB estimate, then lands. The fast P6 rectangle (3.4 m/s,
+# rest-to-rest primitives) is `fma experiment uwb --only rectangle`.
+mission:
+  ros__parameters:
+    waypoints: [-2.0, -1.5, 1.0, 0.0,
+                2.0, -1.5, 1.0, 0.0,
+                2.0, 1.5, 1.0, 0.0,
+                -2.0, 1.5, 1.0, 0.0,
+                -2.0, -1.5, 1.0, 0.0,
+                0.0, 0.0, 1.0, 0.0]
+    hold_time: 0.5
+    tolerance: 0.15
