@@ -241,7 +241,7 @@ def nees_runs(repo='.', runs: int = 6, duration: float = 20.0, reset_modes=('fir
         result[mode] = {'mean_nees_per_run': per_run, 'mean_nees': round(float(A[:, late].mean()), 2),
                         'mean_nees_first_3s': round(float(A[:, ~late].mean()), 2)}
     from scipy.stats import chi2
-    result['band_95_of_run_average'] = [round(chi2.ppf(0.025, 9 * runs) / runs, 2),
-                                        round(chi2.ppf(0.975, 9 * runs) / runs, 2)]
+    result['band_95_of_run_average'] = [round(float(chi2.ppf(0.025, 9 * runs)) / runs, 2),
+                                        round(float(chi2.ppf(0.975, 9 * runs)) / runs, 2)]
     result['_curves'] = {'t': np.arange(0.5, duration, 0.05), **curves}
     return result
