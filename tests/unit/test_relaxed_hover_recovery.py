@@ -17,7 +17,8 @@ from fma_failsafe.core.spin_up_reachability import (EntryState, SpinUpModel, det
                                                      lqr_region_of_attraction, recovery_cost,
                                                      search_profiles, spin_branch,
                                                      yaw_rate_cost)
-from fma_failsafe.core.spin_up_study import time_to_yaw_rate, yaw_rate_bound
+from fma_failsafe.core.spin_up_study import (time_to_yaw_rate, yaw_rate_bound,
+                                             yaw_rate_reachable_grid)
 from fma_msgs_py.config import load_world
 
 
@@ -111,3 +112,16 @@ def test_search_finds_no_entry_with_three_lost(three):
     yaw = search_profiles(three, 0.5, 10, yaw_rate_cost, start=start, lqr_time=0.0,
                           population=60, iterations=4, seed=1)
     assert 5.0 < -yaw.best_cost < 0.5 * abs(three.omega_bar[2])
+
+
+def test_grid_reachability_over_estimates_what_profiles_reach(three, strong):
+    vehicle, planner, _ = strong
+    start = detection_state(three, 0.02)
+    res = yaw_rate_reachable_grid(vehicle, three.design, start.omega, float(start.forces[0]),
+                                  shape=(21, 26, 13), iterations=60)
+    all_out = three.rollout(np.full((1, 20, 1), vehicle.thrust_max), 0.05, lqr_time=0.0,
+                            start=start)
+    assert res['max_yaw_rate'] >= all_out.max_yaw_rate[0] - 0.5
+    assert res['max_yaw_rate'] <= yaw_rate_bound(vehicle, three.design, np.array(60 * 0.02))
+    with pytest.raises(ValueError, match='one working propeller'):
+        yaw_rate_reachable_grid(vehicle, planner.design((2, 4)), start.omega, 1.0)

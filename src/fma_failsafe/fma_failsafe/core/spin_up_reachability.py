@@ -284,16 +284,20 @@ class SearchResult:
     best: Rollout                          # rollout of the best profile (batch of one)
     evaluated: int
     recovered: int                         # candidates (of all evaluated) the LQR recovered
+    polish_steps: int = 0                  # L-BFGS-B iterations after the search (0: none or
+                                           # the search's best already satisfies KKT)
 
 
 def search_profiles(model: SpinUpModel, horizon: float, segments: int,
                     cost: Callable[[Rollout], NDArray[np.float64]],
                     start: EntryState | None = None, lqr_time: float = 2.0,
                     population: int = 300, elite: int = 30, iterations: int = 25,
-                    seed: int = 0, progress: Callable[[str], None] | None = None
-                    ) -> SearchResult:
+                    seed: int = 0, progress: Callable[[str], None] | None = None,
+                    polish: bool = False) -> SearchResult:
     """Cross-entropy search over piecewise-constant profiles (``segments`` over ``horizon``
-    s) in the motor range; a quarter of each generation is bang-bang (min/max force)."""
+    s) in the motor range; a quarter of each generation is bang-bang (min/max force).
+    ``polish``: then L-BFGS-B (scipy) from the best, finite-difference gradients evaluated
+    as one batch, to check that it is a local optimum of the bound-constrained problem."""
     v = model.vehicle
     lo, hi = v.thrust_min, v.thrust_max
     rng = np.random.default_rng(seed)
@@ -320,9 +324,37 @@ def search_profiles(model: SpinUpModel, horizon: float, segments: int,
         if progress is not None and (it % 5 == 0 or it == iterations - 1):
             progress(f'    horizon {horizon:.2f} s, generation {it + 1}/{iterations}: '
                      f'best cost {best_c:.3f}')
+    steps = 0
+    if polish:
+        best_x, best_c, steps, extra = _polish(model, best_x, best_c, seg, cost, lqr_time, start)
+        evaluated += extra
     best = model.rollout(best_x[None], seg, lqr_time=lqr_time, start=start)
+    recovered += int(best.recovered()[0]) if polish and steps else 0
     return SearchResult(best_profile=best_x, best_cost=best_c, best=best,
-                        evaluated=evaluated, recovered=recovered)
+                        evaluated=evaluated, recovered=recovered, polish_steps=steps)
+
+
+def _polish(model: SpinUpModel, x0: NDArray[np.float64], c0: float, segment: float,
+            cost: Callable[[Rollout], NDArray[np.float64]], lqr_time: float,
+            start: EntryState | None, eps: float = 1e-3
+            ) -> tuple[NDArray[np.float64], float, int, int]:
+    from scipy.optimize import minimize
+    shape, n = x0.shape, x0.size
+    lo, hi = model.vehicle.thrust_min, model.vehicle.thrust_max
+    calls = [0]
+
+    def fun(x: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
+        xs = np.vstack([x, x + eps * np.eye(n)])
+        c = cost(model.rollout(xs.reshape(n + 1, *shape), segment, lqr_time=lqr_time,
+                               start=start))
+        calls[0] += n + 1
+        return float(c[0]), (c[1:] - c[0]) / eps
+
+    res = minimize(fun, x0.ravel(), jac=True, method='L-BFGS-B', bounds=[(lo, hi - eps)] * n,
+                   options={'maxiter': 50})
+    if res.fun < c0:
+        return res.x.reshape(shape), float(res.fun), int(res.nit), calls[0]
+    return x0, c0, int(res.nit), calls[0]
 
 
 def recovery_cost(res: Rollout) -> NDArray[np.float64]:

@@ -6,9 +6,12 @@
    and 3 propellers from a 2 m hover; and P3's Fig. 3.7 protocol (start at the relaxed hover,
    1 m horizontal offset). Altitude lost, time to settle within 0.3 m, position error over
    20 s. The three-propeller flights use motors of 10 N (one propeller has to carry 7.4 N; the
-   real 3.8 N motors cannot, which is why P3 only simulates that case).
+   real 3.8 N motors cannot, which is why P3 only simulates that case); their cut from a level
+   hover starts at 7 m (``HIGH_HOVER_POINT``) to leave room for the fall.
+3. Entry from a level hover with one propeller left (:mod:`fma_failsafe.core.spin_up_study`):
+   yaw-rate bound, LQR region of attraction, search over thrust profiles.
 
-Writes ``relaxed_hover.json`` and ``relaxed_hover.png`` into the output directory.
+Writes ``relaxed_hover.json``, ``relaxed_hover.png`` and ``relaxed_hover_entry.png``.
 """
 from __future__ import annotations
 
@@ -23,6 +26,8 @@ import numpy as np
 from fma_failsafe.core.attitude_lqr import design_lqr, linearise
 from fma_failsafe.core.hover_solution import solve_hover
 from fma_failsafe.core.multicopter import Multicopter
+from fma_failsafe.core.relaxed_hover_design import RelaxedHoverPlanner
+from fma_failsafe.core.spin_up_study import entry_study, yaw_rate_bound
 from fma_failsafe.experiments.flight import FlightResult, fly_propeller_cut, strong_world
 from fma_msgs_py.config import load_world
 
@@ -41,6 +46,8 @@ THESIS = {
 }
 FLIGHTS = {'one lost (4)': (4,), 'two opposing (2, 4)': (2, 4), 'three lost (2, 3, 4)': (2, 3, 4)}
 HOVER_POINT = (0.0, 0.0, 2.0)
+HIGH_HOVER_POINT = (0.0, 0.0, 7.0)          # three lost, cut from a level hover: room to fall
+HIGH_CUT_TIME = 9.0                         # s: the take-off to 7 m is over (6 s reach ~5 m)
 STRONG_THRUST_MAX = 10.0
 
 
@@ -112,7 +119,8 @@ def _plot(flights: dict[str, dict[str, FlightResult]], path: Path) -> None:
 
 
 def run_experiment(out_dir: str | Path, repo_root: str | Path = '.', duration: float = 20.0,
-                   progress: Callable[[str], None] = print) -> dict:
+                   progress: Callable[[str], None] = print, entry: bool = True,
+                   entry_grid: tuple[int, int, int] | None = (61, 81, 41)) -> dict:
     """Table + flights; writes JSON and PNG into ``out_dir`` and returns the JSON content."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -133,9 +141,13 @@ def run_experiment(out_dir: str | Path, repo_root: str | Path = '.', duration: f
         flights[name], metrics[name] = {}, {}
         for label, start in protocols.items():
             t0 = time.monotonic()
-            r = fly_propeller_cut(w, failed, after=duration, start=start, hover=HOVER_POINT)
+            high = len(failed) == 3 and start == 'hover'
+            hover = HIGH_HOVER_POINT if high else HOVER_POINT
+            r = fly_propeller_cut(w, failed, after=duration, start=start, hover=hover,
+                                  cut_time=HIGH_CUT_TIME if high else 6.0)
             m = r.metrics(window=duration)
             m['thrust_max_n'] = w.vehicles[0].model.thrust_max
+            m['hover_height_m'] = hover[2]
             m['wall_s'] = round(time.monotonic() - t0, 1)
             flights[name][label], metrics[name][label] = r, m
             progress(f"flight {name}, {label}: altitude lost {m['altitude_lost_m']:.2f} m, "
@@ -146,9 +158,75 @@ def run_experiment(out_dir: str | Path, repo_root: str | Path = '.', duration: f
     result = {'hover_solutions': table, 'flights': metrics,
               'hover_point': list(HOVER_POINT), 'duration_s': duration,
               'png': str(out / 'relaxed_hover.png')}
+    if entry:
+        result['three_lost_entry'] = _entry(world, out, flights, progress, entry_grid)
     (out / 'relaxed_hover.json').write_text(json.dumps(result, indent=2))
     progress(f"wrote {out / 'relaxed_hover.json'} and {out / 'relaxed_hover.png'}")
     return result
+
+
+def _entry(world, out: Path, flights: dict[str, dict[str, FlightResult]],
+           progress: Callable[[str], None], grid: tuple[int, int, int] | None) -> dict:
+    """Part 3: can the three-lost relaxed hover be entered from a level hover?"""
+    model = strong_world(world, STRONG_THRUST_MAX).vehicles[0].model
+    vehicle = Multicopter.from_vehicle_model(model, gravity=world.gravity)
+    design = RelaxedHoverPlanner(vehicle).design(FLIGHTS['three lost (2, 3, 4)'])
+    progress(f'entry from a level hover, three lost, {model.thrust_max:g} N motor ...')
+    study = entry_study(vehicle, design, model.motor_time_constant, progress=progress, grid=grid)
+    cut = flights['three lost (2, 3, 4)']['cut from hover']
+    study['png'] = str(out / 'relaxed_hover_entry.png')
+    _plot_entry(study, vehicle, design, cut, Path(study['png']))
+    verdict = 'possible' if study['entry_possible'] else 'not found: no profile recovers'
+    progress(f"  entry from a level hover: {verdict}; largest yaw rate "
+             f"{study['largest_yaw_rate_found']:.1f} rad/s, LQR needs >= "
+             f"{study['lqr_box_monte_carlo']['smallest_yaw_rate_recovered']:.1f}")
+    return study
+
+
+def _plot_entry(study: dict, vehicle: Multicopter, design, cut: FlightResult,
+                path: Path) -> None:
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 3, figsize=(17, 4.8))
+    rows = study['search']
+    t = np.linspace(0.0, max(r['horizon_s'] for r in rows), 100)
+    r_bar = study['hover_rates'][2]
+    ax = axes[0]
+    ax.plot(t, yaw_rate_bound(vehicle, design, t), 'k-', label='bound, any thrust profile')
+    ax.plot([r['horizon_s'] for r in rows], [r['max_yaw_rate'] for r in rows], 'o-',
+            label='largest found (profile search)')
+    ax.axhline(r_bar, color='g', ls='--', label=f'relaxed hover r = {r_bar:.1f} (P3: 24.5)')
+    ax.axhline(study['lqr_box_monte_carlo']['smallest_yaw_rate_recovered'], color='r', ls=':',
+               label='smallest r the LQR recovers from')
+    ax.set_xlabel('time after detection / horizon (s)')
+    ax.set_ylabel('yaw rate r (rad/s)')
+    ax.set_title('three lost: yaw rate reachable from a level hover')
+    ax.legend(fontsize=7)
+    roa = study['lqr_region_of_attraction']
+    ax = axes[1]
+    im = ax.imshow(np.array(roa['fraction_recovered']), origin='lower', aspect='auto',
+                   vmin=0, vmax=1, cmap='viridis')
+    ax.set_xticks(range(len(roa['tilts_deg'])), [f'{v:g}' for v in roa['tilts_deg']])
+    ax.set_yticks(range(len(roa['rate_scales'])), [f'{v:g}' for v in roa['rate_scales']])
+    ax.set_xlabel('tilt of n from vertical at hand-over (deg)')
+    ax.set_ylabel('rates / relaxed-hover rates')
+    ax.set_title('LQR region of attraction (fraction recovered)')
+    fig.colorbar(im, ax=ax)
+    ax = axes[2]
+    tc = cut.t - cut.cut_time
+    keep = (tc >= -0.5) & (tc <= 3.0)
+    ax.plot(tc[keep], cut.position[keep, 2], label='height z (m)')
+    ax.plot(tc[keep], cut.rates[keep, 2], label='yaw rate r (rad/s)')
+    ax.axhline(r_bar, color='g', ls='--', lw=0.8, label='relaxed hover r')
+    ax.axhline(0.0, color='k', lw=0.8)
+    ax.set_xlabel('time after the cut (s)')
+    ax.set_ylabel('z (m) / r (rad/s)')
+    ax.set_title(f'MuJoCo: cut of 2, 3, 4 from a level hover at {cut.hover[2]:g} m')
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
 
 
 def register(subparsers) -> None:
@@ -161,6 +239,12 @@ def register(subparsers) -> None:
                    help='output directory (default: out/relaxed_hover)')
     p.add_argument('--duration', type=float, default=20.0,
                    help='seconds flown after the cut (default: 20)')
+    p.add_argument('--no-entry-study', dest='entry', action='store_false',
+                   help='skip part 3, the search for an entry into the three-lost relaxed '
+                   'hover from a level hover (about 3 min)')
+    p.add_argument('--entry-grid', default='61,81,41', metavar='P,Q,R',
+                   help="grid of the reachable-set estimate in part 3 (default 61,81,41; "
+                   "'none' skips it; finer grids are slower and tighter)")
     p.set_defaults(func=run)
 
 
@@ -171,11 +255,26 @@ def run(args: argparse.Namespace) -> int:
     if not (Path.cwd() / 'config/worlds/single.yaml').is_file():
         print('error: run from the repository root (config/worlds/single.yaml not found)')
         return 2
+    grid_arg = getattr(args, 'entry_grid', '61,81,41')
+    grid = None
+    if grid_arg.lower() != 'none':
+        try:
+            grid = tuple(int(v) for v in grid_arg.split(','))
+        except ValueError:
+            grid = ()
+        if len(grid) != 3 or min(grid) < 5:
+            print(f"error: --entry-grid must be three integers >= 5 like 61,81,41 or 'none', "
+                  f"got {grid_arg!r}")
+            return 2
     result = run_experiment(args.out, repo_root=Path.cwd(), duration=args.duration,
-                            progress=lambda line: print(line, flush=True))
+                            progress=lambda line: print(line, flush=True),
+                            entry=getattr(args, 'entry', True), entry_grid=grid)
     table_ok = all(r['within_1_percent'] for r in result['hover_solutions']
                    if not r['case'].startswith('two adjacent'))
     holds = {name: runs['cut from hover']['holds_within_band']
              for name, runs in result['flights'].items()}
     print(f'hover table within 1 % of the thesis: {table_ok}; cut from hover holds 0.3 m: {holds}')
+    if 'three_lost_entry' in result:
+        print(f"three lost, entry from a level hover found: "
+              f"{result['three_lost_entry']['entry_possible']}")
     return 0
