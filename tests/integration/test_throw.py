@@ -105,3 +105,34 @@ def test_thrown_ball_is_tracked_by_mocap_and_lands(repo_root):
         assert r.returncode == 0, r.stderr
         assert json.loads(r.stdout.splitlines()[0])['mode'] == 'explicit'
         assert 'ball_landed' in r.stdout
+
+
+def test_scenario_throw_events_throw_and_land_in_the_bag(repo_root, tmp_path):
+    params = [str(repo_root / 'config/params/sim.yaml'),
+              str(repo_root / 'config/params/catch_sim.yaml')]
+    (tmp_path / 'launch.yaml').write_text(json.dumps({
+        'params': params, 'nodes': [{'package': 'fma_sim', 'executable': 'arena'},
+                                    {'package': 'fma_sim', 'executable': 'mocap'}]}))
+    scenario = tmp_path / 'throws.yaml'
+    scenario.write_text(
+        'launch: launch.yaml\nduration: 5.0\n'
+        "record: {topics: [/fma/events, /mocap/ball1/point, /ball1/truth/odom]}\n"
+        'events:\n'
+        '  - {at: 0.5, throw: {vehicle: cf1, seed: 5}}\n'
+        '  - {at: 3.0, throw: {vehicle: cf1, ball: ball1, position: [3, 0, 1.5], '
+        'velocity: [-2, 0, 3]}}\n')
+    bag = tmp_path / 'run'
+    r = subprocess.run([FMA, 'scenario', 'run', str(scenario), '-o', str(bag), '--quiet'],
+                       cwd=repo_root, capture_output=True, text=True, timeout=170,
+                       env=dict(os.environ))
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-2000:]
+    summary = json.loads((tmp_path / 'run-summary.json').read_text())
+    assert [e['event'] for e in summary['events']] == ['throw ball at cf1', 'throw ball1 at cf1']
+    assert all(e['ok'] for e in summary['events'])
+    assert summary['events'][0]['reply']['seed'] == 5
+    from fma_sim.bag import read_messages
+    msgs = read_messages(bag, ['/fma/events', '/mocap/ball1/point'])
+    arena = [e for _, m in msgs['/fma/events'] for e in msg_to_events(m) if e.source == 'arena']
+    kinds = [e.kind for e in arena if e.kind in ('throw', 'ball_landed')]
+    assert kinds == ['throw', 'ball_landed', 'throw', 'ball_landed']
+    assert len(msgs['/mocap/ball1/point']) > 200 * 2.0       # two flights of 1-1.5 s

@@ -102,3 +102,37 @@ def test_impossible_launch_region_is_refused():
     dist = ThrowDistribution(launch_distance=(20.0, 30.0))
     with pytest.raises(ValueError, match='fits inside the arena'):
         dist.draw(HOVER, np.random.default_rng(0), K)
+
+
+def _scenario(tmp_path, event: str):
+    from fma_sim.cli.scenario_file import load_scenario
+    (tmp_path / 'l.yaml').write_text('nodes: []\n')
+    path = tmp_path / 's.yaml'
+    path.write_text(f'launch: l.yaml\nduration: 5\nevents:\n  - {event}\n')
+    return load_scenario(path)
+
+
+def test_scenario_throw_events_parse(tmp_path):
+    s = _scenario(tmp_path, '{at: 1.0, throw: {vehicle: cf1, seed: 3}}')
+    e, = s.events
+    assert (e.kind, e.spec, e.label()) == ('throw', {'vehicle': 'cf1', 'seed': 3},
+                                           'throw ball at cf1')
+    s = _scenario(tmp_path, '{at: 2.0, throw: {vehicle: cf1, ball: ball1, position: [4, 0, 1], '
+                            'velocity: [-4, 0, 4]}}')
+    assert s.events[0].label() == 'throw ball1 at cf1'
+
+
+@pytest.mark.parametrize('event, message', [
+    ('{at: 1, throw: {seed: 3}}', r'events\[0\]\.throw: missing vehicle'),
+    ('{at: 1, throw: {vehicle: cf1, seed: -2}}', r'throw\.seed: must be an integer >= 0'),
+    ('{at: 1, throw: {vehicle: cf1, position: [1, 2, 3]}}', 'position and velocity go together'),
+    ('{at: 1, throw: {vehicle: cf1, position: [1, 2], velocity: [0, 0, 1]}}',
+     r'throw\.position: must be \[x, y, z\]'),
+    ('{at: 1, throw: {vehicle: cf1, speed: 3}}', r"unknown key\(s\) \['speed'\]"),
+    ('{at: 1, throw: {vehicle: cf1, seed: 1, position: [1, 0, 1], velocity: [0, 0, 1]}}',
+     'explicit throw has none'),
+])
+def test_bad_scenario_throw_events_are_refused(tmp_path, event, message):
+    from fma_msgs_py.config import ConfigError
+    with pytest.raises(ConfigError, match=message):
+        _scenario(tmp_path, event)

@@ -2,7 +2,7 @@
 
 The graph of the scenario's launch file is started with `fma launch` and recorded; the
 events run at their sim times (setpoints, faults through the same code as `fma inject`,
-service calls, parameter changes); at `duration` the graph is stopped and the metrics are
+service calls, parameter changes, ball throws as `fma throw`); at `duration` the graph is stopped and the metrics are
 computed from the bag into `<bag>-summary.json` (also printed). See
 `fma_sim.cli.scenario_file` for the format and `config/scenarios/` for examples.
 """
@@ -173,6 +173,12 @@ class Timeline:
         reply = self.client._call(cli, request, f'service {spec["name"]}')
         return str(getattr(reply, 'message', '') or getattr(reply, 'success', ''))
 
+    def _throw(self, spec: dict) -> dict:
+        from fma_sim.cli.throw import request_throw, throw_settings
+        return request_throw(self.client, throw_settings(
+            spec['vehicle'], spec.get('ball', ''), spec.get('position'), spec.get('velocity'),
+            spec.get('seed')))
+
     def run(self) -> None:
         """Every event at its time; a fault is planned (its owner's parameters read)
         :data:`PLAN_LEAD` s ahead so that it starts on time."""
@@ -211,6 +217,8 @@ class Timeline:
                                                    {e.spec['name']: e.spec['value']})
                     elif e.kind == 'service':
                         entry['reply'] = self._service(e.spec)
+                    elif e.kind == 'throw':
+                        entry['reply'] = self._throw(e.spec)
                     else:
                         t0 = start_fault(self.client, fault, e.spec.get('duration'),
                                          source='scenario')

@@ -6,11 +6,13 @@ launch: ../launch/hover.yaml          # relative to this file
 duration: 12.0                        # sim seconds (from sim time 0) before the graph is stopped
 timeout: 240                          # wall seconds before giving up (default 10 x duration + 60)
 record: {topics: all, exclude: '^/(rosout|parameter_events)$'}   # output: --output or out/scenarios/
-events:                               # 'at' = sim seconds; kinds: setpoint, fault, service, param
+events:                               # 'at' = sim seconds; setpoint, fault, service, param, throw
   - {at: 0.5, setpoint: {vehicle: cf1, position: [0, 0, 1], yaw: 0}}
   - {at: 6.0, fault: mocap-dropout, vehicle: cf1, duration: 0.5}     # same faults as fma inject
   - {at: 9.0, service: {name: /controller/land, type: std_srvs/srv/Trigger}}
   - {at: 9.5, param: {node: radio, name: command_latency, value: 0.02}}
+  - {at: 4.0, throw: {vehicle: cf1, seed: 3}}          # as fma throw (world with balls:)
+  - {at: 7.0, throw: {vehicle: cf1, ball: ball1, position: [4, 0, 1.2], velocity: [-4, 0, 4]}}
 metrics:                              # built-in names or 'package.module:function'
   - {metric: hover_error, vehicle: cf1, from: 3.0, to: 6.0}
 ```
@@ -27,7 +29,7 @@ import yaml
 from fma_msgs_py.config import ConfigError
 from fma_sim.cli import faults as fl
 
-EVENT_KINDS = ('setpoint', 'fault', 'service', 'param')
+EVENT_KINDS = ('setpoint', 'fault', 'service', 'param', 'throw')
 _FAULT_KEYS = {'vehicle', 'duration', 'probability', 'channel', 'props'}
 
 
@@ -44,6 +46,8 @@ class ScenarioEvent:
             return f'setpoint {self.spec["vehicle"]} {self.spec["position"]}'
         if self.kind == 'service':
             return f'service {self.spec["name"]}'
+        if self.kind == 'throw':
+            return f'throw {self.spec.get("ball") or "ball"} at {self.spec["vehicle"]}'
         return f'param /{self.spec["node"]} {self.spec["name"]}'
 
 
@@ -110,7 +114,7 @@ def _event(path: Path, i: int, raw: Any) -> ScenarioEvent:
     if not isinstance(spec, dict):
         raise _err(path, f'{where}.{kind}', 'must be a mapping')
     need = {'setpoint': ('vehicle', 'position'), 'service': ('name', 'type'),
-            'param': ('node', 'name', 'value')}[kind]
+            'param': ('node', 'name', 'value'), 'throw': ('vehicle',)}[kind]
     missing = [k for k in need if k not in spec]
     if missing:
         raise _err(path, f'{where}.{kind}', f'missing {", ".join(missing)}')
@@ -120,9 +124,34 @@ def _event(path: Path, i: int, raw: Any) -> ScenarioEvent:
                 all(isinstance(x, (int, float)) and math.isfinite(x) for x in pos)):
             raise _err(path, f'{where}.setpoint.position', f'must be [x, y, z], got {pos!r}')
         spec = {**spec, 'yaw': float(spec.get('yaw', 0.0))}
+    if kind == 'throw':
+        _check_throw(path, f'{where}.throw', spec)
     if kind == 'service' and len(str(spec['type']).split('/')) != 3:
         raise _err(path, f'{where}.service.type', f"must be 'pkg/srv/Name', got {spec['type']!r}")
     return ScenarioEvent(at, kind, dict(spec))
+
+
+def _check_throw(path: Path, where: str, spec: dict) -> None:
+    """A throw event: vehicle, optional ball, and a seed or position + velocity."""
+    extra = set(spec) - {'vehicle', 'ball', 'seed', 'position', 'velocity'}
+    if extra:
+        raise _err(path, where, f'unknown key(s) {sorted(extra)} (use vehicle, ball, seed or '
+                   f'position + velocity)')
+    for key in ('position', 'velocity'):
+        v = spec.get(key)
+        if v is not None and not (isinstance(v, list) and len(v) == 3 and all(
+                isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+                for x in v)):
+            raise _err(path, f'{where}.{key}', f'must be [x, y, z], got {v!r}')
+    if ('position' in spec) != ('velocity' in spec):
+        raise _err(path, where, 'position and velocity go together (an explicit throw)')
+    if not isinstance(spec['vehicle'], str):
+        raise _err(path, f'{where}.vehicle', f'must be a vehicle name, got {spec["vehicle"]!r}')
+    seed = spec.get('seed')
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
+        raise _err(path, f'{where}.seed', f'must be an integer >= 0, got {seed!r}')
+    if seed is not None and 'position' in spec:
+        raise _err(path, where, 'a seed is for a random throw; an explicit throw has none')
 
 
 def load_scenario(path: str | Path) -> Scenario:
