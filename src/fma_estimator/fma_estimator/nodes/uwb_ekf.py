@@ -184,7 +184,10 @@ class UwbEkfNode(Node):
             text = (f'yaw weakly observable: yaw std {math.degrees(e.yaw_std):.1f} deg > '
                     f'{math.degrees(self.est.s.yaw_warn_std):g} deg (fly some motion to observe it)'
                     if weak else f'yaw observable again: std {math.degrees(e.yaw_std):.1f} deg')
-            (self.get_logger().warning if weak else self.get_logger().info)(text)
+            if weak:                  # rclpy: one severity per call site
+                self.get_logger().warning(text)
+            else:
+                self.get_logger().info(text)
             self._publish_diagnostics(e.stamp)
         if e.stamp - self._last_diag >= 1.0 or e.stamp < self._last_diag:
             self._publish_diagnostics(e.stamp)
