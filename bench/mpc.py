@@ -6,7 +6,10 @@ random end states (x_f in [-3, 3] m, v_f in [-2, 2] m/s, a_f in [-5, 5] m/s^2), 
 Thesis (FORCES, i7-2620M): mean 1.5 ms, max 13.7 ms over 191 000 problems.
 
 Times are wall seconds around the whole backend call (vectors, PIQP update or first setup,
-solve, jerk recovery), single thread. ``--compare N`` also solves N problems per horizon with
+solve, jerk recovery), single thread, garbage collector paused during the sweep; ``cpu``
+gives the same statistics in CPU time of the thread (what the solve costs when another
+process does not preempt it on the shared machine). The slowest problem is re-solved
+``--repeat-max`` times to show whether its wall time repeats. ``--compare N`` also solves N problems per horizon with
 the quadprog reference backend and reports its times and the status agreement.
 
 Usage: python bench/mpc.py [--per-horizon 1000] [--compare 50] [--seed 1] [--quiet]
@@ -14,6 +17,7 @@ Usage: python bench/mpc.py [--per-horizon 1000] [--compare 50] [--seed 1] [--qui
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import sys
 import time
@@ -40,6 +44,8 @@ def main() -> int:
     ap.add_argument('--compare', type=int, default=50,
                     help='problems per horizon also solved by quadprog (0 = skip)')
     ap.add_argument('--seed', type=int, default=1)
+    ap.add_argument('--repeat-max', type=int, default=5,
+                    help='re-solve the slowest problem this many times')
     ap.add_argument('--quiet', action='store_true', help='no progress on stderr')
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
@@ -51,8 +57,17 @@ def main() -> int:
         if not args.quiet and i % 10000 == 0:
             print(f'  piqp {i}/{total} ({time.perf_counter() - wall0:.0f} s)', file=sys.stderr)
 
-    res = sweep(PiqpBackend(), horizons, ends, progress=progress)
+    backend = PiqpBackend()
+    gc.collect()
+    gc.disable()
+    try:
+        res = sweep(backend, horizons, ends, progress=progress)
+    finally:
+        gc.enable()
     wall = time.perf_counter() - wall0
+    worst = int(np.argmax(res.seconds))
+    again = sweep(backend, np.repeat(horizons[worst], args.repeat_max),
+                  np.repeat(ends[worst:worst + 1], args.repeat_max, axis=0))
     solved = res.solved
     per_t = {}
     for n in (10, 25, 50, 75, 100, 150, 200):
@@ -68,7 +83,15 @@ def main() -> int:
                     'unsolved_stats': stats(res.seconds[~solved]) if (~solved).any() else None,
                     'failed (not proven infeasible)': int(sum(
                         s.value == 'failed' for s in res.status)),
-                    'by_horizon_s': per_t},
+                    'by_horizon_s': per_t,
+                    'cpu': stats(res.cpu_seconds),
+                    'slowest': {'horizon_steps': int(horizons[worst]),
+                                'end_state': [round(float(x), 4) for x in ends[worst]],
+                                'status': res.status[worst].value,
+                                'wall_ms': round(float(1e3 * res.seconds[worst]), 4),
+                                'cpu_ms': round(float(1e3 * res.cpu_seconds[worst]), 4),
+                                'resolved_wall_ms': [round(float(1e3 * t), 4)
+                                                     for t in again.seconds]}},
            'wall_s': round(wall, 1),
            'goal_met': bool(1e3 * res.seconds.mean() <= 1.5 and 1e3 * res.seconds.max() <= 13.7)}
     if args.compare > 0:

@@ -186,3 +186,18 @@ def test_completeness_subset_finds_every_feasible_end_state(piqp, quadprog) -> N
     prim = primitive_box_feasible(grid, 1.0)
     assert not np.any(prim & ~ref.solved)        # the primitive is one feasible solution
     assert prim.sum() < ref.solved.sum()
+
+
+def test_p2_hard_flight_initial_plan_is_feasible(piqp, quadprog) -> None:
+    """P2 §4 'hard' flight: rest -> x (3, -3, 2) m, v (5, 0, 0) m/s, a (0, 4.9, 0) m/s^2 in
+    1.5 s with the FMA limits (f 5..20 m/s^2, 25 rad/s): the first plan exists."""
+    lim = InterceptionLimits.from_vehicle(5.0, 20.0, 25.0)
+    start = np.zeros((3, 3))
+    end = np.array([[3.0, -3.0, 2.0], [5.0, 0.0, 0.0], [0.0, 4.9, 0.0]])
+    a = plan_interception(start, end, horizon_steps(1.5), lim, piqp)
+    b = plan_interception(start, end, horizon_steps(1.5), lim, quadprog)
+    assert a.solved and b.solved
+    assert plan_violations(a, start, end, lim).worst() < TOL
+    assert a.cost == pytest.approx(b.cost, rel=1e-6)
+    # the same flight in 0.5 s is out of reach
+    assert plan_interception(start, end, horizon_steps(0.5), lim, piqp).status is SolveStatus.INFEASIBLE
