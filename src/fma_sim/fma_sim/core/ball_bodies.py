@@ -2,7 +2,7 @@
 
 Bound to the :class:`ArenaSimulation`'s model and data and called around every physics step:
 
-* ``before_step``: quadratic drag (:func:`balls.drag_force`) on every free ball through
+* ``before_step``: quadratic drag (as :func:`balls.drag_force`) on every free ball through
   ``xfrc_applied``; for a caught ball its weight and the catch impulse act on the vehicle at
   the net centre (force and the torque about the centre of mass).
 * ``after_step``: a parked ball is put back to its place out of play (1 m outside the +x
@@ -18,6 +18,7 @@ ball's weight loads the net; its inertial reaction in manoeuvres is neglected.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import mujoco
@@ -27,8 +28,9 @@ from numpy.typing import NDArray
 from fma_msgs_py.config import BallConfig, ConfigError, VehicleModel, WorldConfig
 from fma_msgs_py.quaternion import ros_from_mujoco
 from fma_msgs_py.records import BodyState
-from fma_sim.core.balls import BallPhase, drag_force
-from fma_sim.core.catch_detection import could_reach, net_centre, net_contact, net_velocity
+from fma_sim.core.balls import BallPhase
+from fma_sim.core.catch_detection import (net_centre, net_contact, net_velocity,
+                                          reach_radius)
 from fma_sim.core.throws import Throw
 from fma_sim.core.world_model import ball_park_position
 
@@ -54,6 +56,10 @@ class _Net:
     qpos: slice
     qvel: slice
     model: VehicleModel
+    reach_squared: float = 0.0          # squared could_reach() radius about the CoM
+
+    def __post_init__(self) -> None:
+        self.reach_squared = reach_radius(self.model.net) ** 2
 
 
 @dataclass
@@ -168,10 +174,14 @@ class ArenaBalls:
         data = self.data
         for net in self.nets:
             data.xfrc_applied[net.body_id, :3] = 0.0
+        qvel = data.qvel
         for b in self._balls.values():
             if b.phase is BallPhase.FLYING or b.phase is BallPhase.LANDED:
-                data.xfrc_applied[b.body_id, :3] = drag_force(data.qvel[b.qvel][:3],
-                                                              b.config.drag_coefficient)
+                # drag_force() on three floats: this runs every step for every ball in play
+                i = b.qvel.start
+                vx, vy, vz = qvel[i], qvel[i + 1], qvel[i + 2]
+                s = -b.config.drag_coefficient * math.sqrt(vx * vx + vy * vy + vz * vz)
+                data.xfrc_applied[b.body_id, :3] = (s * vx, s * vy, s * vz)
             elif b.phase is BallPhase.CAUGHT:
                 net = b.caught_by
                 force = np.array([0.0, 0.0, -b.config.mass * self.gravity])
@@ -217,12 +227,20 @@ class ArenaBalls:
         self.data.xfrc_applied[b.body_id] = 0.0
 
     def _check_flying(self, b: _Ball) -> None:
-        data, now = self.data, float(self.data.time)
-        pb, vb = data.qpos[b.qpos][:3], data.qvel[b.qvel][:3]
+        data = self.data
+        qpos, i = data.qpos, b.qpos.start
+        x, y, z = qpos[i], qpos[i + 1], qpos[i + 2]
+        if z <= b.config.radius + LANDING_CLEARANCE:
+            self._land(b)
+            return
         for net in self.nets:
-            if not could_reach(pb, self.data.qpos[net.qpos][:3], net.model.net):
+            j = net.qpos.start                  # could_reach() on floats (every step)
+            dx, dy, dz = x - qpos[j], y - qpos[j + 1], z - qpos[j + 2]
+            if dx * dx + dy * dy + dz * dz > net.reach_squared:
                 b.too_fast_inside = False
                 continue
+            now = float(data.time)
+            pb, vb = data.qpos[b.qpos][:3], data.qvel[b.qvel][:3]
             p, rot, v, w = self._vehicle_state(net)
             contact = net_contact(pb, vb, p, rot, v, w, net.model.net)
             if contact.caught(net.model.net):
@@ -237,10 +255,12 @@ class ArenaBalls:
                     'position': _fmt3(pb)}))
             elif not contact.inside:
                 b.too_fast_inside = False
-        if pb[2] <= b.config.radius + LANDING_CLEARANCE:
-            b.phase = BallPhase.LANDED
-            self.events.append(BallEvent('ball_landed', b.config.name, now, values={
-                'position': _fmt3(pb), 'speed': f'{np.linalg.norm(vb):.3f}'}))
+
+    def _land(self, b: _Ball) -> None:
+        pb, vb = self.data.qpos[b.qpos][:3], self.data.qvel[b.qvel][:3]
+        b.phase = BallPhase.LANDED
+        self.events.append(BallEvent('ball_landed', b.config.name, float(self.data.time), values={
+            'position': _fmt3(pb), 'speed': f'{np.linalg.norm(vb):.3f}'}))
 
     def _catch(self, b: _Ball, net: _Net, local: NDArray[np.float64],
                relative_velocity: NDArray[np.float64]) -> None:

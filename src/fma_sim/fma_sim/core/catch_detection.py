@@ -63,10 +63,14 @@ def net_contact(ball_position: ArrayLike, ball_velocity: ArrayLike, position: Ar
                       relative_speed=float(np.linalg.norm(rel)), local_position=local)
 
 
+def reach_radius(net: NetConfig, margin: float = 0.05) -> float:
+    """Radius about the centre of mass that holds the net region for any attitude:
+    offset + half-diagonal of the cylinder + ``margin``."""
+    return net.offset + float(np.hypot(net.radius, net.depth / 2)) + margin
+
+
 def could_reach(ball_position: ArrayLike, position: ArrayLike, net: NetConfig,
                 margin: float = 0.05) -> bool:
-    """Cheap pre-test: the ball is within the net's bounding sphere around the net centre
-    for any attitude (|ball - p| <= offset + half-diagonal of the cylinder + margin)."""
+    """Cheap pre-test: the ball is within :func:`reach_radius` of the centre of mass."""
     d = np.asarray(ball_position, dtype=float) - np.asarray(position, dtype=float)
-    reach = net.offset + float(np.hypot(net.radius, net.depth / 2)) + margin
-    return float(d @ d) <= reach * reach
+    return float(d @ d) <= reach_radius(net, margin) ** 2
