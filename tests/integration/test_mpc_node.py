@@ -119,10 +119,10 @@ def test_mpc_node_flies_to_the_target_and_refuses_bad_ones(repo_root, tmp_path, 
             trajs = [msg_to_trajectory(m) for m in probe.messages(traj_topic)]
             solved = [(st, v) for st, _, v in _statuses(probe, status_topic)
                       if v['outcome'] == 'solved' and st >= t]
-            print(f'{len(trajs)} plans, solve ms max '
-                  f'{max(float(v["solve_ms"]) for _, v in solved):.2f}')
+            ms = [float(v['solve_ms']) for _, v in solved]
+            print(f'{len(trajs)} plans, solve ms median {np.median(ms):.2f} max {max(ms):.2f}')
             assert len(trajs) >= 50 and len(solved) >= 50           # replanned every cycle
-            assert np.median([float(v['solve_ms']) for _, v in solved]) < 5.0  # timeout: 15 ms
+            assert np.median(ms) < 5.0                                # timeout: 15 ms
             steps = [int(v['horizon_steps']) for _, v in solved]
             after = [(int(v['horizon_steps']), v['outcome'], lvl)
                      for st, lvl, v in _statuses(probe, status_topic) if st >= t]
