@@ -223,7 +223,11 @@ class CatcherNode(Node):
     def _on_point(self, msg: PointStamped) -> None:
         stamp = seconds(msg.header.stamp)
         p = xyz(msg.point)
+        resets = self.sup.ball.resets
         problem = self.sup.add_ball_point(stamp, p, self._now())
+        if self.sup.ball.resets != resets:
+            self.get_logger().info(f'{self.ball_name}: new track at {stamp:.3f} s '
+                                   f'({self.sup.ball.reset_reason})')
         if problem:
             self._warn('ball', f'{self.ball_name}: {problem}')
             return
@@ -308,6 +312,9 @@ class CatcherNode(Node):
                     'catch_time': f'{plan.catch_time:.4f}', 'end_time': f'{plan.end_time:.4f}'}
                 self._event('committed', f'flying the plan to the end ({out.status})', values)
             self._last_mode = out.mode
+        if out.status == 'ball_lost':
+            self.get_logger().warning(f'{self.ball_name} lost during the catch: '
+                                      f'{self.sup.why_not_in_flight(out.time)}; flying the plan')
         self._infeasible_cycles = (self._infeasible_cycles + 1
                                    if out.status == 'no_feasible_catch' else 0)
         if self._infeasible_cycles == self.infeasible_report and not self._reported_infeasible:

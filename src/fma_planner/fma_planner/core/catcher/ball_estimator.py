@@ -1,6 +1,7 @@
 """Ball state from motion-capture points, with the drag coefficient fitted online (P1 §9).
 
-Every accepted point joins a sliding window (``window`` seconds). Per axis a weighted least
+Every accepted point joins a sliding window (``window`` seconds, stretched to hold at least
+``min_points``, never longer than ``reset_gap``). Per axis a weighted least
 squares fit of ``p + v tau + a tau^2 / 2`` (tau = time since the newest point) gives the
 position, velocity and acceleration at the newest stamp. While the ball flies fast enough, the
 fitted acceleration updates the drag coefficient of ``p'' = g - k |v| v``: with
@@ -69,6 +70,7 @@ class BallEstimate:
     drag: float
     points: int
     free_flight: bool
+    span: float = 0.0                    # s covered by the fit
 
 
 class BallEstimator:
@@ -86,6 +88,7 @@ class BallEstimator:
         self.resets = 0
         self._jumps = 0
         self.track_start: float | None = None   # stamp of the first point since the reset
+        self.reset_reason = ''
 
     @property
     def drag(self) -> float:
@@ -114,7 +117,7 @@ class BallEstimator:
             return (f'ball point out of order: stamp {stamp:.4f} s is not after the last '
                     f'{self._times[-1]:.4f} s')
         if self._times and stamp - self._times[-1] > c.reset_gap:
-            self.reset()
+            self.reset(f'gap of {stamp - self._times[-1]:.3f} s')
         if self.estimate is not None and self._times:
             dt = stamp - self.estimate.stamp
             predicted = (self.estimate.position + self.estimate.velocity * dt
@@ -126,20 +129,26 @@ class BallEstimator:
                 if self._jumps < c.jumps_to_reset:
                     return (f'ball point jumps {jump:.3f} m from the prediction '
                             f'(limit {c.max_jump:g} m)')
-                self.reset()                    # the ball was moved (a new throw): start over
+                self.reset(f'{self._jumps} jumps in a row')   # the ball was moved: start over
         self._jumps = 0
         if self.track_start is None:
             self.track_start = float(stamp)
         self._times.append(float(stamp))
         self._points.append(p)
-        while self._times and stamp - self._times[0] > c.window:
+        # keep ``window`` seconds, but never fewer than min_points (sparse points after a
+        # dropout or a busy receiver stretch the window instead of ending the estimate)
+        while len(self._times) > c.min_points and stamp - self._times[1] >= c.window:
+            self._times.popleft()
+            self._points.popleft()
+        while self._times and stamp - self._times[0] > c.reset_gap:
             self._times.popleft()
             self._points.popleft()
         self._fit()
         return None
 
-    def reset(self) -> None:
+    def reset(self, reason: str = 'reset') -> None:
         """Forget the window (the drag estimate stays: it belongs to the ball)."""
+        self.reset_reason = reason
         self._times.clear()
         self._points.clear()
         self.estimate = None
@@ -174,4 +183,4 @@ class BallEstimator:
             self._drag_den += float(s @ s)
         self.estimate = BallEstimate(stamp=float(t[-1]), position=pos, velocity=vel,
                                      acceleration=acc, drag=self.drag, points=n,
-                                     free_flight=free)
+                                     free_flight=free, span=float(span))

@@ -131,7 +131,7 @@ class CatcherSupervisor:
         previous catch) is forgotten."""
         start = self.ball.track_start
         if start is not None and start < throw_time - 1e-6:
-            self.ball.reset()
+            self.ball.reset(f'throw at {throw_time:.3f} s after the track began at {start:.3f} s')
         self.caught = False
         if self.plan is not None and self.plan.start < throw_time:
             self.plan = None
@@ -144,6 +144,19 @@ class CatcherSupervisor:
         est = self.ball.estimate
         return (est is not None and est.free_flight
                 and now - self._last_ball_rx <= self.params.ball_timeout)
+
+    def why_not_in_flight(self, now: float) -> str:
+        """Why :meth:`ball_in_flight` is False (for the log)."""
+        est = self.ball.estimate
+        if est is None:
+            return f'no ball estimate ({len(self.ball._times)} points in the window)'
+        if now - self._last_ball_rx > self.params.ball_timeout:
+            return (f'no ball point for {now - self._last_ball_rx:.3f} s '
+                    f'(limit {self.params.ball_timeout:g} s)')
+        if not est.free_flight:
+            return (f'fit over {est.span:.3f} s ({est.points} points): acceleration '
+                    f'{np.round(est.acceleration, 2).tolist()} is not free flight')
+        return 'in flight'
 
     def step(self, now: float) -> CycleOutput:
         out = self._step(now)
