@@ -38,6 +38,7 @@ bench: $(STAMP)  ## benchmarks (JSON on stdout; bag_throughput takes ~90 s)
 	$(PY) bench/attitude_kf.py
 	$(PY) bench/uwb_ekf.py
 	$(PY) bench/relaxed_hover.py
+	$(PY) bench/viz_cpu.py
 	$(PY) bench/bag_throughput.py
 
 clean:  ## remove build products (keeps .venv)

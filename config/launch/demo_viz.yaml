@@ -9,6 +9,6 @@ nodes:
   - {package: fma_estimator, executable: mocap_estimator}
   - {package: fma_planner, executable: controller}
   - {package: fma_planner, executable: mission}
-  - {package: fma_sim, executable: viz, args: ['-p', 'viz:port:=8765', '-p', 'viz:rate_hz:=30.0']}
+  - {package: fma_sim, executable: viz, args: ['-p', 'viz:port:=8765']}
 stop_on_event: mission/done
 timeout: 180

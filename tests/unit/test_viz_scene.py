@@ -173,7 +173,8 @@ def test_estimate_ellipsoid_trajectory_candidates_anchors_ranges_events():
     ranges = _entity(frame, '/viz/uwb', 'cf1/uwb_ranges')['lines'][0]['points']
     assert ranges[1]['x'] == pytest.approx(0.5)          # 3.5 m from the anchor at x = 4
     assert len(frame.logs) == 1 and not inputs.new_events
-    assert not _decoded(builder.frame(inputs, 2.0).scenes['/viz/uwb']).get('entities', [])[1:]
+    assert not _decoded(builder.frame(inputs, 2.0).scenes["/viz/uwb"]).get("entities", [])[1:]
+    assert "/viz/balls" not in builder.frame(inputs, 2.1).scenes      # still empty: not resent
 
 
 def test_scene_mcap_opens_with_the_mcap_reader_and_holds_every_channel(tmp_path):
@@ -205,3 +206,18 @@ def test_scene_mcap_opens_with_the_mcap_reader_and_holds_every_channel(tmp_path)
     assert z == pytest.approx([0.0, 0.1, 0.2, 0.3, 0.4])
     assert log_times == [round(0.1 * k * 1e9) for k in range(5)]     # sim time, like the bag
     assert set(LAYERS) <= set(topics)
+
+
+def test_fast_rotation_helpers_match_scipy():
+    from scipy.spatial.transform import Rotation
+
+    from fma_sim.viz.geometry import compose, matrix_xyzw, quaternion_from_matrix
+    for r in Rotation.random(50, random_state=3):
+        q = r.as_quat()
+        assert matrix_xyzw(q) == pytest.approx(r.as_matrix(), abs=1e-12)
+        q2 = quaternion_from_matrix(r.as_matrix())
+        assert abs(abs(q2 @ q) - 1.0) < 1e-12
+        p, qc = compose((1, 2, 3), q, (0.1, 0.2, 0.3), (0, 0, 0.7071067811865476, 0.7071067811865476))
+        assert p == pytest.approx(np.array([1, 2, 3]) + r.apply([0.1, 0.2, 0.3]))
+        ref = (r * Rotation.from_euler('z', 90, degrees=True)).as_quat()
+        assert abs(abs(qc @ ref) - 1.0) < 1e-12

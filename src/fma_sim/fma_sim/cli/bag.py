@@ -1,4 +1,5 @@
-"""`fma bag info DIR` / `fma bag export DIR --csv|--png`: what a bag holds, tables and plots.
+"""`fma bag info DIR` / `fma bag export DIR --csv|--png` / `fma bag scene DIR`: what a bag
+holds, tables, plots and the Foxglove 3D scene.
 
 `info` prints what `ros2 bag info` does (files, size, duration, message count, topics with
 type, count and QoS); an unfinished bag (recorder killed) is scanned and the report says how
@@ -33,6 +34,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     ex.add_argument('-o', '--output', type=Path, metavar='DIR',
                     help='output directory (default: <BAG>-export beside the bag)')
     ex.set_defaults(func=run_export)
+    from fma_sim.cli import bag_scene
+    sc = sub.add_parser('scene', help='the Foxglove 3D scene of a flight as an MCAP beside the bag',
+                        description=bag_scene.__doc__.split('\n\n')[1].replace('\n', ' '))
+    bag_scene.add_arguments(sc)
+    sc.set_defaults(func=bag_scene.run)
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
 
 

@@ -9,15 +9,20 @@ failsafe state, with the Foxglove SDK's scene schemas (open
 Cheap by construction: the inputs are read by a second, never-spun node whose
 subscriptions keep only the newest sample(s) (DDS history depth 1 for state topics);
 a steady-clock timer at ``rate_hz`` takes them, builds one frame
-(:mod:`fma_sim.viz.scene_builder`) and logs it. No Python runs per 200 Hz message.
+(:mod:`fma_sim.viz.scene_builder`) and logs it. No Python runs per 200 Hz message. The
+frame's sim time is the newest ground-truth stamp, so ``use_sim_time`` is switched off and
+``/clock`` not read at all (rclpy's time source would run a callback for each of its 400
+messages a second; even untaken, each DDS sample costs the receive thread).
 """
 from __future__ import annotations
 
+import time
 from pathlib import Path
 from typing import Any
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 
 from fma_msgs_py import topics
 from fma_msgs_py.config import ConfigError, load_world
@@ -45,12 +50,14 @@ _MAX_TAKE = 100        # per input and frame: a flood cannot stall the timer
 class VizNode(Node):
     def __init__(self) -> None:
         super().__init__('viz')
+        if self.get_parameter('use_sim_time').value:    # sim time = newest truth stamp
+            self.set_parameters([Parameter('use_sim_time', value=False)])
         world_file = declare(self, 'world_file', 'config/worlds/single.yaml',
                              'world file: room size, vehicles, balls (as the arena node)')
         host = declare(self, 'host', '127.0.0.1', 'address the Foxglove server listens on')
         port = declare(self, 'port', 8765, 'Foxglove WebSocket port (0 = any free port)',
                        minimum=0, maximum=65535)
-        self.rate_hz = declare(self, 'rate_hz', 30.0, 'scene updates per wall second',
+        self.rate_hz = declare(self, 'rate_hz', 20.0, 'scene updates per wall second',
                                minimum=0.5, maximum=200.0)
         self.arena_period = declare(self, 'arena_period', 2.0,
                                     'wall s between resends of the static room (late clients)',
@@ -96,6 +103,7 @@ class VizNode(Node):
             self._tap(spec, kind, '', depth)
         self.reported: dict[str, int] = {}
         self.frames = 0
+        self.cpu = {'take': 0.0, 'build': 0.0, 'log': 0.0}     # thread CPU seconds per step
         self.last_arena = -1e9
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.steady = steady
@@ -130,20 +138,33 @@ class VizNode(Node):
                 self.reported[key] = count
 
     def _tick(self) -> None:
+        c0 = time.thread_time()
         self._take_all()
-        sim = self.get_clock().now().nanoseconds * 1e-9
-        t = sim if sim > 0 else self.inputs.latest_stamp
+        c1 = time.thread_time()
+        if not self.channels.has_sinks():      # nobody watching: keep the inputs fresh only
+            self.inputs.new_events.clear()
+            return
+        t = self.inputs.latest_stamp
         wall = self.steady.now().nanoseconds * 1e-9
         if wall - self.last_arena >= self.arena_period:
             self.channels.log_arena(self.builder.arena(t), t)
             self.last_arena = wall
-        self.channels.log(self.builder.frame(self.inputs, t))
+        frame = self.builder.frame(self.inputs, t)
+        c2 = time.thread_time()
+        self.channels.log(frame)
         self.server.broadcast_time(ns(t))
+        c3 = time.thread_time()
+        self.cpu['take'] += c1 - c0
+        self.cpu['build'] += c2 - c1
+        self.cpu['log'] += c3 - c2
         self.frames += 1
         self._report_rejected()
 
     def close(self) -> None:
-        self.get_logger().info(f'viz: {self.frames} frames sent')
+        per = {k: 1e3 * v / max(self.frames, 1) for k, v in self.cpu.items()}
+        self.get_logger().info(
+            f'viz: {self.frames} frames sent; CPU per frame {sum(per.values()):.2f} ms (take '
+            f'{per["take"]:.2f}, build {per["build"]:.2f}, log {per["log"]:.2f})')
         self.server.stop()
         self.taps.destroy_node()
 

@@ -33,6 +33,11 @@ class SceneChannels:
         self.status = {STATUS.format(vehicle=v): foxglove.Channel(
             STATUS.format(vehicle=v), schema=STATUS_SCHEMA, context=self.context) for v in vehicles}
 
+    def has_sinks(self) -> bool:
+        """Whether anybody (a client subscription, an MCAP file) takes any scene channel."""
+        return (any(c.has_sinks() for c in self.scenes.values()) or self.transforms.has_sinks()
+                or self.events.has_sinks() or any(c.has_sinks() for c in self.status.values()))
+
     def topics(self) -> list[str]:
         return [*self.scenes, TRANSFORMS, EVENTS, *self.status]
 

@@ -25,13 +25,13 @@ def colour(rgba: RGBA) -> fm.Color:
 
 
 def vec(v: ArrayLike) -> fm.Vector3:
-    x, y, z = (float(a) for a in np.asarray(v, dtype=float))
-    return fm.Vector3(x=x, y=y, z=z)
+    return fm.Vector3(x=float(v[0]), y=float(v[1]), z=float(v[2]))
 
 
 def pose(position: ArrayLike, q_xyzw: ArrayLike = IDENTITY) -> fm.Pose:
-    x, y, z, w = (float(a) for a in np.asarray(q_xyzw, dtype=float))
-    return fm.Pose(position=vec(position), orientation=fm.Quaternion(x=x, y=y, z=z, w=w))
+    q = q_xyzw
+    return fm.Pose(position=vec(position), orientation=fm.Quaternion(
+        x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3])))
 
 
 def points(array: ArrayLike) -> list[fm.Point3]:

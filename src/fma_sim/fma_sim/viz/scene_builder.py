@@ -95,6 +95,7 @@ class SceneBuilder:
         self.models = {v.name: v.model for v in world.vehicles}
         self.ball_radius = {b.name: float(getattr(b, 'radius', 0.035))
                             for b in getattr(world, 'balls', ())}
+        self._empty: set[str] = set()      # layers whose last update drew nothing
 
     def arena(self, t: float = 0.0) -> fm.SceneUpdate:
         return arena_update(self.world, t)
@@ -132,7 +133,14 @@ class SceneBuilder:
         layers = {'/viz/vehicles': vehicles, '/viz/estimates': estimates, '/viz/mocap': mocap,
                   '/viz/plans': plans, '/viz/balls': balls, '/viz/uwb': self._uwb(inputs, t)}
         for topic, entities in layers.items():
-            out.scenes[topic] = px.replace_all(t, [e for e in entities if e is not None])
+            drawn = [e for e in entities if e is not None]
+            if not drawn and topic in self._empty:
+                continue                   # still nothing to draw: the view is already clear
+            out.scenes[topic] = px.replace_all(t, drawn)
+            if drawn:
+                self._empty.discard(topic)
+            else:
+                self._empty.add(topic)
         out.transforms = fm.FrameTransforms(transforms=tf)
         out.logs = [self._log(e) for e in inputs.new_events]
         inputs.new_events.clear()

@@ -140,8 +140,11 @@ class SceneInputs:
                              f'{", ".join(self.balls) or "none"})') from None
 
     def _stamp(self, t: float) -> None:
+        """Newest truth stamp = the scene's sim time; a jump back over 1 s (a replay that
+        loops or restarts) starts again from there."""
         if math.isfinite(t):
-            self.latest_stamp = max(self.latest_stamp, t)
+            jumped_back = t < self.latest_stamp - 1.0
+            self.latest_stamp = t if jumped_back else max(self.latest_stamp, t)
 
     # --- handlers, one per layer ----------------------------------------------------------
     def _on_truth(self, name: str, msg: Any) -> None:
