@@ -24,13 +24,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.spatial.transform import Rotation
 
 from fma_estimator.core.attitude import EKFA
 from fma_estimator.core.attitude.rotations import rot
 from fma_estimator.core.uwb.mm_accelerometer import AccelerometerAxis
 from fma_estimator.core.uwb.mm_range import RangeModel
 from fma_estimator.core.uwb.process_model import UwbProcess, VehicleParams
-from scipy.spatial.transform import Rotation
 
 Array = NDArray[np.float64]
 
