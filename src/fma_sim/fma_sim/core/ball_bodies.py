@@ -29,8 +29,7 @@ from fma_msgs_py.config import BallConfig, ConfigError, VehicleModel, WorldConfi
 from fma_msgs_py.quaternion import ros_from_mujoco
 from fma_msgs_py.records import BodyState
 from fma_sim.core.balls import BallPhase
-from fma_sim.core.catch_detection import (net_centre, net_contact, net_velocity,
-                                          reach_radius)
+from fma_sim.core.catch_detection import net_contact, net_velocity, reach_radius
 from fma_sim.core.throws import Throw
 from fma_sim.core.world_model import ball_park_position
 
@@ -72,10 +71,18 @@ class _Ball:
     park: tuple[float, float, float]
     phase: BallPhase = BallPhase.PARKED
     caught_by: _Net | None = None
-    local: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
+    local: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))   # in the net
+    lever: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))   # from the CoM
+    weight: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
     impulse_force: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
     impulse_steps: int = 0
     too_fast_inside: bool = False
+
+
+def _cross(a, b) -> NDArray[np.float64]:
+    """a x b for 3-vectors (np.cross costs ~10 us a call, this ~1 us)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
 
 
 def _fmt3(v) -> str:
@@ -184,14 +191,13 @@ class ArenaBalls:
                 data.xfrc_applied[b.body_id, :3] = (s * vx, s * vy, s * vz)
             elif b.phase is BallPhase.CAUGHT:
                 net = b.caught_by
-                force = np.array([0.0, 0.0, -b.config.mass * self.gravity])
+                force = b.weight
                 if b.impulse_steps > 0:
-                    force += b.impulse_force
+                    force = force + b.impulse_force
                     b.impulse_steps -= 1
-                rot = data.xmat[net.body_id].reshape(3, 3)
-                lever = rot @ (b.local + [0.0, 0.0, net.model.net.offset])
+                lever = data.xmat[net.body_id].reshape(3, 3) @ b.lever
                 data.xfrc_applied[net.body_id, :3] += force
-                data.xfrc_applied[net.body_id, 3:] += np.cross(lever, force)
+                data.xfrc_applied[net.body_id, 3:] += _cross(lever, force)
 
     def after_step(self) -> None:
         for b in self._balls.values():
@@ -216,15 +222,13 @@ class ArenaBalls:
         return qpos[:3], rot.reshape(3, 3), qvel[:3], qvel[3:6]
 
     def _carry(self, b: _Ball) -> None:
+        """Ball at its catch point r (body frame, from the CoM): p + R r, v + R (w x r)."""
         p, rot, v, w = self._vehicle_state(b.caught_by)
-        cfg = b.caught_by.model.net
-        local = b.local
-        self.data.qpos[b.qpos][:3] = net_centre(p, rot, cfg) + rot @ local
-        self.data.qpos[b.qpos][3:7] = self.data.qpos[b.caught_by.qpos][3:7]
-        lever = np.cross(w, local)
-        self.data.qvel[b.qvel][:3] = net_velocity(v, rot, w, cfg) + rot @ lever
-        self.data.qvel[b.qvel][3:6] = w
-        self.data.xfrc_applied[b.body_id] = 0.0
+        qpos, qvel = self.data.qpos[b.qpos], self.data.qvel[b.qvel]
+        qpos[:3] = p + rot @ b.lever
+        qpos[3:7] = self.data.qpos[b.caught_by.qpos][3:7]
+        qvel[:3] = v + rot @ _cross(w, b.lever)
+        qvel[3:6] = w
 
     def _check_flying(self, b: _Ball) -> None:
         data = self.data
@@ -265,6 +269,9 @@ class ArenaBalls:
     def _catch(self, b: _Ball, net: _Net, local: NDArray[np.float64],
                relative_velocity: NDArray[np.float64]) -> None:
         b.phase, b.caught_by, b.local = BallPhase.CAUGHT, net, local.copy()
+        b.lever = local + [0.0, 0.0, net.model.net.offset]
+        b.weight = np.array([0.0, 0.0, -b.config.mass * self.gravity])
+        self.data.xfrc_applied[b.body_id] = 0.0
         m_b, m_v = b.config.mass, net.model.mass
         steps = max(1, int(round(CATCH_IMPULSE_TIME / self.dt)))
         b.impulse_force = (m_b * m_v / (m_b + m_v)) * relative_velocity / (steps * self.dt)

@@ -5,7 +5,9 @@ at z = 0 and net walls on the four sides. Each vehicle is a free body whose iner
 the P3 body inertia plus the rotor inertias about z (the rotors turn with the body's yaw
 rate; their own spin is handled in :mod:`propulsion`). Each propeller has two site
 actuators, a thrust force and a reaction torque along the rotor axis, so any
-propeller's input can be set or cut on its own.
+propeller's input can be set or cut on its own. A vehicle with a ``net`` gets it drawn as a
+massless cylinder without contacts; each ball of the world is a free sphere, parked out of
+play (see :mod:`ball_bodies`).
 """
 from __future__ import annotations
 
