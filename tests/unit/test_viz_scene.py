@@ -221,3 +221,24 @@ def test_fast_rotation_helpers_match_scipy():
         assert p == pytest.approx(np.array([1, 2, 3]) + r.apply([0.1, 0.2, 0.3]))
         ref = (r * Rotation.from_euler('z', 90, degrees=True)).as_quat()
         assert abs(abs(qc @ ref) - 1.0) < 1e-12
+
+
+def test_layout_file_shows_the_scene_topics_and_plots_existing_status_fields():
+    import json
+    import re
+
+    from fma_sim.viz.scene_builder import STATUS_SCHEMA, TRANSFORMS
+    layout = json.loads((WORLD.parents[1] / 'foxglove' / 'fma_layout.json').read_text())
+    panels = layout['configById']
+    assert set(panels['3D!arena']['topics']) == set(LAYERS) | {TRANSFORMS}
+    fields = set(STATUS_SCHEMA['properties'])
+    plotted = [p['value'] for k, c in panels.items() if k.startswith(('Plot', 'StateTrans'))
+               for p in c['paths']]
+    assert plotted
+    for path in plotted:
+        m = re.match(r'^/viz/cf1/status\.([a-z_]+)', path)
+        assert m and m.group(1) in fields, path
+
+    def leaves(node):
+        return [node] if isinstance(node, str) else leaves(node['first']) + leaves(node['second'])
+    assert sorted(leaves(layout['layout'])) == sorted(panels)
