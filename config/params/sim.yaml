@@ -14,11 +14,13 @@ arena:
     seed: 0
     command_input: radio           # firmware commands from /<v>/radio/cmd ('onboard': /<v>/onboard/cmd)
     # propeller_failures: ['cf1:2']  # lost propellers '<vehicle>:<i>' (1 front, 2 left, 3 rear, 4 right)
+    # balls: world_file config/worlds/catch.yaml + the thrower's throw_* parameters, see
+    # config/params/catch_sim.yaml (give it after this file) and `fma throw --help`
 
 mocap:
   ros__parameters:
     vehicles: [cf1]                # tracked with full pose -> /mocap/<v>/pose
-    # points: [ball1]              # balls -> /mocap/<b>/point (default: none)
+    # points: [ball1]              # balls -> /mocap/<b>/point (default: none; catch_sim.yaml sets it)
     rate_hz: 200.0
     position_noise_std: 1.0e-4     # m   (P4 §2.3: ~0.1 mm)
     attitude_noise_std_deg: 0.1    # deg (P4 §2.3: ~0.1 deg)
