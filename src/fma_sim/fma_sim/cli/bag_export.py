@@ -123,7 +123,7 @@ def plot_vehicle(path: Path, vehicle: str, tables: dict[str, list[Row]]) -> None
         for i, name in enumerate('pqr'):
             ax.plot(t, [r[3 + i] for r in cmd], label=f'{name} [rad/s]')
         ax.legend(loc='upper right', fontsize='small', ncol=4)
-    ax.set_ylabel('command')
+    ax.set_ylabel('command: c [m/s²], p, q, r [rad/s]')
     ax.grid(True)
     ax = axes[4]
     fs = tables.get(f'/{vehicle}/failsafe/state') or []
@@ -134,8 +134,8 @@ def plot_vehicle(path: Path, vehicle: str, tables: dict[str, list[Row]]) -> None
             ax.axvline(r[0], color='red' if r[4] else 'grey', alpha=0.5)
             ax.text(r[0], 0.5, r[2], rotation=90, fontsize=6, va='bottom')
     ax.set_ylim(-0.2, 3.2)
-    ax.set_ylabel('failsafe / events')
-    ax.set_xlabel('log time [s]')
+    ax.set_ylabel('failsafe level\n(0 normal, 1 active, 2 emergency)\nand events', fontsize=8)
+    ax.set_xlabel('log time (sim time for fma bags) [s]')
     ax.grid(True)
     fig.suptitle(f'{vehicle}: position (truth, mocap, estimate), commands, failsafe and events')
     fig.tight_layout()
