@@ -103,7 +103,7 @@ def plan_catch(now: float, p0: ArrayLike, v0: ArrayLike, a0: ArrayLike, flight: 
             pe, ve, ae = sub.end_state()
             res = search_stops(pe, ve, ae, config)
             stats.stop_searched += idx.size
-            stats.stop_primitives += len(res.primitives)
+            stats.stop_primitives += res.tried
             good = np.flatnonzero(res.feasible())
             if good.size:
                 m = int(good[0])                # idx is in cost order

@@ -15,11 +15,13 @@ from fma_planner.core.primitives import InputFeasibility, Primitives, generate
 
 @dataclass(frozen=True)
 class StopResult:
-    """Per catch state: index of the first feasible duration (-1: none) and the batch of
-    every stopping primitive tried, (M * D,) with row ``m * D + d``."""
+    """Per catch state: index of the first feasible duration (-1: none), and per duration the
+    batch of stopping primitives tried with it (only the states still without a stop)."""
 
     choice: NDArray[np.int64]
-    primitives: Primitives
+    batches: tuple[Primitives | None, ...]      # per duration
+    rows: NDArray[np.int64]                     # (M,) row of the chosen one in its batch
+    tried: int                                  # stopping primitives generated and tested
 
     def feasible(self) -> NDArray[np.bool_]:
         return self.choice >= 0
@@ -29,20 +31,36 @@ class StopResult:
         d = int(self.choice[m])
         if d < 0:
             raise ValueError(f'catch state {m} has no feasible stopping primitive')
-        return self.primitives[m * (len(self.primitives) // len(self.choice)) + d]
+        return self.batches[d][int(self.rows[m])]
 
 
 def search_stops(position: NDArray, velocity: NDArray, acceleration: NDArray,
                  config: CatcherConfig) -> StopResult:
-    """Stopping search for M catch states (each (M, 3))."""
-    durations = np.asarray(config.stop_durations, dtype=float)
-    M, D = position.shape[0], durations.size
-    rep = lambda x: np.repeat(np.asarray(x, dtype=float), D, axis=0)     # noqa: E731
+    """Stopping search for M catch states (each (M, 3)): every duration in order, each tried
+    only for the states that have no feasible stop yet."""
+    position, velocity, acceleration = (np.asarray(x, dtype=float)
+                                        for x in (position, velocity, acceleration))
+    M = position.shape[0]
+    choice = np.full(M, -1, dtype=np.int64)
+    rows = np.full(M, -1, dtype=np.int64)
+    batches: list[Primitives | None] = []
+    todo = np.arange(M)
+    tried = 0
     zeros = np.zeros((1, 3))
-    P = generate(rep(position), rep(velocity), rep(acceleration), np.tile(durations, M),
-                 vel=zeros, acc=zeros, gravity=config.gravity)
-    codes = P.input_feasibility(config.f_min, config.f_max, config.w_max, config.min_section)
-    ok = P.box_feasible(config.box_lower, config.box_upper,
-                        where=codes == InputFeasibility.FEASIBLE).reshape(M, D)
-    choice = np.where(ok.any(axis=1), np.argmax(ok, axis=1), -1)
-    return StopResult(choice=choice.astype(np.int64), primitives=P)
+    for d, T in enumerate(config.stop_durations):
+        if todo.size == 0:
+            batches.append(None)
+            continue
+        P = generate(position[todo], velocity[todo], acceleration[todo], float(T), vel=zeros,
+                     acc=zeros, gravity=config.gravity)
+        tried += len(P)
+        codes = P.input_feasibility(config.f_min, config.f_max, config.w_max,
+                                    config.min_section)
+        ok = P.box_feasible(config.box_lower, config.box_upper,
+                            where=codes == InputFeasibility.FEASIBLE)
+        won = np.flatnonzero(ok)
+        choice[todo[won]] = d
+        rows[todo[won]] = won
+        batches.append(P)
+        todo = todo[~ok]
+    return StopResult(choice=choice, batches=tuple(batches), rows=rows, tried=tried)
