@@ -182,3 +182,27 @@ def test_supervisor_ignores_bad_vehicle_estimates():
     assert 'not finite' in sup.set_vehicle(0.0, 0.0, [np.nan, 0, 1], [0, 0, 0], 0.0)
     assert sup.vehicle is None
     assert sup.step(0.0).status == 'waiting'
+
+
+def test_a_late_throw_event_keeps_the_track_that_began_after_the_throw():
+    sup = CatcherSupervisor()
+    _, outs = _fly(sup, (3.5, 0.3, 1.2), (-4.0, -0.3, 5.0), duration=0.5)
+    plan, resets = sup.plan, sup.ball.resets
+    assert plan is not None and sup.mode is Mode.TRACKING
+    sup.on_throw(0.0)                  # the arena's throw event, arriving late
+    assert sup.plan is plan and sup.ball.resets == resets and sup.mode is Mode.TRACKING
+    sup.on_throw(1.0)                  # a new throw after that track began: start over
+    assert sup.plan is None and sup.ball.estimate is None and sup.mode is Mode.WAITING
+
+
+def test_sparse_ball_points_keep_the_estimate():
+    from fma_planner.core.catcher import BallEstimator
+    truth = predict_flight(BallModel(drag=0.018), 0.0, (3.5, 0.3, 1.2), (-4.0, -0.3, 5.0),
+                           -1.0, horizon=1.0, dt=0.001)
+    est = BallEstimator()
+    for t in np.arange(0.0, 0.2, 0.005):
+        est.add(t, truth.state([t])[0][0])
+    for t in np.arange(0.2, 0.5, 0.03):          # a busy receiver: every 6th point
+        est.add(t, truth.state([t])[0][0])
+        assert est.estimate is not None and est.estimate.free_flight
+    assert np.abs(est.estimate.velocity - truth.state([t])[1][0]).max() < 0.05

@@ -229,7 +229,8 @@ class CatcherNode(Node):
             self.get_logger().info(f'{self.ball_name}: new track at {stamp:.3f} s '
                                    f'({self.sup.ball.reset_reason})')
         if problem:
-            self._warn('ball', f'{self.ball_name}: {problem}')
+            kind = ' '.join(problem.split()[:3])             # one throttle per kind
+            self._warn(f'ball {kind}', f'{self.ball_name}: {problem}')
             return
         est = self.sup.ball.estimate
         if est is not None:

@@ -59,7 +59,6 @@ def candidate_paths(result: CycleResult, max_paths: int = 60, samples: int = 12,
     rng = rng or np.random.default_rng(0)
     P = cands.primitives
     ok = result.survivor_mask
-    paths: list[CandidatePath] = []
     chosen = -1
     if result.plan is not None:
         match = np.flatnonzero(np.isclose(P.cost, result.plan.cost, rtol=0, atol=1e-12)
