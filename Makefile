@@ -34,6 +34,7 @@ demo: $(STAMP)  ## take off, hover, fly waypoints, land; record a bag under out/
 bench: $(STAMP)  ## benchmarks (JSON on stdout; bag_throughput takes ~90 s)
 	$(PY) bench/sim_speed.py
 	$(PY) bench/primitives.py
+	$(PY) bench/catcher.py
 	$(PY) bench/mpc.py
 	$(PY) bench/attitude_kf.py
 	$(PY) bench/uwb_ekf.py
