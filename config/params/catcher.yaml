@@ -28,6 +28,7 @@ catcher:
     stop_durations: [2.0, 1.5, 1.0, 0.75, 0.5, 0.25]   # s, tried in this order
     stop_search: lazy              # 'lazy': survivors in cost order (same choice); 'all'
     stop_chunk: 16
+    stop_max_distance: 0.0         # m a stop may travel from the catch point; 0 = no limit (P1)
     box_lower: [-4.5, -4.5, 0.3]   # m, safe box of the centre of mass (arena walls at +-5 m)
     box_upper: [4.5, 4.5, 6.0]
     # ball estimate (window fit + online drag fit)

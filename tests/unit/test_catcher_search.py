@@ -206,3 +206,17 @@ def test_sparse_ball_points_keep_the_estimate():
         est.add(t, truth.state([t])[0][0])
         assert est.estimate is not None and est.estimate.free_flight
     assert np.abs(est.estimate.velocity - truth.state([t])[1][0]).max() < 0.05
+
+
+def test_stop_max_distance_prefers_a_shorter_stop_after_a_hard_catch():
+    p = np.array([[0.0, 0.0, 2.0]])
+    v = np.array([[0.0, 0.0, -2.0]])
+    a = np.array([[0.0, 0.0, 12.0]])                  # 22 m/s^2 of thrust at the catch
+    free = search_stops(p, v, a, CatcherConfig())
+    near = search_stops(p, v, a, CatcherConfig(stop_max_distance=1.0))
+    assert free.choice[0] < near.choice[0]
+    far = free.primitive(0).end_state()[0][0]
+    close = near.primitive(0)
+    t = np.linspace(0, float(close.T[0]), 50)
+    assert np.linalg.norm(far - p[0]) > 1.0
+    assert np.linalg.norm(close.position(t)[0] - p[0], axis=1).max() < 1.05

@@ -210,7 +210,8 @@ def plot(rec: _Recorder, results: list[dict], summary: dict, path: Path) -> None
         ax[0, 0].set(xlabel='distance from the launch point along the throw (m)',
                      ylabel='height (m)', title=f'throw {pick["throw"]} (seed {pick["seed"]}): '
                      f'{pick["outcome"]} after {pick["time_to_outcome"]} s, vehicle flew '
-                     f'{pick["distance_flown"]} m (thesis Fig. 1.9: 2.93 m in 1.63 s)')
+                     f'{pick["distance_flown"]} m\n(thesis Fig. 1.9: 2.93 m in 1.63 s); '
+                     f'vehicle drawn to 2 s after the outcome')
         ax[0, 0].axis('equal')
         ax[0, 0].legend(fontsize=8)
         ax[0, 1].plot(ball[:, 0], ball[:, 1], 'r-', label='ball')

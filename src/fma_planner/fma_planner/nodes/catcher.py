@@ -126,6 +126,9 @@ class CatcherNode(Node):
                                     "'lazy' (cost order) or 'all' survivors"),
                 stop_chunk=declare(self, 'stop_chunk', d.stop_chunk,
                                    'survivors per lazy stopping batch'),
+                stop_max_distance=declare(self, 'stop_max_distance', d.stop_max_distance,
+                                          'farthest a stop may travel from the catch (m); '
+                                          '0 = no limit'),
                 box_lower=_floats(self, 'box_lower', list(d.box_lower),
                                   'safe box lower corner (m)', 3),
                 box_upper=_floats(self, 'box_upper', list(d.box_upper),

@@ -32,6 +32,7 @@ class CatcherConfig:
     # stopping primitives (P1 §9: 6 durations from 2 s down to 0.25 s, first feasible wins)
     stop_durations: tuple[float, ...] = (2.0, 1.5, 1.0, 0.75, 0.5, 0.25)
     stop_search: str = 'lazy'            # 'lazy': in cost order until one stops; 'all'
+    stop_max_distance: float = 0.0       # m from the catch point a stop may travel; 0 = any
     stop_chunk: int = 16                 # catch candidates per lazy stopping batch
     # safe flight space of the centre of mass (box test, P1 §4.2)
     box_lower: tuple[float, float, float] = (-4.5, -4.5, 0.3)
@@ -46,6 +47,9 @@ class CatcherConfig:
                 raise ValueError(f'catcher {name}: must be finite and > 0, got {value}')
         if not (0.0 <= self.f_min < self.f_max):
             raise ValueError(f'catcher f_min: must be in [0, f_max={self.f_max}), got {self.f_min}')
+        if not (math.isfinite(self.stop_max_distance) and self.stop_max_distance >= 0.0):
+            raise ValueError(f'catcher stop_max_distance: must be >= 0, got '
+                             f'{self.stop_max_distance}')
         if not (math.isfinite(self.net_offset) and self.net_offset >= 0.0):
             raise ValueError(f'catcher net_offset: must be >= 0, got {self.net_offset}')
         for name in ('max_catch_times', 'normal_grid', 'thrust_count', 'stop_chunk'):

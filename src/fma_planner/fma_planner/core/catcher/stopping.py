@@ -1,7 +1,12 @@
 """Stopping primitives after a catch (P1 §9): from the catch state to rest (zero velocity and
 acceleration, position free: row "v, a" on every axis), trying each of ``stop_durations`` in
 the given order (longest first by default); the first one that passes the input test and
-the safe-box test is the candidate's stopping primitive."""
+the safe-box test is the candidate's stopping primitive.
+
+From a catch with a large end acceleration a long stop travels far (the "v, a" stop moves
+v0 T/2 + a0 T^2/12: 4 m up for a0 = 12 m/s^2 over 2 s). ``stop_max_distance`` > 0 (the
+project's option, not P1's) also requires the stop's position at T/4, T/2, 3T/4 and T to stay
+that close to the catch point."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -58,6 +63,10 @@ def search_stops(position: NDArray, velocity: NDArray, acceleration: NDArray,
                                     config.min_section)
         ok = P.box_feasible(config.box_lower, config.box_upper,
                             where=codes == InputFeasibility.FEASIBLE)
+        if config.stop_max_distance > 0.0 and ok.any():
+            steps = np.array([0.25, 0.5, 0.75, 1.0]) * float(T)
+            travel = np.linalg.norm(P.position(steps) - position[todo][:, None, :], axis=-1)
+            ok &= travel.max(axis=1) <= config.stop_max_distance
         won = np.flatnonzero(ok)
         choice[todo[won]] = d
         rows[todo[won]] = won
