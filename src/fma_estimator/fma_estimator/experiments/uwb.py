@@ -9,9 +9,11 @@ Parts (``--only`` picks some; all by default):
 * ``outage``: 5 s without ranges in hover: covariance growth, recovery time;
 * ``outliers``: NLOS outliers, rejection rates of the gate (P6 literal, 3-sigma, none);
 * ``nees``: NEES over ``--runs`` runs with the ``first_order`` and the ``none`` reset;
+* ``drag``: P6's aerodynamic drag added to the simulated vehicle (in this loop only), the
+  filter with and without the drag accelerometer model (6.18): hover + 3 fast laps;
 * ``graph``: the 60 s hover again on the real process graph (``config/launch/uwb_hover.yaml``).
 
-The first five run in one process (:mod:`.uwb_loop`, faster than real time) with the
+All but ``graph`` run in one process (:mod:`.uwb_loop`, faster than real time) with the
 parameters of ``config/params/uwb.yaml``. Writes ``uwb.json`` and one PNG per part into
 ``--out``. Run from the repository root.
 """
@@ -24,11 +26,11 @@ from pathlib import Path
 
 import numpy as np
 
-PARTS = ('hover', 'rectangle', 'outage', 'outliers', 'nees', 'graph')
+PARTS = ('hover', 'rectangle', 'outage', 'outliers', 'nees', 'drag', 'graph')
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser('uwb', help='P6: UWB + IMU estimator (hover, rectangle, outage, outliers, NEES)',
+    p = subparsers.add_parser('uwb', help='P6: UWB + IMU estimator (hover, rectangle, outage, outliers, NEES, drag)',
                               description=__doc__.split('\n\n')[0] + ' JSON + PNG; run from the repository root.')
     p.add_argument('--out', default='out/uwb', help='output directory (default: out/uwb)')
     p.add_argument('--only', nargs='+', choices=PARTS, default=None, metavar='PART',
@@ -105,6 +107,11 @@ def run(args: argparse.Namespace) -> int:
                 plots.plot_nees(r, out / 'uwb_nees.png')
                 say(f"  mean NEES first_order {r['first_order']['mean_nees']}, none {r['none']['mean_nees']} "
                     f"(9 expected, 95 % band {r['band_95_of_run_average']})")
+            elif part == 'drag':
+                r = runs.drag(**over)
+                for k in ('with_drag_model', 'without_drag_model'):
+                    say(f"  {k}: rectangle error norm mean {r[k]['rectangle']['norm_mean_mm']} mm, std "
+                        f"{r[k]['rectangle']['norm_std_mm']} mm, yaw error std {r[k]['rectangle']['yaw_error_std_deg']} deg")
             else:
                 from fma_estimator.experiments.uwb_graph import graph_hover
                 r, tr = graph_hover(duration=args.duration, progress=say)

@@ -5,7 +5,8 @@ runs them back to back, faster than real time, for the many and long experiment 
 physics step (800 Hz): the IMU sample goes into the estimator; every 4th step (200 Hz) the
 rotor speeds, one round-robin range exchange and a truth sample; every 16th step (50 Hz) the
 flight manager, flying on the UWB estimate, sends its command over the radio channel. Mocap
-is not used at all: the truth is only logged.
+is not used at all: the truth is only logged. ``air_drag`` adds P6's aerodynamic force to
+the simulated vehicle (the arena has none) to exercise the drag accelerometer model (6.18).
 """
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
+import mujoco
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -46,9 +48,14 @@ class UwbClosedLoop:
 
     def __init__(self, world_file: str | Path, anchors: tuple[Anchor, ...], seed: int = 1,
                  ranging: RangingSettings | None = None,
-                 estimator: EstimatorSettings | None = None) -> None:
+                 estimator: EstimatorSettings | None = None,
+                 air_drag: tuple[float, float] | None = None) -> None:
+        """``air_drag``: ``(kappa_perp, kappa_par)`` (N s^2/(rad m)) of P6's aerodynamic force
+        (6.5)-(6.7), applied to the MuJoCo body in this loop only (the arena models none)."""
         world = load_world(world_file)
         self.sim = ArenaSimulation(world, seed=seed)
+        self.air_drag = air_drag
+        self._body = mujoco.mj_name2id(self.sim.model, mujoco.mjtObj.mjOBJ_BODY, VEHICLE)
         rng = np.random.default_rng(seed + 1000)
         self.ranging = TwoWayRanging(anchors, ranging or RangingSettings(), rng)
         spawn = world.vehicles[0]
@@ -71,6 +78,8 @@ class UwbClosedLoop:
         sim, est = self.sim, self.estimator
         self.k += 1
         k = self.k
+        if self.air_drag is not None:
+            self._apply_drag()
         sim.step(1)
         t = sim.time
         imu = sim.imu(VEHICLE)
@@ -98,6 +107,15 @@ class UwbClosedLoop:
                                          armed=cmd.armed, mocap_lost=cmd.mocap_lost))
         for cmd in self.link.update(t):
             sim.send_command(VEHICLE, cmd)
+
+    def _apply_drag(self) -> None:
+        """``f_a = R K_aero theta_sum R^T v`` (6.5)-(6.7), world frame, on the vehicle body."""
+        truth = self.sim.truth(VEHICLE)
+        R = Rotation.from_quat(truth.quaternion).as_matrix()
+        theta_sum = float(np.abs(self.sim.rotors(VEHICLE).speeds).sum())
+        kp, kz = self.air_drag
+        f_body = np.array([kp, kp, kz]) * theta_sum * (R.T @ truth.velocity)
+        self.sim.data.xfrc_applied[self._body, :3] = R @ f_body
 
     def _log(self, t: float, truth, e) -> None:
         err = self.estimator.error_state(truth.position, truth.velocity, truth.quaternion)

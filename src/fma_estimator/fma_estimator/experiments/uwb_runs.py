@@ -66,10 +66,39 @@ def load_settings(repo: str | Path = '.', **estimator_overrides) -> tuple:
     return anchors, ranging, est
 
 
-def _loop(repo, seed: int, ranging_changes: dict | None = None, **overrides) -> UwbClosedLoop:
+def _loop(repo, seed: int, ranging_changes: dict | None = None, air_drag=None, **overrides) -> UwbClosedLoop:
     anchors, ranging, est = load_settings(repo, **overrides)
     ranging = dataclasses.replace(ranging, **(ranging_changes or {}))
-    return UwbClosedLoop(Path(repo) / WORLD, anchors, seed=seed, ranging=ranging, estimator=est)
+    return UwbClosedLoop(Path(repo) / WORLD, anchors, seed=seed, ranging=ranging, estimator=est,
+                         air_drag=air_drag)
+
+
+def drag(repo='.', hover_s: float = 20.0, laps: int = 3, seed: int = 5, **overrides) -> dict:
+    """P6's drag force added to the simulated vehicle; the filter with P6's kappa (the
+    accelerometer update (6.18) on) against the filter without the drag model (kappa = 0):
+    estimate error and yaw standard deviation in hover, then over ``laps`` fast rectangle laps
+    (with drag, body velocity from the accelerometer + world velocity from the ranges make yaw
+    observable in motion, P6 §6)."""
+    p6 = VehicleParams()
+    out = {'kappa_perp': p6.kappa_perp, 'kappa_par': p6.kappa_par, 'hover_s': hover_s, 'laps': laps}
+    a, b = RECTANGLE['size'][0] / 2, RECTANGLE['size'][1] / 2
+    for name, kappa in (('with_drag_model', (p6.kappa_perp, p6.kappa_par)), ('without_drag_model', (0.0, 0.0))):
+        loop = _loop(repo, seed, air_drag=(p6.kappa_perp, p6.kappa_par), kappa_perp=kappa[0], kappa_par=kappa[1],
+                     **overrides)
+        loop.take_off((-a, -b, RECTANGLE['height']), settle=5.0)
+        t0 = loop.time
+        loop.run_for(hover_s)
+        yaw_hover = math.degrees(loop.estimator.yaw_std())
+        traj = rectangle_trajectory(loop.time + 0.1, laps=laps)
+        loop.fly_trajectory(traj)
+        t1 = traj.start
+        loop.run_for(traj.points[-1].time + 0.5)
+        tr = loop.trace.arrays()
+        out[name] = {'hover': error_stats(tr, t0, t1), 'rectangle': error_stats(tr, t1),
+                     'yaw_std_end_of_hover_deg': round(yaw_hover, 2),
+                     'yaw_std_end_of_rectangle_deg': round(math.degrees(loop.estimator.yaw_std()), 2),
+                     'accel_updates': loop.estimator.counters['accel_updates']}
+    return out
 
 
 def error_stats(trace: dict, t0: float, t1: float = math.inf) -> dict:
