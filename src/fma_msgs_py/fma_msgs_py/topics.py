@@ -24,6 +24,8 @@ Conventions documented here once:
   ``uwb/anchor<id>``, ``range`` (m), ``variance`` (m^2), ``radiation_type`` 2 (radio);
   anchor positions are in the latched ``/uwb/anchors`` (``visualization_msgs/MarkerArray``,
   ``ns`` ``uwb_anchors``, marker ``id`` = anchor id, ``pose.position`` = anchor position).
+  The stamp is the start of the exchange (the tag's M0); ``variance`` is the radio's nominal
+  line-of-sight variance (the estimator may use its own, ``uwb_ekf.range_variance``).
 * ``/fma/events`` and ``/diagnostics`` use ``diagnostic_msgs/DiagnosticArray``:
   one status per event, ``name`` = ``<source>/<kind>``, ``hardware_id`` = body.
 """
