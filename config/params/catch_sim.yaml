@@ -8,6 +8,9 @@ arena:
     throw_seed: -1                 # -1 = next seed of the arena's sequence
     throw_position: [4.0, 0.0, 1.2]   # m, explicit throw
     throw_velocity: [-4.0, 0.0, 4.0]  # m/s, explicit throw
+    throw_launch_distance: [3.0, 4.0] # m, random throw: horizontal distance from the vehicle
+    throw_launch_height: [1.0, 1.6]   # m, random throw: launch height
+    throw_target_radius: 0.7          # m, random throw: aim spread about the hovering net
 
 mocap:
   ros__parameters:

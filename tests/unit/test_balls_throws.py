@@ -136,3 +136,23 @@ def test_bad_scenario_throw_events_are_refused(tmp_path, event, message):
     from fma_msgs_py.config import ConfigError
     with pytest.raises(ConfigError, match=message):
         _scenario(tmp_path, event)
+
+
+@pytest.mark.parametrize('values, message', [
+    ({'throw_ball': 'ball7'}, "throw_ball: unknown ball 'ball7' (the arena has: ball1)"),
+    ({'throw_vehicle': 'cf9'}, "throw_vehicle: unknown vehicle 'cf9' (the arena has: cf1)"),
+    ({'throw_mode': 'lob'}, "throw_mode: 'lob' is not one of random, explicit"),
+    ({'throw_position': [1.0, float('nan'), 1.0]}, 'throw_position: must be 3 finite numbers'),
+    ({'throw_velocity': [1.0, 2.0]}, 'throw_velocity: must be 3 finite numbers'),
+    ({'throw_seed': -5}, 'throw_seed: must be an integer >= -1'),
+    ({'throw_launch_distance': [4.0, 3.0]}, 'throw_launch_distance: must be [min, max]'),
+    ({'throw_launch_height': [0.0, 1.0]}, 'with 0 < min <= max'),
+    ({'throw_target_radius': -0.1}, 'throw_target_radius: must be in [0, 5) m'),
+])
+def test_thrower_settings_are_checked_with_the_parameter_named(values, message):
+    from fma_sim.core.throws import check_thrower_settings
+    with pytest.raises(ValueError) as exc:
+        check_thrower_settings(values, ['ball1'], ['cf1'])
+    assert message in str(exc.value)
+    check_thrower_settings({'throw_ball': '', 'throw_vehicle': 'cf1', 'throw_mode': 'explicit',
+                            'throw_launch_distance': [2.0, 2.0]}, ['ball1'], ['cf1'])

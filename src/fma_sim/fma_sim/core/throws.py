@@ -16,6 +16,7 @@ arriving at the aim point falling at 5.2-7.0 m/s, flights of 1.1-1.5 s to the fl
 """
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -148,3 +149,32 @@ def plan_throw(mode: str, vehicle_position: ArrayLike, drag_per_mass: float, *,
     dist = distribution or ThrowDistribution(arena_size=tuple(arena_size))
     return dist.draw(vehicle_position, np.random.default_rng(seed), drag_per_mass, gravity,
                      seed=seed)
+
+
+def check_thrower_settings(values: dict, balls: list[str], vehicles: list[str]) -> None:
+    """Check the arena's ``throw_*`` parameter values (any subset); raises
+    ``ValueError('<name>: <problem>')`` for the first unusable one."""
+    for name, value in values.items():
+        if name == 'throw_ball' and value and value not in balls:
+            raise ValueError(f'throw_ball: unknown ball {value!r} (the arena has: '
+                             f'{", ".join(balls) or "no balls"})')
+        if name == 'throw_vehicle' and value and value not in vehicles:
+            raise ValueError(f'throw_vehicle: unknown vehicle {value!r} (the arena has: '
+                             f'{", ".join(vehicles)})')
+        if name == 'throw_mode' and value not in THROW_MODES:
+            raise ValueError(f'throw_mode: {value!r} is not one of {", ".join(THROW_MODES)}')
+        if name in ('throw_position', 'throw_velocity'):
+            v = list(value or [])
+            if len(v) != 3 or not all(isinstance(x, (int, float)) and math.isfinite(x)
+                                      for x in v):
+                raise ValueError(f'{name}: must be 3 finite numbers, got {v}')
+        if name == 'throw_seed' and (not isinstance(value, int) or value < -1):
+            raise ValueError(f'throw_seed: must be an integer >= -1, got {value!r}')
+        if name in ('throw_launch_distance', 'throw_launch_height'):
+            v = list(value or [])
+            if (len(v) != 2 or not all(isinstance(x, (int, float)) and math.isfinite(x)
+                                       for x in v) or not 0 < v[0] <= v[1]):
+                raise ValueError(f'{name}: must be [min, max] with 0 < min <= max, got {v}')
+        if name == 'throw_target_radius' and not (isinstance(value, (int, float))
+                                                  and 0 <= value < 5):
+            raise ValueError(f'throw_target_radius: must be in [0, 5) m, got {value!r}')

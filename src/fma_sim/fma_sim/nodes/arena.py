@@ -11,7 +11,6 @@ are ``arena/throw``, ``arena/catch``, ``arena/ball_landed`` events on /fma/event
 from __future__ import annotations
 
 import json
-import math
 import time
 from pathlib import Path
 
@@ -36,10 +35,11 @@ from fma_sim.core.balls import BallPhase
 from fma_sim.core.ball_bodies import BallEvent
 from fma_sim.core.propeller_faults import parse_propeller_failures
 from fma_sim.core.simulation import ArenaSimulation
-from fma_sim.core.throws import THROW_MODES, plan_throw
+from fma_sim.core.throws import ThrowDistribution, check_thrower_settings, plan_throw
 
 _THROW_PARAMS = ('throw_ball', 'throw_vehicle', 'throw_mode', 'throw_position', 'throw_velocity',
-                 'throw_seed')
+                 'throw_seed', 'throw_launch_distance', 'throw_launch_height',
+                 'throw_target_radius')
 
 
 def _every(rate_hz: float, physics_hz: float, name: str) -> int:
@@ -141,6 +141,14 @@ class ArenaNode(Node):
         declare(self, 'throw_velocity', [-4.0, 0.0, 4.0], 'explicit launch velocity (m/s, map)')
         declare(self, 'throw_seed', -1, 'seed of a random throw; -1 = the next of the '
                 'arena seed\'s sequence (the throw event reports the seed used)', minimum=-1)
+        default = ThrowDistribution()
+        declare(self, 'throw_launch_distance', list(default.launch_distance),
+                'random throw: [min, max] horizontal launch distance from the vehicle (m)')
+        declare(self, 'throw_launch_height', list(default.launch_height),
+                'random throw: [min, max] launch height above the floor (m)')
+        declare(self, 'throw_target_radius', default.target_radius,
+                'random throw: horizontal spread of the aim point about the hovering net (m)',
+                minimum=0.0)
         try:
             self._check_throw_settings({n: self.get_parameter(n).value for n in _THROW_PARAMS})
         except ValueError as exc:
@@ -149,22 +157,7 @@ class ArenaNode(Node):
 
     def _check_throw_settings(self, values: dict) -> None:
         """Raises ValueError('<name>: <problem>') for an unusable thrower setting."""
-        for name, value in values.items():
-            if name == 'throw_ball' and value and value not in self.sim.balls.names:
-                raise ValueError(f'throw_ball: unknown ball {value!r} (the arena has: '
-                                 f'{", ".join(self.sim.balls.names) or "no balls"})')
-            if name == 'throw_vehicle' and value and value not in self.sim.vehicle_names:
-                raise ValueError(f'throw_vehicle: unknown vehicle {value!r} (the arena has: '
-                                 f'{", ".join(self.sim.vehicle_names)})')
-            if name == 'throw_mode' and value not in THROW_MODES:
-                raise ValueError(f'throw_mode: {value!r} is not one of {", ".join(THROW_MODES)}')
-            if name in ('throw_position', 'throw_velocity'):
-                v = list(value or [])
-                if len(v) != 3 or not all(isinstance(x, (int, float)) and math.isfinite(x)
-                                          for x in v):
-                    raise ValueError(f'{name}: must be 3 finite numbers, got {v}')
-            if name == 'throw_seed' and (not isinstance(value, int) or value < -1):
-                raise ValueError(f'throw_seed: must be an integer >= -1, got {value!r}')
+        check_thrower_settings(values, self.sim.balls.names, self.sim.vehicle_names)
 
     def _on_throw(self, _request, response):
         """~/throw: launch a ball as the throw_* parameters say; the reply is the throw as
@@ -185,7 +178,11 @@ class ArenaNode(Node):
                                position=list(get['throw_position']),
                                velocity=list(get['throw_velocity']), seed=get['throw_seed'],
                                next_seed=self.throw_seeds, gravity=self.world.gravity,
-                               arena_size=self.world.size)
+                               arena_size=self.world.size, distribution=ThrowDistribution(
+                                   launch_distance=tuple(get['throw_launch_distance']),
+                                   launch_height=tuple(get['throw_launch_height']),
+                                   target_radius=float(get['throw_target_radius']),
+                                   arena_size=tuple(self.world.size)))
         except (ValueError, ConfigError) as exc:
             response.success = False
             response.message = f'throw refused: {exc}'
