@@ -51,7 +51,8 @@ class Rollout:
 
     omega: NDArray[np.float64]            # (B, 3) final body rates
     tilt: NDArray[np.float64]             # (B,) final angle of n from the vertical, rad
-    rate_error: NDArray[np.float64]       # (B,) max ||omega - omega_bar|| / ||omega_bar|| over the last 0.5 s
+    rate_error: NDArray[np.float64]       # (B,) max ||omega - omega_bar|| / ||omega_bar||,
+                                          #      over the last 0.5 s
     tilt_max_end: NDArray[np.float64]     # (B,) max tilt over the last 0.5 s
     height_change: NDArray[np.float64]    # (B,) final height - start height, m
     lowest: NDArray[np.float64]           # (B,) lowest height relative to the start, m
@@ -183,7 +184,9 @@ class SpinUpModel:
 def _batch(value, b: int, shape: tuple[int, ...]) -> NDArray[np.float64]:
     """One value for every candidate, or already one per candidate."""
     a = np.asarray(value, dtype=float)
-    return a.copy() if a.shape == (b, *shape) else np.tile(a.reshape(shape), (b,) + (1,) * len(shape))
+    if a.shape == (b, *shape):
+        return a.copy()
+    return np.tile(a.reshape(shape), (b,) + (1,) * len(shape))
 
 
 def _exp_batch(w: NDArray[np.float64]) -> NDArray[np.float64]:
