@@ -5,7 +5,10 @@ line and a diagnostic."""
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -142,3 +145,25 @@ def test_bad_input_is_rejected_and_the_filter_keeps_running(repo_root, tmp_path)
         finally:
             probe.close()
         assert 'Traceback' not in graph.output()
+
+
+def _run_to_exit(exe: str, *args: str, cwd) -> subprocess.CompletedProcess:
+    lib = Path(sys.executable).parent.parent / 'lib'
+    return subprocess.run([str(lib / exe), '--ros-args', *args], cwd=cwd, capture_output=True,
+                          text=True, timeout=30)
+
+
+def test_bad_uwb_configuration_is_refused_with_the_reason(repo_root, tmp_path):
+    layout = tmp_path / 'anchors.yaml'
+    layout.write_text('anchors:\n  - {id: 0, position: [0, 0, 0]}\n  - {id: 0, position: [1, 0, 0]}\n')
+    cases = [
+        ('fma_sim/uwb', ['-p', f'anchors_file:={layout}'], 'duplicate id 0'),
+        ('fma_sim/uwb', ['-p', "anchor_dropout:=['9:0.5']"], 'unknown anchor id 9'),
+        ('fma_estimator/uwb_ekf', ['-p', 'reset_mode:=sometimes'], 'unknown reset_mode'),
+        ('fma_estimator/uwb_ekf', ['-p', 'gyro_var:=[0.01, 0.01]'], 'gyro_var'),
+        ('fma_planner/controller', ['-p', 'estimate_source:=gps'], "'gps' is not 'mocap' or 'uwb'"),
+    ]
+    for exe, args, text in cases:
+        out = _run_to_exit(exe, *args, cwd=repo_root)
+        assert out.returncode == 2, (exe, args, out.stderr[-500:])
+        assert text in out.stderr and 'Traceback' not in out.stderr, (exe, out.stderr[-500:])
