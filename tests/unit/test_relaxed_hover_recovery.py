@@ -125,3 +125,34 @@ def test_grid_reachability_over_estimates_what_profiles_reach(three, strong):
     assert res['max_yaw_rate'] <= yaw_rate_bound(vehicle, three.design, np.array(60 * 0.02))
     with pytest.raises(ValueError, match='one working propeller'):
         yaw_rate_reachable_grid(vehicle, planner.design((2, 4)), start.omega, 1.0)
+
+
+def test_rollout_agrees_with_a_tight_rk45_solution(three):
+    """The batched semi-implicit step against scipy's RK45 on the same equations, through a
+    tumble (|omega| above 100 rad/s on the way): the numbers the entry study rests on."""
+    from scipy.integrate import solve_ivp
+    v = three.vehicle
+    prof = np.array([3.0] * 6 + [10.0] * 8 + [0.2] * 4)          # 50 ms steps, 0.9 s
+    kf, kt, ip, spin, tau = (v.thrust_coefficient, v.torque_coefficient, v.rotor_inertia,
+                             v.spins[0], three.tau_m)
+
+    def rhs(t, x):
+        om, speed = x[:3], x[3]
+        command = spin * np.sqrt(prof[min(int(t / 0.05), len(prof) - 1)] / kf) - om[2]
+        speed_rate = (command - speed) / tau
+        s = speed + om[2]
+        f = spin * kf * s * abs(s)
+        torque = np.cross(v.positions[0], [0.0, 0.0, 1.0]) * f
+        torque[2] += -kt * s * abs(s) - ip * speed_rate
+        torque -= np.linalg.norm(om) * (v.drag @ om)
+        h = v.inertia @ om
+        h[2] += ip * s
+        torque -= np.cross(om, h)
+        return np.concatenate([v.inertia_inv @ torque, [speed_rate]])
+
+    x0 = np.array([0.0, 0.0, 0.0, spin * np.sqrt(1.226 / kf)])
+    ref = solve_ivp(rhs, (0.0, 0.9), x0, max_step=1e-3, rtol=1e-9, atol=1e-9).y[:3, -1]
+    res = three.rollout(prof[None, :, None], 0.05, lqr_time=0.0,
+                        start=EntryState(forces=np.array([1.226])), dt=1.25e-3)
+    assert np.linalg.norm(ref) > 60.0
+    np.testing.assert_allclose(res.omega[0], ref, atol=1.0)
