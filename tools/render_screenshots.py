@@ -7,10 +7,11 @@ each frame titled with its sim time and the failsafe state. Writes ``docs/images
 
 * ``propeller_failure.png``: P3, propeller 4 cut in hover, the relaxed hover takes over;
 * ``blind_hover.png``: P4, mocap lost at 2 m/s, emergency hover, descent, motors off;
-* ``catch.png``: a ball caught in the net, if the catch experiment machinery exists
-  (``--only catch``; skipped with a message otherwise).
+* ``catch.png``: P1 §9, a ball caught in the net, posed from a recorded catch flight
+  (``--catch-bag DIR``: the live graph of ``config/launch/catch.yaml`` recorded with a throw).
 
 Usage: MUJOCO_GL=egl python tools/render_screenshots.py [--out docs/images] [--only NAME ...]
+       [--catch-bag DIR]
 """
 from __future__ import annotations
 
@@ -51,8 +52,10 @@ def recording_class(base):
 
 
 def render_strip(sim, picks: list[tuple[float, str]], path: Path, title: str,
-                 distance: float = 1.6, size: tuple[int, int] = (480, 400)) -> None:
-    """One frame per (sim time, caption) from the recorded snapshots, side by side."""
+                 distance: float = 1.6, size: tuple[int, int] = (480, 400),
+                 follow: tuple[str, ...] = (VEHICLE,)) -> None:
+    """One frame per (sim time, caption) from the recorded snapshots, side by side; the
+    camera looks at the mean position of the ``follow`` bodies."""
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
@@ -60,6 +63,7 @@ def render_strip(sim, picks: list[tuple[float, str]], path: Path, title: str,
     model, data = sim.model, mujoco.MjData(sim.model)
     renderer = mujoco.Renderer(model, height=size[1], width=size[0])
     body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, VEHICLE)
+    followed = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, b) for b in follow]
     props = {i: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f'{VEHICLE}_prop{i}')
              for i in range(1, 5)}
     original = model.geom_rgba.copy()
@@ -75,7 +79,7 @@ def render_strip(sim, picks: list[tuple[float, str]], path: Path, title: str,
             model.geom_rgba[props[i]] = LOST
         cam = mujoco.MjvCamera()
         cam.type = mujoco.mjtCamera.mjCAMERA_FREE
-        cam.lookat[:] = data.xpos[body]
+        cam.lookat[:] = np.mean([data.xpos[b] for b in followed], axis=0)
         cam.distance, cam.azimuth, cam.elevation = distance, 135.0, -22.0
         renderer.update_scene(data, camera=cam)
         ax.imshow(renderer.render())
@@ -133,28 +137,66 @@ def blind_hover(out: Path) -> None:
                  distance=2.0)
 
 
-def catch(out: Path) -> None:
-    try:
-        from fma_planner.experiments import catch as catch_experiment  # noqa: F401
-    except ImportError:
-        print('catch: no catch experiment machinery yet (fma_planner.experiments.catch); skipped',
+def catch(out: Path, bag: Path | None) -> None:
+    """Frames around the first catch of a recorded catch flight, posed from the bag's truth."""
+    if bag is None:
+        print('catch: skipped (give --catch-bag DIR: a bag of config/launch/catch.yaml with '
+              'a catch, e.g. fma launch config/launch/catch_viz.yaml --record DIR + fma throw)',
               file=sys.stderr)
         return
-    print('catch: experiment found but its screenshot hook is not written yet; skipped',
-          file=sys.stderr)
+    from types import SimpleNamespace
+
+    from fma_msgs_py.config import load_world
+    from fma_msgs_py.conversions import msg_to_events, odometry_to_state
+    from fma_sim.bag.reader import read_messages
+    from fma_sim.core.simulation import ArenaSimulation
+
+    world = load_world(ROOT / 'config/worlds/catch.yaml')
+    ball = world.balls[0].name
+    sim = ArenaSimulation(world, seed=0)
+    topics = [f'/{VEHICLE}/truth/odom', f'/{ball}/truth/odom', '/fma/events']
+    data = read_messages(bag, topics)
+    catches = [e for _, m in data['/fma/events'] for e in msg_to_events(m) if e.kind == 'catch']
+    if not catches:
+        raise SystemExit(f'catch: no catch event in {bag}')
+    t_catch = catches[0].stamp
+    states = {t: [odometry_to_state(m) for _, m in data[t]] for t in topics[:2]}
+    stamps = {t: np.array([s.stamp for s in v]) for t, v in states.items()}
+    joint = sim.model.body_jntadr[mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_BODY, ball)]
+    adr = sim.model.jnt_qposadr[joint]
+    snapshots, picks = [], []
+    for dt, caption in ((-0.6, 'ball in flight, catcher on its way'), (-0.25, 'closing in'),
+                        (-0.02, 'ball entering the net'),
+                        (0.4, f'caught at {catches[0].values.get("relative_speed", "?")} m/s relative')):
+        t = t_catch + dt
+        pick = {k: v[int(np.clip(np.searchsorted(stamps[k], t), 0, len(v) - 1))]
+                for k, v in states.items()}
+        v, b = pick[topics[0]], pick[topics[1]]
+        sim.set_state(VEHICLE, v.position, v.quaternion)
+        sim.data.qpos[adr:adr + 3] = b.position
+        snapshots.append((t, sim.data.qpos.copy(), []))
+        picks.append((t, caption))
+    render_strip(SimpleNamespace(model=sim.model, snapshots=snapshots), picks, out / 'catch.png',
+                 f'Catch (P1 section 9): {VEHICLE} catches {ball} in its net (recorded flight, '
+                 f'every node a process)', distance=3.2, follow=(VEHICLE, ball))
 
 
 SHOTS = {'propeller_failure': propeller_failure, 'blind_hover': blind_hover, 'catch': catch}
+NEEDS_BAG = {'catch'}
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     ap.add_argument('--out', type=Path, default=ROOT / 'docs' / 'images', help='output directory')
     ap.add_argument('--only', nargs='+', choices=sorted(SHOTS), help='render only these')
+    ap.add_argument('--catch-bag', type=Path, help='bag of a catch flight for catch.png')
     args = ap.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     for name in args.only or SHOTS:
-        SHOTS[name](args.out)
+        if name in NEEDS_BAG:
+            SHOTS[name](args.out, args.catch_bag)
+        else:
+            SHOTS[name](args.out)
     return 0
 
 

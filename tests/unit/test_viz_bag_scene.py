@@ -69,3 +69,11 @@ def test_refuses_an_existing_file_and_a_world_without_the_bags_vehicle(tmp_path)
     cli = subprocess.run([sys.executable, '-m', 'fma_sim.cli.main', 'bag', 'scene', str(BAG),
                           '-o', str(out)], capture_output=True, text=True, cwd=ROOT)
     assert cli.returncode == 2 and 'exists' in cli.stderr
+
+
+def test_ball_estimates_do_not_make_a_ball_a_vehicle():
+    from fma_sim.cli.bag_scene import _bodies
+    kinds = {'/ball1/estimate/odom': ('estimate', 'ball1'), '/ball1/truth/odom': ('truth', 'ball1'),
+             '/cf1/rotors': ('rotors', 'cf1'), '/cf1/truth/odom': ('truth', 'cf1'),
+             '/mocap/ball1/point': ('mocap_point', 'ball1')}
+    assert _bodies(kinds, ['cf1'], ['ball1']) == (['cf1'], ['ball1'])

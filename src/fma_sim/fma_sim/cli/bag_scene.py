@@ -32,13 +32,15 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument('--quiet', action='store_true', help='no progress on stderr')
 
 
-def _bodies(topic_kinds: dict[str, tuple[str, str]], world_vehicles: list[str]
-            ) -> tuple[list[str], list[str]]:
-    """Vehicles (bodies with vehicle-only topics or in the world) and balls (the others)."""
-    vehicle_kinds = {'rotors', 'mocap_pose', 'estimate', 'failsafe', 'trajectory', 'reference'}
+def _bodies(topic_kinds: dict[str, tuple[str, str]], world_vehicles: list[str],
+            world_balls: list[str]) -> tuple[list[str], list[str]]:
+    """Vehicles (bodies with vehicle-only topics or in the world) and balls (the others).
+
+    ``/<b>/estimate/odom`` is a vehicle's or a ball's estimate (one pattern): not a clue."""
+    vehicle_kinds = {'rotors', 'mocap_pose', 'failsafe', 'trajectory', 'reference'}
     named = {name for kind, name in topic_kinds.values() if name}
-    vehicles = sorted({n for kind, n in topic_kinds.values() if kind in vehicle_kinds}
-                      | (named & set(world_vehicles)))
+    vehicles = sorted(({n for kind, n in topic_kinds.values() if kind in vehicle_kinds}
+                       | (named & set(world_vehicles))) - set(world_balls))
     balls = sorted({n for kind, n in topic_kinds.values()
                     if kind in ('truth', 'mocap_point', 'ball_prediction')} - set(vehicles))
     return vehicles, balls
@@ -62,7 +64,8 @@ def write_scene(bag: Path, output: Path, world_file: Path, rate_hz: float, *,
     except (ConfigError, BagError) as exc:
         raise CliError(str(exc)) from None
     kinds = {t: k for t, ti in info.topics.items() if (k := classify(t, ti.msgtype)) is not None}
-    vehicles, balls = _bodies(kinds, world.vehicle_names)
+    vehicles, balls = _bodies(kinds, world.vehicle_names,
+                              [b.name for b in getattr(world, 'balls', ())])
     unknown = [v for v in vehicles if v not in world.vehicle_names]
     if unknown:
         raise CliError(f'vehicle(s) {", ".join(unknown)} of the bag are not in {world_file} '
