@@ -164,3 +164,36 @@ def test_interception_target_round_trip_keeps_free_components() -> None:
     msg.points = []
     with pytest.raises(MessageError, match='exactly one point'):
         msg_to_target(msg)
+
+
+def test_warning_throttle_logs_once_per_period_and_rearms_on_clock_jump_back() -> None:
+    from fma_msgs_py.node_process import WarningThrottle
+
+    class Clock:                      # a node's clock and logger, just enough for the throttle
+        t = 0.0
+
+        def now(self):
+            return type('T', (), {'nanoseconds': int(self.t * 1e9)})()
+
+    class Node:
+        def __init__(self) -> None:
+            self.clock, self.lines = Clock(), []
+
+        def get_clock(self):
+            return self.clock
+
+        def get_logger(self):
+            return type('L', (), {'warning': lambda _, text: self.lines.append(text)})()
+
+    node = Node()
+    throttle = WarningThrottle(node, period=2.0)
+    assert throttle.warn('nan', 'a') and not throttle.warn('nan', 'b')
+    assert throttle.warn('stale', 'c')            # keys are independent
+    node.clock.t = 1.9
+    assert not throttle.warn('nan', 'd')
+    node.clock.t = 2.0
+    assert throttle.warn('nan', 'e')
+    node.clock.t = 0.5                            # sim restarted: the clock went back
+    assert throttle.warn('nan', 'f')
+    assert not throttle.warn('nan', 'g', period=10.0)
+    assert node.lines == ['a', 'c', 'e', 'f']

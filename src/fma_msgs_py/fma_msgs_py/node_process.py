@@ -117,3 +117,26 @@ def string_list(node: Any, name: str, default: list[str], description: str) -> l
     except Exception as exc:
         raise ParameterError(f'parameter {node.get_name()}.{name}: {exc}') from None
     return [v for v in value if v]
+
+
+class WarningThrottle:
+    """Log a warning at most once per ``period`` per key, on the node's (sim) clock.
+
+    Bad input arrives at sensor rates; one line per kind of problem every couple of seconds
+    names it without flooding the log. A clock that jumps back (replay, sim restart) re-arms
+    the key. :meth:`warn` returns True when the line was logged.
+    """
+
+    def __init__(self, node: Any, period: float = 2.0) -> None:
+        self._node = node
+        self._period = period
+        self._last: dict[str, float] = {}
+
+    def warn(self, key: str, text: str, period: float | None = None) -> bool:
+        now = self._node.get_clock().now().nanoseconds * 1e-9
+        last = self._last.get(key)
+        if last is not None and 0.0 <= now - last < (self._period if period is None else period):
+            return False
+        self._last[key] = now
+        self._node.get_logger().warning(text)
+        return True

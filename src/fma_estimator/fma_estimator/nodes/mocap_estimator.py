@@ -16,7 +16,7 @@ from rclpy.node import Node
 from fma_estimator.core.mocap_filter import MocapFilter, MocapFilterParams, PoseVerdict
 from fma_msgs_py import topics
 from fma_msgs_py.conversions import MessageError, pose_to_arrays, state_to_odometry, time_msg
-from fma_msgs_py.node_process import ParameterError, declare, run_node
+from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.records import BodyState
 
 _OK, _WARN, _ERROR = 0, 1, 2
@@ -75,7 +75,7 @@ class MocapEstimatorNode(Node):
         self._window_count, self._window_start = 0, self._now()
         self._rate_hz = 0.0
         self._last_diag = -math.inf
-        self._last_warn: dict[str, float] = {}
+        self._warnings = WarningThrottle(self)
         self.create_timer(0.01, self._check_timeout)
         self.get_logger().info(f'filtering {pose_topic} -> {odom_topic}')
 
@@ -83,10 +83,7 @@ class MocapEstimatorNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _warn(self, key: str, text: str, period: float = 2.0) -> None:
-        now = self._now()
-        if now - self._last_warn.get(key, -math.inf) >= period or now < self._last_warn[key]:
-            self._last_warn[key] = now
-            self.get_logger().warning(text)
+        self._warnings.warn(key, text, period)
 
     def _on_pose(self, msg: PoseStamped) -> None:
         try:

@@ -24,7 +24,7 @@ from visualization_msgs.msg import MarkerArray
 from fma_estimator.core.uwb import EstimatorSettings, UwbEstimator, VehicleParams
 from fma_msgs_py import topics
 from fma_msgs_py.conversions import seconds, state_to_odometry, time_msg
-from fma_msgs_py.node_process import ParameterError, declare, run_node
+from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.records import BodyState
 
 ANCHOR_PREFIX = 'uwb/anchor'
@@ -117,7 +117,7 @@ class UwbEkfNode(Node):
         topics.create_subscription(self, topics.UWB_ANCHORS, self._on_anchors)
         self._n_imu = 0
         self._last_diag = -math.inf
-        self._last_warn: dict[str, float] = {}
+        self._warnings = WarningThrottle(self)
         self._problem = ''
         self._weak_yaw = False
         self.get_logger().info(f'uwb_ekf for {v}: reset {s.reset_mode}, range variance '
@@ -160,14 +160,10 @@ class UwbEkfNode(Node):
     def _report(self, key: str, problem: str | None) -> None:
         if not problem:
             return
-        now = self.get_clock().now().nanoseconds * 1e-9
         self._problem = problem
         key = f'{key}:{re.sub(r"[-+0-9.e]+|nan|inf", "#", problem)[:48]}'   # throttle per kind of problem
-        last = self._last_warn.get(key)
-        if last is None or now - last >= 1.0 or now < last:
-            self._last_warn[key] = now
-            self.get_logger().warning(problem)
-            self._publish_diagnostics(now)
+        if self._warnings.warn(key, problem, 1.0):
+            self._publish_diagnostics(self.get_clock().now().nanoseconds * 1e-9)
 
     # --- output ---------------------------------------------------------------------------
     def _publish(self) -> None:

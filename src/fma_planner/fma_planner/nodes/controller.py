@@ -23,7 +23,7 @@ from fma_msgs_py import topics
 from fma_msgs_py.conversions import (MessageError, command_to_joy, event_to_msg,
                                      msg_to_trajectory, odometry_to_state, setpoint_to_arrays,
                                      state_to_odometry, time_msg)
-from fma_msgs_py.node_process import ParameterError, declare, run_node
+from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.quaternion import yaw_quaternion_xyzw
 from fma_msgs_py.records import ArenaEvent, BodyState, RadioCommand
 from fma_planner.core.flight_manager import Command, FlightManager, FlightParams, Mode
@@ -114,7 +114,7 @@ class ControllerNode(Node):
         topics.create_subscription(self, topics.TRAJECTORY, self._on_trajectory, vehicle=v)
         self.create_service(Trigger, '~/land', self._on_land)
         self.create_service(SetBool, '~/arm', self._on_arm)
-        self._last_warn: dict[str, float] = {}
+        self._warnings = WarningThrottle(self)
         self._last_diag = -math.inf
         self._last_cmd: Command | None = None
         self._reported_lost = False
@@ -127,11 +127,7 @@ class ControllerNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _warn(self, key: str, text: str, period: float = 2.0) -> None:
-        now = self._now()
-        last = self._last_warn.get(key)
-        if last is None or now - last >= period or now < last:
-            self._last_warn[key] = now
-            self.get_logger().warning(text)
+        self._warnings.warn(key, text, period)
 
     # --- inputs ---------------------------------------------------------------------------
     def _on_estimate(self, msg: Odometry) -> None:

@@ -22,7 +22,7 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 from fma_msgs_py import topics
 from fma_msgs_py.conversions import (MessageError, msg_to_target, odometry_to_state, time_msg,
                                      trajectory_to_msg)
-from fma_msgs_py.node_process import ParameterError, declare, run_node
+from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.quaternion import yaw_from_quaternion_xyzw
 from fma_msgs_py.records import BodyState
 from fma_planner.core.interception_mpc import InterceptionLimits, make_backend
@@ -80,7 +80,7 @@ class MpcNode(Node):
         self.state_time = -math.inf
         self.counts: Counter[str] = Counter()
         self.max_solve = 0.0
-        self._last_warn: dict[str, float] = {}
+        self._warnings = WarningThrottle(self)
         self._last_diag = -math.inf
         v = self.vehicle
         self.traj_pub = topics.create_publisher(self, topics.TRAJECTORY, vehicle=v)
@@ -100,11 +100,7 @@ class MpcNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _warn(self, key: str, text: str, period: float = 2.0) -> None:
-        now = self._now()
-        last = self._last_warn.get(key)
-        if last is None or now - last >= period or now < last:
-            self._last_warn[key] = now
-            self.get_logger().warning(text)
+        self._warnings.warn(key, text, period)
 
     def _on_estimate(self, msg: Odometry) -> None:
         try:
