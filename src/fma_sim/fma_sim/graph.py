@@ -17,15 +17,26 @@ import subprocess
 import sys
 import tempfile
 import time
+from importlib.metadata import entry_points
 from pathlib import Path
 
 import yaml
 
-NODES = {
-    'arena': 'fma_sim', 'mocap': 'fma_sim', 'radio': 'fma_sim',
-    'mocap_estimator': 'fma_estimator', 'controller': 'fma_planner', 'mission': 'fma_planner',
-    'blind_hover_watchdog': 'fma_failsafe',
-}
+FMA_PACKAGES = ('fma_sim', 'fma_estimator', 'fma_planner', 'fma_failsafe')
+
+
+def _installed_nodes() -> dict[str, str]:
+    """Every node executable of the fma packages -> its package, from the installed entry points
+    (``<pkg>.nodes.<name>:main``), so a new node is runnable here as soon as it is installed."""
+    nodes = {}
+    for ep in entry_points(group='console_scripts'):
+        package, _, rest = ep.value.partition('.')
+        if package in FMA_PACKAGES and rest.startswith('nodes.'):
+            nodes[ep.name] = package
+    return dict(sorted(nodes.items()))
+
+
+NODES = _installed_nodes()
 
 
 class NodeGraph:
