@@ -38,6 +38,7 @@ class Received:
     log_time_ns: int
     message: dict[str, Any]
     size: int
+    received_at: float = 0.0        # time.monotonic() when the frame arrived
 
 
 class FoxgloveClient:
@@ -130,4 +131,5 @@ class FoxgloveClient:
             payload = frame[13:]
             body = (decode(chan.encoding, chan.schema_name, chan.schema, payload)
                     if decode_payload else {})
-            yield Received(chan.topic, chan.schema_name, log_time, body, len(payload))
+            yield Received(chan.topic, chan.schema_name, log_time, body, len(payload),
+                           time.monotonic())
