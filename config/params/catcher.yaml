@@ -20,7 +20,7 @@ catcher:
     max_catch_times: 20
     min_time_step: 0.02            # s, = the controller period
     min_catch_time: 0.06           # s; a plan closer to its catch than this is flown to the end
-    min_catch_height: 0.4          # m, lowest ball height of a catch
+    min_catch_height: 0.6          # m, lowest ball height of a catch (node default 0.4)
     normal_grid: 7                 # 7 x 7 = 49 end normals around -v_ball
     normal_spread_deg: 30.0        # deg, half-width of the normal grid
     max_end_tilt_deg: 60.0         # deg from vertical (the controller's max_tilt_deg in catch.yaml)
@@ -28,8 +28,8 @@ catcher:
     stop_durations: [2.0, 1.5, 1.0, 0.75, 0.5, 0.25]   # s, tried in this order
     stop_search: lazy              # 'lazy': survivors in cost order (same choice); 'all'
     stop_chunk: 16
-    stop_max_distance: 0.0         # m a stop may travel from the catch point; 0 = no limit (P1)
-    box_lower: [-4.5, -4.5, 0.3]   # m, safe box of the centre of mass (arena walls at +-5 m)
+    stop_max_distance: 1.0         # m a stop may travel from the catch point (node default 0 = no limit, as P1)
+    box_lower: [-4.5, -4.5, 0.5]   # m, safe box of the centre of mass (arena walls at +-5 m; node default z 0.3)
     box_upper: [4.5, 4.5, 6.0]
     # ball estimate (window fit + online drag fit)
     ball_window: 0.1               # s

@@ -4,7 +4,7 @@ and catcher as separate processes (config/launch/catch.yaml).
 1. A default throw (seeded) is caught: the arena reports `catch` by cf1, the catcher planned
    at 50 Hz with per-cycle status (candidates, survivors, compute time, catch time).
 2. A ball thrown away from the vehicle: `no_feasible_catch` (status and event), no trajectory
-   is sent, the vehicle holds its hover.
+   is sent, the vehicle holds its hover (within 0.1 m horizontally).
 3. NaN and stale ball points are refused with a logged reason; the node keeps running.
 """
 from __future__ import annotations
@@ -67,7 +67,8 @@ def test_catcher_catches_a_default_throw_and_refuses_bad_input(repo_root):
                       for m in probe.messages(status)]
             planned = [c for c in cycles if c['_'] == 'planned']
             assert len(planned) >= 10, {c['_'] for c in cycles}
-            assert all(int(c['candidates']) == 9800 for c in planned)
+            assert int(planned[0]['candidates']) == 20 * 49 * 10        # early: 20 times
+            assert all(int(c['candidates']) % 490 == 0 for c in planned)   # later: fewer
             assert all(0 < int(c['survivors']) <= int(c['evaluated']) for c in planned)
             assert all(0.0 < float(c['catch_time']) < 2.0 for c in planned)
             assert np.median([float(c['compute_ms']) for c in planned]) < 20.0
@@ -91,14 +92,22 @@ def test_catcher_catches_a_default_throw_and_refuses_bad_input(repo_root):
             flight = [xyz(m.pose.pose.position) for m in probe.messages(truth)
                       if seconds(m.header.stamp) > thrown_at]
             assert len(flight) > 100
-            assert max(np.linalg.norm(p - HOME) for p in flight) < 0.1   # held its hover
+            # held its hover (no chase: a plan would move it by metres). The caught ball of
+            # throw 1 leaves the net (0.3 N less on the 0.5 kg vehicle, off-centre), which
+            # lifts and tips it a little until the controller's integral catches up.
+            start = flight[0]
+            assert max(np.linalg.norm(p[:2] - start[:2]) for p in flight) < 0.1
+            assert max(abs(p[2] - start[2]) for p in flight) < 0.25
 
             # 3. NaN and stale ball points: refused, logged, the node keeps cycling
             pub = probe.publisher(topics.MOCAP_POINT, body='ball1')
-            now = seconds(probe.messages(truth)[-1].header.stamp)
-            pub.publish(point_stamped(now, [float('nan'), 0.0, 1.0]))
-            time.sleep(2.5)                                   # the warning throttle is 2 s
-            pub.publish(point_stamped(now - 5.0, [0.0, 0.0, 1.0]))
+            probe.wait_for(lambda: pub.get_subscription_count() >= 1, 10,
+                           'the catcher subscribing to the probe')
+            for _ in range(5):                                # best effort: send a few
+                now = seconds(probe.messages(truth)[-1].header.stamp)
+                pub.publish(point_stamped(now, [float('nan'), 0.0, 1.0]))
+                pub.publish(point_stamped(now - 5.0, [0.0, 0.0, 1.0]))
+                time.sleep(0.05)
             n = len(probe.messages(status))
             probe.wait_for(lambda: 'ball point is not finite' in graph.output()
                            and 'ball point is stale' in graph.output(), 10, 'the warnings')

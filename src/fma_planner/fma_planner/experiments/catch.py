@@ -93,6 +93,15 @@ def _net_ball_distance(vehicle: list[tuple], ball: list[tuple], offset: float = 
     return best
 
 
+def _excursion(vehicle: list[tuple], t_catch: float, after: float = 3.0) -> float | None:
+    """Farthest the vehicle gets from where it caught within ``after`` s (the stop)."""
+    rows = _window(vehicle, t_catch, t_catch + after)
+    if not rows:
+        return None
+    p = np.array([r[1] for r in rows])
+    return round(float(np.linalg.norm(p - p[0], axis=1).max()), 3)
+
+
 def _throw_summary(rec: _Recorder, i: int, thrown: dict, event, t_end: float) -> dict:
     t0 = thrown['time']
     window = [s for _, s in _window(rec.status, t0, t_end)]
@@ -109,6 +118,7 @@ def _throw_summary(rec: _Recorder, i: int, thrown: dict, event, t_end: float) ->
         'distance_flown': round(float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum()), 3)
         if len(path) > 1 else 0.0,
         'closest_net_ball': round(_net_ball_distance(veh, _window(rec.ball, t0, t_end)), 4),
+        'stop_excursion': _excursion(rec.vehicle, t_end) if caught else None,
         'cycles': len(cycles),
         'cycle_outcomes': {k: sum(s['_'] == k for s in window) for k in
                            sorted({s['_'] for s in window})},
@@ -124,16 +134,33 @@ def _throw_summary(rec: _Recorder, i: int, thrown: dict, event, t_end: float) ->
     return out
 
 
+def _launch_with(launch: str, catcher_params: dict, output: Path) -> str:
+    """A copy of the launch file (absolute paths) with extra catcher parameters last."""
+    import yaml
+    src = (Path.cwd() / launch).resolve()
+    spec = yaml.safe_load(src.read_text())
+    spec['params'] = [str((src.parent / p).resolve()) for p in spec.get('params', [])]
+    extra = output / 'catcher_overrides.yaml'
+    extra.write_text(yaml.safe_dump({'catcher': {'ros__parameters': catcher_params}}))
+    spec['params'].append(str(extra.resolve()))
+    out = output / 'launch.yaml'
+    out.write_text(yaml.safe_dump(spec, sort_keys=False))
+    return str(out.resolve())
+
+
 def run_experiment(throws: int, seed: int, output: Path, launch: str, home=HOME,
                    throw_timeout: float = 6.0, settle_timeout: float = 30.0,
-                   progress=print) -> dict:
+                   catcher_params: dict | None = None, progress=print) -> dict:
     from fma_sim.cli.param_client import GraphClient
     from fma_sim.cli.throw import request_throw, throw_settings
     from fma_sim.graph import NodeGraph
 
     home = np.asarray(home, dtype=float)
     output.mkdir(parents=True, exist_ok=True)
+    if catcher_params:
+        launch = _launch_with(launch, catcher_params, output)
     results: list[dict] = []
+    outcomes: list[tuple] = []
     wall0 = time.monotonic()
     with NodeGraph.from_launch_file(launch, NODES, workdir=Path.cwd()) as graph, \
             GraphClient('fma_experiment_catch', service_timeout=20.0) as client:
@@ -159,16 +186,20 @@ def run_experiment(throws: int, seed: int, output: Path, launch: str, home=HOME,
             client.spin_for(0.2)
             row = _throw_summary(rec, i + 1, thrown, event, t_end)
             results.append(row)
+            outcomes.append((i + 1, thrown, event, t_end))
             rate = sum(r['caught'] for r in results) / len(results)
             progress(f'throw {i + 1}/{throws} seed {row["seed"]}: {row["outcome"]:<11} '
                      f't={row["time_to_outcome"]} s  flown {row["distance_flown"]:.2f} m  '
                      f'closest {row["closest_net_ball"]:.3f} m  cycles {row["cycles"]} '
                      f'(median {row.get("compute_ms_median", float("nan")):.2f} ms)  '
                      f'caught so far {100 * rate:.0f} %')
+            client.spin_for(3.0)                   # the last stop, for its excursion
         sim_time = client.now() - sim0
         launch_log = graph.output()
+    results = [_throw_summary(rec, *o) for o in outcomes]
     caught = sum(r['caught'] for r in results)
     cycles_ms = [float(s['compute_ms']) for _, s in rec.status if 'compute_ms' in s]
+    ex = [r['stop_excursion'] for r in results if r['stop_excursion'] is not None]
     summary = {
         'throws': throws, 'seed': seed, 'caught': caught,
         'catch_rate': caught / throws if throws else float('nan'),
@@ -176,8 +207,11 @@ def run_experiment(throws: int, seed: int, output: Path, launch: str, home=HOME,
         'planning_cycles': len(cycles_ms),
         'compute_ms_median': float(np.median(cycles_ms)) if cycles_ms else None,
         'compute_ms_p99': float(np.percentile(cycles_ms, 99)) if cycles_ms else None,
+        'stop_excursion_m': {k: round(float(f(ex)), 3) for k, f in
+                             (('median', np.median), ('max', np.max))} if ex else None,
         'wall_time_s': round(time.monotonic() - wall0, 1), 'sim_time_s': round(sim_time, 1),
         'throw_distribution': 'fma_sim.core.throws.ThrowDistribution() defaults',
+        'catcher_params': catcher_params or {},
         'per_throw': results,
     }
     (output / 'catch.json').write_text(json.dumps(summary, indent=1))
@@ -229,7 +263,10 @@ def plot(rec: _Recorder, results: list[dict], summary: dict, path: Path) -> None
         ax[1, 0].legend(fontsize=8)
     ms = [float(s['compute_ms']) for _, s in rec.status if 'compute_ms' in s]
     if ms:
-        ax[1, 1].hist(ms, bins=40, color='grey')
+        top = max(50.0, float(np.percentile(ms, 99.5)))
+        above = sum(m > top for m in ms)
+        ax[1, 1].hist(np.minimum(ms, top), bins=50, range=(0.0, top), color='grey',
+                      label=f'{len(ms)} cycles ({above} above {top:.0f} ms in the last bin)')
     ax[1, 1].axvline(BUDGET_MS, color='r', ls='--', label='50 Hz budget 20 ms')
     ax[1, 1].axvline(THESIS_CYCLE_MS, color='g', ls='--', label='thesis: 3.05 ms (2 812 cand.)')
     ax[1, 1].set(xlabel='compute time per planning cycle (ms)', ylabel='cycles',
@@ -253,6 +290,9 @@ def register(subparsers) -> None:
     p.add_argument('--output', default='out/catch', help='output directory (default out/catch)')
     p.add_argument('--launch', default='config/launch/catch.yaml',
                    help='launch file (default config/launch/catch.yaml)')
+    p.add_argument('--set', action='append', default=[], metavar='NAME=VALUE',
+                   help='catcher parameter for this run, e.g. --set stop_max_distance=1.0 '
+                   '(repeatable; YAML values)')
     p.set_defaults(func=run)
 
 
@@ -263,7 +303,16 @@ def run(args: argparse.Namespace) -> int:
     if not (Path.cwd() / args.launch).is_file():
         print(f'error: launch file {args.launch} not found (run from the repository root)')
         return 2
+    import yaml
+    params = {}
+    for item in args.set:
+        name, sep, value = item.partition('=')
+        if not sep or not name:
+            print(f'error: --set expects NAME=VALUE, got {item!r}')
+            return 2
+        params[name] = yaml.safe_load(value)
     summary = run_experiment(args.throws, args.seed, Path(args.output), args.launch,
+                             catcher_params=params,
                              progress=lambda line: print(line, flush=True))
     print(f'caught {summary["caught"]} of {summary["throws"]} '
           f'({100 * summary["catch_rate"]:.1f} %); planning cycle median '

@@ -23,6 +23,7 @@ warning; the node keeps its state.
 from __future__ import annotations
 
 import math
+import re
 import time
 
 import numpy as np
@@ -232,7 +233,7 @@ class CatcherNode(Node):
             self.get_logger().info(f'{self.ball_name}: new track at {stamp:.3f} s '
                                    f'({self.sup.ball.reset_reason})')
         if problem:
-            kind = ' '.join(problem.split()[:3])             # one throttle per kind
+            kind = re.sub(r'[-+\d.]+', '#', problem.split(':')[0])   # one throttle per kind
             self._warn(f'ball {kind}', f'{self.ball_name}: {problem}')
             return
         est = self.sup.ball.estimate
