@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import math
 import re
-import time
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -38,7 +37,7 @@ from fma_msgs_py.conversions import (MessageError, event_to_msg, msg_to_events,
                                      odometry_to_state, point, seconds, setpoint_msg,
                                      state_to_odometry,
                                      target_to_msg, time_msg, trajectory_to_msg, xyz)
-from fma_msgs_py.node_process import ParameterError, declare, run_node
+from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.quaternion import yaw_from_quaternion_xyzw
 from fma_msgs_py.records import ArenaEvent, BodyState, InterceptionTarget
 from fma_planner.core.catcher import (BallEstimatorConfig, BallModel, CatcherConfig,
@@ -187,7 +186,7 @@ class CatcherNode(Node):
         topics.create_subscription(self, topics.MOCAP_POINT, self._on_point, body=bn)
         topics.create_subscription(self, topics.ESTIMATE_ODOM, self._on_estimate, vehicle=v)
         topics.create_subscription(self, topics.EVENTS, self._on_events)
-        self._last_warn: dict[str, float] = {}
+        self._warnings = WarningThrottle(self)
         self._last_viz = -math.inf
         self._last_pred = -math.inf
         self._reported_infeasible = False
@@ -211,11 +210,7 @@ class CatcherNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _warn(self, key: str, text: str, period: float = 2.0) -> None:
-        now = time.monotonic()
-        last = self._last_warn.get(key)
-        if last is None or now - last >= period:
-            self._last_warn[key] = now
-            self.get_logger().warning(text)
+        self._warnings.warn(key, text, period)
 
     def _event(self, kind: str, message: str, values: dict[str, str] | None = None,
                level: int = 0) -> None:
