@@ -82,8 +82,9 @@ def fly_throw(throw, config, stats: list, message_ms: list | None = None) -> boo
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    ap.add_argument('--throws', type=int, default=20)
-    ap.add_argument('--seed', type=int, default=1)
+    ap.add_argument('--throws', type=int, default=20,
+                    help='closed-loop default throws whose planning cycles are timed (default 20)')
+    ap.add_argument('--seed', type=int, default=1, help='seed of the throw distribution (default 1)')
     args = ap.parse_args()
     from fma_planner.core.catcher import BallModel, plan_catch, predict_flight
     from fma_sim.core.throws import ThrowDistribution
