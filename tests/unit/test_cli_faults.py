@@ -73,3 +73,20 @@ def test_propeller_failure_merges_with_the_current_set():
 def test_inject_rejects_a_negative_window_before_touching_ros(argv, text, capsys):
     assert main(argv) == 2
     assert text in capsys.readouterr().err
+
+
+def test_parameter_values_cover_the_array_types() -> None:
+    from rcl_interfaces.msg import ParameterType
+
+    from fma_sim.cli.param_client import from_parameter_value, to_parameter_value
+
+    cases = {ParameterType.PARAMETER_DOUBLE_ARRAY: [1.0, 2, -3.5],
+             ParameterType.PARAMETER_INTEGER_ARRAY: [1, 2],
+             ParameterType.PARAMETER_BOOL_ARRAY: [True, False],
+             ParameterType.PARAMETER_STRING_ARRAY: ['ball1']}
+    for kind, value in cases.items():
+        v = to_parameter_value(value)
+        assert v.type == kind and from_parameter_value(v) == [type(value[0])(x) for x in value]
+    for bad in ([], [1, 'a'], [None], {'a': 1}):
+        with pytest.raises(TypeError, match='unsupported parameter value'):
+            to_parameter_value(bad)

@@ -34,9 +34,19 @@ def to_parameter_value(value: Any) -> ParameterValue:
         return ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
     if isinstance(value, str):
         return ParameterValue(type=ParameterType.PARAMETER_STRING, string_value=value)
-    if isinstance(value, (list, tuple)) and all(isinstance(v, str) for v in value):
-        return ParameterValue(type=ParameterType.PARAMETER_STRING_ARRAY,
-                              string_array_value=list(value))
+    if isinstance(value, (list, tuple)) and value:
+        if all(isinstance(v, str) for v in value):
+            return ParameterValue(type=ParameterType.PARAMETER_STRING_ARRAY,
+                                  string_array_value=list(value))
+        if all(isinstance(v, bool) for v in value):
+            return ParameterValue(type=ParameterType.PARAMETER_BOOL_ARRAY,
+                                  bool_array_value=list(value))
+        if all(isinstance(v, int) and not isinstance(v, bool) for v in value):
+            return ParameterValue(type=ParameterType.PARAMETER_INTEGER_ARRAY,
+                                  integer_array_value=list(value))
+        if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+            return ParameterValue(type=ParameterType.PARAMETER_DOUBLE_ARRAY,
+                                  double_array_value=[float(v) for v in value])
     raise TypeError(f'unsupported parameter value {value!r}')
 
 
@@ -128,6 +138,11 @@ class GraphClient:
                 raise CliError(f'{what}: no reply within {self.service_timeout:g} s', EXIT_REFUSED)
             self.executor.spin_once(timeout_sec=0.01)
         return future.result()
+
+    def call_service(self, srv: Any, node: str, name: str, request: Any) -> Any:
+        """Call ``/<node>/<name>`` (type ``srv``) and return its response (CliError when the node
+        is not running or does not answer within the service timeout)."""
+        return self._call(self._client(srv, node, name), request, f'/{node}/{name}')
 
     def prepare(self, node: str) -> None:
         """Discover ``node``'s parameter services now, so a later call is not delayed."""

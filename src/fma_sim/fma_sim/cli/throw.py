@@ -76,31 +76,18 @@ def throw_settings(vehicle: str, ball: str = '', position=None, velocity=None,
     return settings
 
 
-def _parameter(name: str, value: Any):
-    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
-
-    from fma_sim.cli.param_client import to_parameter_value
-    if isinstance(value, list) and all(isinstance(v, float) for v in value):
-        pv = ParameterValue(type=ParameterType.PARAMETER_DOUBLE_ARRAY, double_array_value=value)
-    else:
-        pv = to_parameter_value(value)
-    return Parameter(name=name, value=pv)
-
-
 def request_throw(client, settings: dict[str, Any], node: str = 'arena') -> dict[str, Any]:
     """Set the throw_* parameters of ``/<node>`` and call its ``~/throw`` service; returns
     the reply's throw (raises CliError with the arena's reason when it refuses)."""
-    from rcl_interfaces.srv import SetParameters
     from std_srvs.srv import Trigger
 
-    setter = client._client(SetParameters, node, 'set_parameters')
-    reply = client._call(setter, SetParameters.Request(parameters=[
-        _parameter(k, v) for k, v in settings.items()]), f'set throw parameters of /{node}')
-    refused = [r.reason for r in reply.results if not r.successful]
-    if refused:
-        raise CliError(f'/{node} refused the throw settings: {"; ".join(refused)}', EXIT_FAILED)
-    thrower = client._client(Trigger, node, 'throw')
-    result = client._call(thrower, Trigger.Request(), f'/{node}/throw')
+    try:
+        client.set_parameters(node, settings)
+    except CliError as exc:
+        if 'refused' not in str(exc):       # not running / no answer: keep its message and code
+            raise
+        raise CliError(f'the throw settings were refused: {exc}', EXIT_FAILED) from None
+    result = client.call_service(Trigger, node, 'throw', Trigger.Request())
     if not result.success:
         raise CliError(f'/{node}/throw: {result.message}', EXIT_FAILED)
     return json.loads(result.message)
