@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Mapping
 
 import numpy as np
 from builtin_interfaces.msg import Duration, Time
@@ -322,6 +323,21 @@ def msg_to_target(msg: MultiDOFJointTrajectory) -> InterceptionTarget:
 
 
 # --- events and diagnostics ---------------------------------------------------------------
+def diagnostic_array(stamp: float, name: str, message: str, hardware_id: str = '', level: int = 0,
+                     values: Mapping[str, object] | Iterable[KeyValue] = ()) -> DiagnosticArray:
+    """One-status ``DiagnosticArray`` (level 0 OK, 1 WARN, 2 ERROR); ``values`` as a mapping
+    (stringified) or ready ``KeyValue`` pairs."""
+    if isinstance(values, Mapping):
+        pairs = [KeyValue(key=str(k), value=str(v)) for k, v in values.items()]
+    else:
+        pairs = list(values)
+    msg = DiagnosticArray()
+    msg.header.stamp = time_msg(stamp)
+    msg.status = [DiagnosticStatus(level=bytes([level]), name=name, message=message,
+                                   hardware_id=hardware_id, values=pairs)]
+    return msg
+
+
 def event_to_msg(event: ArenaEvent) -> DiagnosticArray:
     msg = DiagnosticArray()
     msg.header.stamp = time_msg(event.stamp)

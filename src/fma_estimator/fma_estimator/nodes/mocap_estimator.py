@@ -9,13 +9,14 @@ from __future__ import annotations
 
 import math
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from rclpy.node import Node
 
 from fma_estimator.core.mocap_filter import MocapFilter, MocapFilterParams, PoseVerdict
 from fma_msgs_py import topics
-from fma_msgs_py.conversions import MessageError, pose_to_arrays, state_to_odometry, time_msg
+from fma_msgs_py.conversions import (MessageError, diagnostic_array, pose_to_arrays,
+                                     state_to_odometry)
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.records import BodyState
 
@@ -134,16 +135,11 @@ class MocapEstimatorNode(Node):
         self._last_diag = now
         level = {'tracking': _OK, 'waiting for mocap': _WARN, 'mocap lost': _ERROR}[self.status]
         age = '' if self.last_receipt is None else f'{now - self.last_receipt:.3f}'
-        status = DiagnosticStatus(level=bytes([level]), name=f'{self.get_name()}/{self.vehicle}',
-                                  message=self.status, hardware_id=self.vehicle)
-        status.values = [KeyValue(key='rate_hz', value=f'{self._rate_hz:.1f}'),
-                         KeyValue(key='last_pose_age_s', value=age),
-                         KeyValue(key='accepted', value=str(self.filter.accepted)),
-                         KeyValue(key='rejected', value=str(self.filter.rejected)),
-                         KeyValue(key='published', value=str(self.published))]
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = time_msg(now)
-        self.diag_pub.publish(msg)
+        values = {'rate_hz': f'{self._rate_hz:.1f}', 'last_pose_age_s': age,
+                  'accepted': self.filter.accepted, 'rejected': self.filter.rejected,
+                  'published': self.published}
+        self.diag_pub.publish(diagnostic_array(now, f'{self.get_name()}/{self.vehicle}',
+                                               self.status, self.vehicle, level, values))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -16,14 +16,14 @@ from __future__ import annotations
 import math
 import re
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import KeyValue
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState, Range
 from visualization_msgs.msg import MarkerArray
 
 from fma_estimator.core.uwb import EstimatorSettings, UwbEstimator, VehicleParams
 from fma_msgs_py import topics
-from fma_msgs_py.conversions import seconds, state_to_odometry, time_msg
+from fma_msgs_py.conversions import diagnostic_array, seconds, state_to_odometry
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.records import BodyState
 
@@ -207,11 +207,9 @@ class UwbEkfNode(Node):
             message = 'yaw weakly observable'
         else:
             message = f'{c["range_accepted"]} ranges used, {c["range_gated"]} gated, {rejected} rejected'
-        msg = DiagnosticArray(status=[DiagnosticStatus(
-            level=bytes([level]), name=f'{self.get_name()}/{self.vehicle}', message=message,
-            hardware_id=self.vehicle, values=values)])
-        msg.header.stamp = time_msg(now if math.isfinite(now) else 0.0)
-        self.diag_pub.publish(msg)
+        self.diag_pub.publish(diagnostic_array(
+            now if math.isfinite(now) else 0.0, f'{self.get_name()}/{self.vehicle}', message,
+            self.vehicle, level, values))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState, Joy
@@ -24,8 +24,8 @@ from fma_failsafe.core.blind_hover.switching import EMERGENCY_MODES, Mode
 from fma_failsafe.core.blind_hover.watchdog import BlindHoverWatchdog
 from fma_msgs_py import topics
 from fma_msgs_py.config import ConfigError, load_world
-from fma_msgs_py.conversions import (MessageError, command_to_joy, event_to_msg, joy_to_command,
-                                     msg_to_imu, odometry_to_state, time_msg)
+from fma_msgs_py.conversions import (MessageError, command_to_joy, diagnostic_array, event_to_msg,
+                                     joy_to_command, msg_to_imu, odometry_to_state)
 from fma_msgs_py.node_process import ParameterError, declare, run_node
 from fma_msgs_py.records import ArenaEvent
 
@@ -183,15 +183,10 @@ class BlindHoverWatchdogNode(Node):
     def _publish_state(self) -> None:
         mode = self.core.mode
         level = 0 if mode is Mode.NORMAL else (2 if mode is Mode.MOTORS_OFF else 1)
-        status = DiagnosticStatus(level=bytes([level]), name=f'blind_hover/{self.vehicle}',
-                                  message=mode.value, hardware_id=self.vehicle)
         values = self.core.status() | {'bad_inputs': str(self.bad_inputs),
                                        'emergency': str(mode in EMERGENCY_MODES).lower()}
-        status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
-        msg = DiagnosticArray()
-        msg.header.stamp = time_msg(self.now)
-        msg.status = [status]
-        self.state_pub.publish(msg)
+        self.state_pub.publish(diagnostic_array(self.now, f'blind_hover/{self.vehicle}', mode.value,
+                                                self.vehicle, level, values))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -17,7 +17,6 @@ from __future__ import annotations
 import threading
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import JointState, Joy
@@ -29,8 +28,8 @@ from fma_failsafe.core.position_loop import PositionLoopParams, RelaxedHoverPosi
 from fma_failsafe.core.relaxed_hover_design import RelaxedHoverPlanner, RelaxedHoverSequence
 from fma_msgs_py import topics
 from fma_msgs_py.config import ConfigError, load_world
-from fma_msgs_py.conversions import (MessageError, command_to_joy, event_to_msg,
-                                     odometry_to_state, time_msg)
+from fma_msgs_py.conversions import (MessageError, command_to_joy, diagnostic_array, event_to_msg,
+                                     odometry_to_state)
 from fma_msgs_py.node_process import ParameterError, declare, run_node
 from fma_msgs_py.records import ArenaEvent, RadioCommand, RelaxedHoverCommand
 
@@ -219,9 +218,6 @@ class RelaxedHoverNode(Node):
 
     def _publish_state(self) -> None:
         now = self._now()
-        status = DiagnosticStatus(level=bytes([2 if self.engaged else 0]),
-                                  name='relaxed_hover', hardware_id=self.vehicle,
-                                  message='relaxed hover' if self.engaged else 'monitoring')
         values = {'mode': 'relaxed_hover' if self.engaged else 'monitoring',
                   'failed': ','.join(map(str, self.detector.failed)) or 'none',
                   'entering': str(self.sequence is not None and self.sequence.entering).lower(),
@@ -230,10 +226,9 @@ class RelaxedHoverNode(Node):
             values['detected_at'] = f'{self.detector.detected_at:.4f}'
         if self.target is not None:
             values['target'] = ','.join(f'{v:.3f}' for v in self.target)
-        status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = time_msg(now)
-        self.state_pub.publish(msg)
+        self.state_pub.publish(diagnostic_array(
+            now, 'relaxed_hover', 'relaxed hover' if self.engaged else 'monitoring', self.vehicle,
+            2 if self.engaged else 0, values))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -26,17 +26,17 @@ import math
 import re
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, KeyValue
 from geometry_msgs.msg import PointStamped, PoseStamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.node import Node
 from visualization_msgs.msg import Marker, MarkerArray
 
 from fma_msgs_py import frames, topics
-from fma_msgs_py.conversions import (MessageError, event_to_msg, msg_to_events,
+from fma_msgs_py.conversions import (MessageError, diagnostic_array, event_to_msg, msg_to_events,
                                      odometry_to_state, point, seconds, setpoint_msg,
-                                     state_to_odometry,
-                                     target_to_msg, time_msg, trajectory_to_msg, xyz)
+                                     state_to_odometry, target_to_msg, time_msg, trajectory_to_msg,
+                                     xyz)
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.quaternion import yaw_from_quaternion_xyzw
 from fma_msgs_py.records import ArenaEvent, BodyState, InterceptionTarget
@@ -343,11 +343,8 @@ class CatcherNode(Node):
                        KeyValue(key='catch_time', value=f'{s.catch_time:.4f}'),
                        KeyValue(key='cost', value=f'{s.cost:.3f}')]
         level = 1 if out.status == 'no_feasible_catch' else 0
-        msg = DiagnosticArray(status=[DiagnosticStatus(
-            level=bytes([level]), name=f'catcher/{self.vehicle}', message=out.status,
-            hardware_id=self.vehicle, values=values)])
-        msg.header.stamp = time_msg(out.time)
-        self.status_pub.publish(msg)
+        self.status_pub.publish(diagnostic_array(out.time, f'catcher/{self.vehicle}', out.status,
+                                                 self.vehicle, level, values))
 
     def _publish_prediction(self, out: CycleOutput) -> None:
         path = Path()

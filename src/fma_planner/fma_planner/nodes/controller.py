@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import KeyValue
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -20,9 +20,9 @@ from std_srvs.srv import SetBool, Trigger
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from fma_msgs_py import topics
-from fma_msgs_py.conversions import (MessageError, command_to_joy, event_to_msg,
+from fma_msgs_py.conversions import (MessageError, command_to_joy, diagnostic_array, event_to_msg,
                                      msg_to_trajectory, odometry_to_state, setpoint_to_arrays,
-                                     state_to_odometry, time_msg)
+                                     state_to_odometry)
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.quaternion import yaw_quaternion_xyzw
 from fma_msgs_py.records import ArenaEvent, BodyState, RadioCommand
@@ -236,12 +236,9 @@ class ControllerNode(Node):
                                 value=f'{math.degrees(cmd.control.yaw_error):.2f}'),
                        KeyValue(key='saturated', value=str(cmd.control.saturated).lower())]
         level = 1 if lost else _LEVEL[mode]
-        status = DiagnosticStatus(level=bytes([level]), name=f'{self.get_name()}/{self.vehicle}',
-                                  message=mode.value + (' (mocap lost)' if lost else ''),
-                                  hardware_id=self.vehicle, values=values)
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = time_msg(now)
-        self.diag_pub.publish(msg)
+        self.diag_pub.publish(diagnostic_array(
+            now, f'{self.get_name()}/{self.vehicle}', mode.value + (' (mocap lost)' if lost else ''),
+            self.vehicle, level, values))
 
 
 def main(args: list[str] | None = None) -> int:

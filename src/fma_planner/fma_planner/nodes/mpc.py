@@ -14,14 +14,14 @@ from __future__ import annotations
 import math
 from collections import Counter
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import KeyValue
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from fma_msgs_py import topics
-from fma_msgs_py.conversions import (MessageError, msg_to_target, odometry_to_state, time_msg,
-                                     trajectory_to_msg)
+from fma_msgs_py.conversions import (MessageError, diagnostic_array, msg_to_target,
+                                     odometry_to_state, trajectory_to_msg)
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.quaternion import yaw_from_quaternion_xyzw
 from fma_msgs_py.records import BodyState
@@ -164,12 +164,8 @@ class MpcNode(Node):
                   KeyValue(key='cost', value='' if math.isnan(r.cost) else f'{r.cost:.4g}'),
                   KeyValue(key='previous_plan', value=str(r.has_fallback and r.trajectory is None).lower()),
                   KeyValue(key='backend', value=self.backend_name)]
-        status = DiagnosticStatus(level=bytes([level]), name=f'mpc/{self.vehicle}',
-                                  message=r.message or r.outcome, hardware_id=self.vehicle,
-                                  values=values)
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = time_msg(now)
-        self.status_pub.publish(msg)
+        self.status_pub.publish(diagnostic_array(now, f'mpc/{self.vehicle}', r.message or r.outcome,
+                                                 self.vehicle, level, values))
 
     def _maybe_diagnostics(self, now: float) -> None:
         if 0.0 <= now - self._last_diag < 1.0:
@@ -178,12 +174,9 @@ class MpcNode(Node):
         values = [KeyValue(key=k, value=str(v)) for k, v in sorted(self.counts.items())]
         values.append(KeyValue(key='max_solve_ms', value=f'{1e3 * self.max_solve:.3f}'))
         values.append(KeyValue(key='has_target', value=str(self.replanner.target is not None).lower()))
-        status = DiagnosticStatus(level=bytes([0]), name=f'{self.get_name()}/{self.vehicle}',
-                                  message='planning' if self.replanner.target else 'waiting for a target',
-                                  hardware_id=self.vehicle, values=values)
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = time_msg(now)
-        self.diag_pub.publish(msg)
+        self.diag_pub.publish(diagnostic_array(
+            now, f'{self.get_name()}/{self.vehicle}',
+            'planning' if self.replanner.target else 'waiting for a target', self.vehicle, 0, values))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -16,7 +16,6 @@ from pathlib import Path
 
 import numpy as np
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -27,8 +26,8 @@ from std_srvs.srv import Trigger
 
 from fma_msgs_py import topics
 from fma_msgs_py.config import ConfigError, load_world
-from fma_msgs_py.conversions import (MessageError, event_to_msg, imu_to_msg, joy_to_command,
-                                     rotors_to_msg, state_to_odometry, time_msg)
+from fma_msgs_py.conversions import (MessageError, diagnostic_array, event_to_msg, imu_to_msg,
+                                     joy_to_command, rotors_to_msg, state_to_odometry, time_msg)
 from fma_msgs_py.node_process import ParameterError, declare, run_node, string_list
 from fma_msgs_py.records import ArenaEvent
 from fma_sim.core.balls import BallPhase
@@ -322,26 +321,18 @@ class ArenaNode(Node):
     def _diagnostics(self) -> None:
         wall = max(time.monotonic() - self.wall_start, 0.0)
         factor = (self.sim.time - 0.0) / wall if wall > 0 else 0.0
-        status = DiagnosticStatus(level=bytes([0]), name='arena/physics', hardware_id='arena',
-                                  message=f'sim {self.sim.time:.2f} s, x{factor:.2f} real time')
-        status.values = [KeyValue(key='sim_time', value=f'{self.sim.time:.3f}'),
-                         KeyValue(key='real_time_factor', value=f'{factor:.3f}'),
-                         KeyValue(key='steps', value=str(self.sim.steps)),
-                         KeyValue(key='slipped_sim_time', value=f'{self.slipped:.3f}')]
+        values = {'sim_time': f'{self.sim.time:.3f}', 'real_time_factor': f'{factor:.3f}',
+                  'steps': self.sim.steps, 'slipped_sim_time': f'{self.slipped:.3f}'}
         for name in self.sim.vehicle_names:
-            status.values.append(KeyValue(key=f'{name}.motors_on',
-                                          value=str(self.sim.motors_on(name)).lower()))
-            status.values.append(KeyValue(key=f'{name}.bad_commands',
-                                          value=str(self.bad_commands[name])))
-            status.values.append(KeyValue(
-                key=f'{name}.failed_propellers',
-                value=','.join(map(str, self.sim.failed_propellers(name))) or 'none'))
+            values[f'{name}.motors_on'] = str(self.sim.motors_on(name)).lower()
+            values[f'{name}.bad_commands'] = self.bad_commands[name]
+            values[f'{name}.failed_propellers'] = (
+                ','.join(map(str, self.sim.failed_propellers(name))) or 'none')
         for name in self.sim.balls.names:
-            status.values.append(KeyValue(key=f'{name}.phase',
-                                          value=self.sim.balls.phase(name).value))
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = time_msg(self.sim.time)
-        self.diag_pub.publish(msg)
+            values[f'{name}.phase'] = self.sim.balls.phase(name).value
+        self.diag_pub.publish(diagnostic_array(
+            self.sim.time, 'arena/physics', f'sim {self.sim.time:.2f} s, x{factor:.2f} real time',
+            'arena', 0, values))
 
 
 def main(args: list[str] | None = None) -> int:
