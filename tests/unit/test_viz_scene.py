@@ -211,11 +211,13 @@ def test_scene_mcap_opens_with_the_mcap_reader_and_holds_every_channel(tmp_path)
 def test_fast_rotation_helpers_match_scipy():
     from scipy.spatial.transform import Rotation
 
-    from fma_sim.viz.geometry import compose, matrix_xyzw, quaternion_from_matrix
+    from fma_msgs_py.quaternion import matrix_from_xyzw, xyzw_from_matrix
+
+    from fma_sim.viz.geometry import compose
     for r in Rotation.random(50, random_state=3):
         q = r.as_quat()
-        assert matrix_xyzw(q) == pytest.approx(r.as_matrix(), abs=1e-12)
-        q2 = quaternion_from_matrix(r.as_matrix())
+        assert matrix_from_xyzw(q) == pytest.approx(r.as_matrix(), abs=1e-12)
+        q2 = xyzw_from_matrix(r.as_matrix())
         assert abs(abs(q2 @ q) - 1.0) < 1e-12
         p, qc = compose((1, 2, 3), q, (0.1, 0.2, 0.3), (0, 0, 0.7071067811865476, 0.7071067811865476))
         assert p == pytest.approx(np.array([1, 2, 3]) + r.apply([0.1, 0.2, 0.3]))

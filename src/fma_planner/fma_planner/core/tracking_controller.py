@@ -46,7 +46,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fma_msgs_py.quaternion import multiply_xyzw
+from fma_msgs_py.quaternion import matrix_from_xyzw, multiply_xyzw, xyzw_from_matrix
 
 GRAVITY = 9.81
 _E3 = np.array([0.0, 0.0, 1.0])
@@ -122,35 +122,6 @@ class ControlOutput:
     saturated: bool                            # thrust or tilt limit active
 
 
-# --- small quaternion helpers (x, y, z, w order, as in ROS/scipy) ---------------------------
-def rotation_matrix(q: ArrayLike) -> NDArray[np.float64]:
-    """Rotation matrix (body -> world) of a unit quaternion (x, y, z, w)."""
-    x, y, z, w = np.asarray(q, dtype=float) / np.linalg.norm(q)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-
-
-def quaternion_from_matrix(m: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Unit quaternion (x, y, z, w) of a rotation matrix (Shepperd's method)."""
-    tr = np.trace(m)
-    if tr > 0:
-        s = 2.0 * math.sqrt(1.0 + tr)
-        q = [(m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, s / 4]
-    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
-        q = [s / 4, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s, (m[2, 1] - m[1, 2]) / s]
-    elif m[1, 1] > m[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
-        q = [(m[0, 1] + m[1, 0]) / s, s / 4, (m[1, 2] + m[2, 1]) / s, (m[0, 2] - m[2, 0]) / s]
-    else:
-        s = 2.0 * math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
-        q = [(m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, s / 4, (m[1, 0] - m[0, 1]) / s]
-    q = np.array(q)
-    return q / np.linalg.norm(q)
-
-
 def desired_attitude(thrust_axis: NDArray[np.float64], yaw: float) -> NDArray[np.float64]:
     """Rotation matrix with body z = ``thrust_axis`` and heading ``yaw`` (body x in the
     vertical plane of (cos yaw, sin yaw, 0))."""
@@ -210,7 +181,7 @@ class TrackingController:
         g = self.gains
         p = np.asarray(position, dtype=float)
         v = np.asarray(velocity, dtype=float)
-        rot = rotation_matrix(quaternion)
+        rot = matrix_from_xyzw(quaternion)
         wn, zeta = g.natural_frequency, g.damping_ratio
         pos_err = reference.position - p
         vel_err = reference.velocity - v
@@ -228,8 +199,8 @@ class TrackingController:
         saturated = saturated or thrust != force @ body_z
         self._last_saturated = saturated
 
-        q_now = quaternion_from_matrix(rot)
-        q_des = quaternion_from_matrix(desired_attitude(z_des, reference.yaw))
+        q_now = xyzw_from_matrix(rot)
+        q_des = xyzw_from_matrix(desired_attitude(z_des, reference.yaw))
         tilt_vec, yaw_err = split_tilt_yaw(multiply_xyzw(q_now * _CONJUGATE, q_des))
         rates = np.array([tilt_vec[0] / g.tilt_time_constant, tilt_vec[1] / g.tilt_time_constant,
                           yaw_err / g.yaw_time_constant])
@@ -253,5 +224,5 @@ def blind_hover_thrust(quaternion: ArrayLike | None, gravity: float = GRAVITY,
     (P4 (4.30)); plain g without an attitude. Used while mocap is lost."""
     if quaternion is None:
         return gravity
-    cos_tilt = float(rotation_matrix(quaternion)[2, 2])
+    cos_tilt = float(matrix_from_xyzw(quaternion)[2, 2])
     return gravity / max(cos_tilt, math.cos(max_tilt))

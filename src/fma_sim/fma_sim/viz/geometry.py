@@ -1,22 +1,14 @@
 """Small geometry for drawing: pose composition and covariance ellipsoids (numpy, scipy).
 
-Per-frame work uses numpy one-liners (:mod:`fma_msgs_py.quaternion` and the matrix
-conversions here; tested against scipy's Rotation): Rotation validates ~20 us per call,
+Per-frame work uses the numpy fast paths of :mod:`fma_msgs_py.quaternion` (tested
+against scipy's Rotation): Rotation validates ~20 us per call,
 which dominated a frame.
 """
 from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from fma_msgs_py.quaternion import multiply_xyzw, rotate_xyzw
-
-
-def matrix_xyzw(q: ArrayLike) -> NDArray[np.float64]:
-    """Rotation matrix (body to world) of a unit quaternion (x, y, z, w)."""
-    x, y, z, w = (float(a) for a in q)
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+from fma_msgs_py.quaternion import multiply_xyzw, rotate_xyzw, xyzw_from_matrix
 
 
 def compose(position: ArrayLike, q_xyzw: ArrayLike, offset: ArrayLike,
@@ -43,23 +35,7 @@ def ellipsoid(covariance: ArrayLike, sigma: float = 3.0
     if np.linalg.det(vectors) < 0:            # a proper rotation for the orientation
         vectors[:, 0] = -vectors[:, 0]
     diameters = 2.0 * sigma * np.sqrt(np.clip(values, 0.0, None))
-    return diameters, quaternion_from_matrix(vectors)
-
-
-def quaternion_from_matrix(m: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Unit quaternion (x, y, z, w) of a proper rotation matrix (Shepperd's method)."""
-    trace = m[0, 0] + m[1, 1] + m[2, 2]
-    k = int(np.argmax([m[0, 0], m[1, 1], m[2, 2], trace]))
-    if k == 3:
-        q = np.array([m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1], 1.0 + trace])
-    else:
-        i, j, l = k, (k + 1) % 3, (k + 2) % 3
-        q = np.empty(4)
-        q[i] = 1.0 + 2.0 * m[i, i] - trace
-        q[j] = m[j, i] + m[i, j]
-        q[l] = m[l, i] + m[i, l]
-        q[3] = m[l, j] - m[j, l]
-    return q / np.linalg.norm(q)
+    return diameters, xyzw_from_matrix(vectors)
 
 
 def toward(origin: ArrayLike, target: ArrayLike, length: float) -> NDArray[np.float64]:

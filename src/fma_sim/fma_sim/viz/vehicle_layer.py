@@ -13,10 +13,11 @@ from foxglove import messages as fm
 from scipy.spatial.transform import Rotation
 
 from fma_msgs_py.config import VehicleModel
+from fma_msgs_py.quaternion import matrix_from_xyzw
 from fma_msgs_py.records import BodyState
 from fma_sim.viz import palette
 from fma_sim.viz import primitives as px
-from fma_sim.viz.geometry import compose, ellipsoid, matrix_xyzw
+from fma_sim.viz.geometry import compose, ellipsoid
 from fma_sim.viz.scene_inputs import VehicleInputs
 
 _YAW90 = tuple(Rotation.from_euler('z', 90, degrees=True).as_quat())
@@ -55,7 +56,7 @@ def body_entity(name: str, model: VehicleModel, inputs: VehicleInputs, t: float)
             rgba = palette.PROPELLER_LOST
             r = 0.7 * radius
             cross = np.array([[r, r, 0], [-r, -r, 0], [r, -r, 0], [-r, r, 0]], dtype=float)
-            world = (cross + centre) @ matrix_xyzw(q).T + p
+            world = (cross + centre) @ matrix_from_xyzw(q).T + p
             lines.append(px.line(world, palette.PROPELLER_LOST, 4.0,
                                  kind=fm.LinePrimitiveLineType.LineList))
         elif spinning is not None and i <= len(spinning) and abs(spinning[i - 1]) > 0.05:
@@ -79,7 +80,7 @@ def body_entity(name: str, model: VehicleModel, inputs: VehicleInputs, t: float)
 
 
 def _triad(state: BodyState, length: float) -> list[fm.LinePrimitive]:
-    tips = (_AXES * length) @ matrix_xyzw(state.quaternion).T + state.position
+    tips = (_AXES * length) @ matrix_from_xyzw(state.quaternion).T + state.position
     return [px.line(np.vstack([state.position, tip]), c, 3.0) for tip, c in zip(tips, _AXIS_COLOURS)]
 
 
