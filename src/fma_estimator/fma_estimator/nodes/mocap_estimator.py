@@ -83,19 +83,17 @@ class MocapEstimatorNode(Node):
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
-    def _warn(self, key: str, text: str, period: float = 2.0) -> None:
-        self._warnings.warn(key, text, period)
-
     def _on_pose(self, msg: PoseStamped) -> None:
         try:
             stamp, position, quat = pose_to_arrays(msg)
         except MessageError as exc:
             self.filter.rejected += 1
-            self._warn('invalid', f'ignoring mocap pose: {exc}')
+            self._warnings.warn('invalid', f'ignoring mocap pose: {exc}')
             return
         verdict, est = self.filter.update(stamp, position, quat)
         if est is None:
-            self._warn(verdict.name, f'ignoring mocap pose at t={stamp:.4f}: {verdict.value}')
+            self._warnings.warn(verdict.name,
+                                f'ignoring mocap pose at t={stamp:.4f}: {verdict.value}')
             return
         if verdict is PoseVerdict.RESET:
             self.get_logger().warning(f'mocap filter restarted at t={stamp:.3f} after an outage')

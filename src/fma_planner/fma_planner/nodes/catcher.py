@@ -209,9 +209,6 @@ class CatcherNode(Node):
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
-    def _warn(self, key: str, text: str, period: float = 2.0) -> None:
-        self._warnings.warn(key, text, period)
-
     def _event(self, kind: str, message: str, values: dict[str, str] | None = None,
                level: int = 0) -> None:
         self.event_pub.publish(event_to_msg(ArenaEvent(
@@ -229,7 +226,7 @@ class CatcherNode(Node):
                                    f'({self.sup.ball.reset_reason})')
         if problem:
             kind = re.sub(r'[-+\d.]+', '#', problem.split(':')[0])   # one throttle per kind
-            self._warn(f'ball {kind}', f'{self.ball_name}: {problem}')
+            self._warnings.warn(f'ball {kind}', f'{self.ball_name}: {problem}')
             return
         est = self.sup.ball.estimate
         if est is not None:
@@ -241,12 +238,12 @@ class CatcherNode(Node):
         try:
             state = odometry_to_state(msg)
         except MessageError as exc:
-            self._warn('estimate', f'ignoring {self.vehicle} estimate: {exc}')
+            self._warnings.warn('estimate', f'ignoring {self.vehicle} estimate: {exc}')
             return
         problem = self.sup.set_vehicle(self._now(), state.stamp, state.position, state.velocity,
                                        yaw_from_quaternion_xyzw(state.quaternion))
         if problem:
-            self._warn('estimate', problem)
+            self._warnings.warn('estimate', problem)
 
     def _on_events(self, msg: DiagnosticArray) -> None:
         for e in msg_to_events(msg):
@@ -271,7 +268,7 @@ class CatcherNode(Node):
         try:
             out = self.sup.step(now)
         except ValueError as exc:        # a degenerate prediction/plan: report, keep running
-            self._warn('cycle', f'planning cycle failed: {exc}')
+            self._warnings.warn('cycle', f'planning cycle failed: {exc}')
             return
         if out.new_plan is not None:
             self._publish_plan(out)

@@ -126,41 +126,38 @@ class ControllerNode(Node):
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
-    def _warn(self, key: str, text: str, period: float = 2.0) -> None:
-        self._warnings.warn(key, text, period)
-
     # --- inputs ---------------------------------------------------------------------------
     def _on_estimate(self, msg: Odometry) -> None:
         try:
             state = odometry_to_state(msg)
         except MessageError as exc:
-            self._warn('estimate', f'ignoring estimate: {exc}')
+            self._warnings.warn('estimate', f'ignoring estimate: {exc}')
             return
         problem = self.manager.set_estimate(self._now(), state.position, state.velocity,
                                             state.quaternion, stamp=state.stamp)
         if problem:
-            self._warn('estimate', problem)
+            self._warnings.warn('estimate', problem)
 
     def _on_setpoint(self, msg: PoseStamped) -> None:
         try:
             position, yaw = setpoint_to_arrays(msg)
         except MessageError as exc:
-            self._warn('setpoint', f'ignoring setpoint: {exc}')
+            self._warnings.warn('setpoint', f'ignoring setpoint: {exc}')
             return
         problem = self.manager.set_setpoint(self._now(), position, yaw)
         if problem:
-            self._warn('setpoint', problem)
+            self._warnings.warn('setpoint', problem)
         self._publish_mode_events()
 
     def _on_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
         try:
             traj = msg_to_trajectory(msg)
         except MessageError as exc:
-            self._warn('trajectory', f'ignoring trajectory: {exc}')
+            self._warnings.warn('trajectory', f'ignoring trajectory: {exc}')
             return
         problem = self.manager.set_trajectory(self._now(), traj)
         if problem:
-            self._warn('trajectory', problem)
+            self._warnings.warn('trajectory', problem)
         self._publish_mode_events()
 
     def _on_land(self, _req: Trigger.Request, resp: Trigger.Response) -> Trigger.Response:

@@ -99,14 +99,11 @@ class MpcNode(Node):
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
-    def _warn(self, key: str, text: str, period: float = 2.0) -> None:
-        self._warnings.warn(key, text, period)
-
     def _on_estimate(self, msg: Odometry) -> None:
         try:
             self.state = odometry_to_state(msg)
         except MessageError as exc:
-            self._warn('estimate', f'ignoring estimate: {exc}')
+            self._warnings.warn('estimate', f'ignoring estimate: {exc}')
             return
         self.state_time = self._now()
 
@@ -114,12 +111,12 @@ class MpcNode(Node):
         try:
             target = msg_to_target(msg)
         except MessageError as exc:
-            self._warn('target', f'ignoring interception target: {exc}')
+            self._warnings.warn('target', f'ignoring interception target: {exc}')
             return
         now = self._now()
         if target.time <= now:
-            self._warn('target', f'ignoring interception target at {target.time:.3f} s: '
-                                 f'not after now ({now:.3f} s)')
+            self._warnings.warn('target', f'ignoring interception target at {target.time:.3f} s: '
+                                          f'not after now ({now:.3f} s)')
             return
         yaw = 0.0 if self.state is None else yaw_from_quaternion_xyzw(self.state.quaternion)
         if self.replanner.target is None:
@@ -132,7 +129,7 @@ class MpcNode(Node):
             self._maybe_diagnostics(now)
             return
         if self.state is None or now - self.state_time > self.estimate_timeout:
-            self._warn('stale', 'no fresh estimate: not planning')
+            self._warnings.warn('stale', 'no fresh estimate: not planning')
             result = ReplanResult('no_estimate', has_fallback=False, message='no fresh estimate')
         else:
             try:
@@ -142,8 +139,8 @@ class MpcNode(Node):
         if result.trajectory is not None:
             self.traj_pub.publish(trajectory_to_msg(result.trajectory, self.vehicle))
         elif result.outcome not in ('done', 'idle'):
-            self._warn(result.outcome, f'mpc: {result.message}'
-                       + ('; flying the previous plan' if result.has_fallback else ''))
+            self._warnings.warn(result.outcome, f'mpc: {result.message}'
+                                + ('; flying the previous plan' if result.has_fallback else ''))
         if result.outcome == 'done':
             self.get_logger().info(f'mpc: {result.message}')
             self.replanner.clear()
