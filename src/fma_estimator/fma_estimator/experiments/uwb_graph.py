@@ -16,25 +16,16 @@ LAUNCH = 'config/launch/uwb_hover.yaml'
 
 def graph_hover(duration: float = 60.0, settle: float = 5.0, height: float = 1.0, timeout: float = 900.0,
                 progress=print) -> tuple[dict, dict]:
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.node import Node
-
     from fma_msgs_py import topics
     from fma_msgs_py.conversions import odometry_to_state, setpoint_msg
-    from fma_sim.graph import NodeGraph
+    from fma_sim.graph import NodeGraph, spinning_node
 
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     truth, est = [], []
     lock = threading.Lock()
     target = np.array([0.0, 0.0, height])
-    with NodeGraph.from_launch_file(LAUNCH, NODES) as graph:
-        ctx = rclpy.Context()
-        rclpy.init(context=ctx)
-        node = Node('uwb_experiment_probe', context=ctx)
-        ex = SingleThreadedExecutor(context=ctx)
-        ex.add_node(node)
-
+    with (NodeGraph.from_launch_file(LAUNCH, NODES) as graph,
+          spinning_node('uwb_experiment_probe') as node):
         def keep(store):
             def cb(msg):
                 s = odometry_to_state(msg)
@@ -44,36 +35,25 @@ def graph_hover(duration: float = 60.0, settle: float = 5.0, height: float = 1.0
         topics.create_subscription(node, topics.TRUTH_ODOM, keep(truth), body='cf1')
         topics.create_subscription(node, topics.UWB_ESTIMATE, keep(est), vehicle='cf1')
         sp = topics.create_publisher(node, topics.SETPOINT, vehicle='cf1')
-        stop = threading.Event()
-        th = threading.Thread(target=lambda: [ex.spin_once(timeout_sec=0.05) for _ in iter(stop.is_set, True)],
-                              daemon=True)
-        th.start()
         deadline = time.monotonic() + timeout
 
         def last_t() -> float:
             with lock:
                 return truth[-1][0] if truth else -1.0
-        try:
-            while time.monotonic() < deadline:
-                with lock:
-                    up = bool(truth) and truth[-1][3] > 0.5 * height
-                if up:
-                    break
-                sp.publish(setpoint_msg(0.0, target))
-                time.sleep(0.5)
-            t0 = last_t() + settle
-            next_report = t0
-            while time.monotonic() < deadline and last_t() < t0 + duration:
-                if last_t() >= next_report:
-                    progress(f'  graph hover: sim {max(last_t() - t0, 0.0):.0f} / {duration:g} s')
-                    next_report += 10.0
-                time.sleep(0.5)
-        finally:
-            stop.set()
-            th.join(timeout=2.0)
-            ex.shutdown()
-            node.destroy_node()
-            rclpy.try_shutdown(context=ctx)
+        while time.monotonic() < deadline:
+            with lock:
+                up = bool(truth) and truth[-1][3] > 0.5 * height
+            if up:
+                break
+            sp.publish(setpoint_msg(0.0, target))
+            time.sleep(0.5)
+        t0 = last_t() + settle
+        next_report = t0
+        while time.monotonic() < deadline and last_t() < t0 + duration:
+            if last_t() >= next_report:
+                progress(f'  graph hover: sim {max(last_t() - t0, 0.0):.0f} / {duration:g} s')
+                next_report += 10.0
+            time.sleep(0.5)
         log = graph.output()
     T, E = np.array(truth), np.array(est)
     mt = (T[:, 0] >= t0) & (T[:, 0] <= t0 + duration)

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 import os
-import threading
 import time
 
 import numpy as np
@@ -26,11 +25,8 @@ def graph_trial(v0: float, height: float = 2.0, timeout: float = 300.0,
                 hover_duration: float = 2.0, watchdog_params: dict | None = None) -> dict:
     """``watchdog_params``: flat watchdog parameters (``group.name``) for the node, e.g. the
     experiment's ``--set`` overrides, so that both paths fly the same parameters."""
-    import rclpy
     from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
     from rcl_interfaces.srv import SetParameters
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.node import Node
 
     from fma_failsafe.experiments.blind_hover_scenarios import (ARENA_HALF, FLOOR_CONTACT,
                                                                 RunUp, run_up)
@@ -38,7 +34,7 @@ def graph_trial(v0: float, height: float = 2.0, timeout: float = 300.0,
     from fma_msgs_py.quaternion import rotate_xyzw
     from fma_msgs_py.conversions import (msg_to_events, seconds, setpoint_msg,
                                          trajectory_to_msg)
-    from fma_sim.graph import NodeGraph
+    from fma_sim.graph import NodeGraph, spinning_node
 
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     overrides = {k: dict(v) for k, v in OVERRIDES.items()}
@@ -56,16 +52,8 @@ def graph_trial(v0: float, height: float = 2.0, timeout: float = 300.0,
         status.update(values)
         if values.get('updates', '0') != '0':
             delays[values['updates']] = float(values.get('last_update_delay', 'nan'))
-    with NodeGraph(NODES, overrides=overrides) as graph:
-        ctx = rclpy.Context()
-        rclpy.init(context=ctx)
-        node = Node('blind_hover_experiment', context=ctx)
-        ex = SingleThreadedExecutor(context=ctx)
-        ex.add_node(node)
-        stop = threading.Event()
-        spin = threading.Thread(target=lambda: [ex.spin_once(timeout_sec=0.05)
-                                                for _ in iter(stop.is_set, True)], daemon=True)
-
+    with (NodeGraph(NODES, overrides=overrides) as graph,
+          spinning_node('blind_hover_experiment') as node):
         def on_truth(m) -> None:
             q = m.pose.pose.orientation
             v = rotate_xyzw(np.array([q.x, q.y, q.z, q.w]), np.array(
@@ -87,7 +75,6 @@ def graph_trial(v0: float, height: float = 2.0, timeout: float = 300.0,
         tp = node.create_publisher(topics.message_class(topics.TRAJECTORY.msg_type),
                                    '/cf1/trajectory', topics.qos_profile(topics.TRAJECTORY.qos))
         client = node.create_client(SetParameters, '/mocap/set_parameters')
-        spin.start()
         deadline = time.monotonic() + timeout
         geo = RunUp.for_speed(v0)
         cut = math.nan
@@ -95,45 +82,38 @@ def graph_trial(v0: float, height: float = 2.0, timeout: float = 300.0,
         def blind_events(*kinds: str) -> list:
             return [e for e in list(events) if e.source == 'blind_hover' and e.kind in kinds
                     and e.stamp >= cut]
-        try:
-            settled_at = None
-            while time.monotonic() < deadline:
-                sp.publish(setpoint_msg(0.0, [*geo.start, height]))
-                time.sleep(0.2)
-                if not truth:
-                    continue
-                t, x, y, z = truth[-1][:4]
-                near = abs(z - height) < 0.05 and math.hypot(x - geo.start[0],
-                                                             y - geo.start[1]) < 0.05
-                settled_at = (settled_at or t) if near else None
-                if settled_at is not None and t - settled_at > 1.0 and t > 6.0:
-                    break
-            if v0 > 0:
-                tp.publish(trajectory_to_msg(run_up(geo.start, height, v0, geo.accel,
-                                                    truth[-1][0] + 0.2,
-                                                    heading_deg=geo.heading_deg), 'cf1'))
-                while time.monotonic() < deadline and geo.along(truth[-1][1:3]) < \
-                        geo.cut_distance:
-                    time.sleep(0.001)
-            cut = truth[-1][0]
-            client.wait_for_service(timeout_sec=10.0)
-            client.call_async(SetParameters.Request(parameters=[Parameter(
-                name='outage', value=ParameterValue(type=ParameterType.PARAMETER_BOOL,
-                                                    bool_value=True))]))
-            # until the landing is over (or the vehicle is down) and the truth covers the
-            # emergency hover plus a margin, in sim time
-            while time.monotonic() < deadline:
-                landed = blind_events('idle', 'motors_off')
-                hover = blind_events('emergency_hover')
-                if landed and hover and truth[-1][0] > hover[-1].stamp + hover_duration + 0.5:
-                    break
-                time.sleep(0.1)
-        finally:
-            stop.set()
-            spin.join(timeout=2.0)
-            ex.shutdown()
-            node.destroy_node()
-            rclpy.try_shutdown(context=ctx)
+        settled_at = None
+        while time.monotonic() < deadline:
+            sp.publish(setpoint_msg(0.0, [*geo.start, height]))
+            time.sleep(0.2)
+            if not truth:
+                continue
+            t, x, y, z = truth[-1][:4]
+            near = abs(z - height) < 0.05 and math.hypot(x - geo.start[0],
+                                                         y - geo.start[1]) < 0.05
+            settled_at = (settled_at or t) if near else None
+            if settled_at is not None and t - settled_at > 1.0 and t > 6.0:
+                break
+        if v0 > 0:
+            tp.publish(trajectory_to_msg(run_up(geo.start, height, v0, geo.accel,
+                                                truth[-1][0] + 0.2,
+                                                heading_deg=geo.heading_deg), 'cf1'))
+            while time.monotonic() < deadline and geo.along(truth[-1][1:3]) < \
+                    geo.cut_distance:
+                time.sleep(0.001)
+        cut = truth[-1][0]
+        client.wait_for_service(timeout_sec=10.0)
+        client.call_async(SetParameters.Request(parameters=[Parameter(
+            name='outage', value=ParameterValue(type=ParameterType.PARAMETER_BOOL,
+                                                bool_value=True))]))
+        # until the landing is over (or the vehicle is down) and the truth covers the
+        # emergency hover plus a margin, in sim time
+        while time.monotonic() < deadline:
+            landed = blind_events('idle', 'motors_off')
+            hover = blind_events('emergency_hover')
+            if landed and hover and truth[-1][0] > hover[-1].stamp + hover_duration + 0.5:
+                break
+            time.sleep(0.1)
         died = 'died' in graph.output()
     arr = np.array(truth)
     modes = [(round(e.stamp, 4), e.kind, e.values.get('reason', '')) for e in events
