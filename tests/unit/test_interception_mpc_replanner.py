@@ -11,6 +11,9 @@ from fma_planner.core.interception_mpc import InterceptionLimits, PiqpBackend
 from fma_planner.core.interception_mpc.replanner import ReplanConfig, Replanner
 
 LIMITS = InterceptionLimits.from_vehicle(5.0, 20.0, 25.0)
+# No wall-clock deadline in the unit tests: a busy machine must not turn a correct solve into a
+# discarded one. The 15 ms budget is checked in bench/mpc.py; the discard path by timeout=1e-7.
+NO_DEADLINE = math.inf
 
 
 def _target(t_f: float, pos=(1.0, 0.0, 1.0)) -> InterceptionTarget:
@@ -19,7 +22,7 @@ def _target(t_f: float, pos=(1.0, 0.0, 1.0)) -> InterceptionTarget:
 
 
 def test_ideal_tracking_reaches_the_target_with_a_shrinking_horizon() -> None:
-    r = Replanner(ReplanConfig(LIMITS), PiqpBackend())
+    r = Replanner(ReplanConfig(LIMITS, timeout=NO_DEADLINE), PiqpBackend())
     assert r.step(0.0, np.zeros(3), np.zeros(3)).outcome == 'idle'
     r.set_target(_target(1.5), yaw=0.4)
     p, v = np.array([0.0, 0.0, 1.0]), np.zeros(3)
@@ -48,7 +51,7 @@ def test_ideal_tracking_reaches_the_target_with_a_shrinking_horizon() -> None:
 
 
 def test_previous_plan_kept_when_infeasible_or_late() -> None:
-    r = Replanner(ReplanConfig(LIMITS), PiqpBackend())
+    r = Replanner(ReplanConfig(LIMITS, timeout=NO_DEADLINE), PiqpBackend())
     r.set_target(_target(2.0))
     first = r.step(0.0, np.array([0.0, 0.0, 1.0]), np.zeros(3))
     assert first.outcome == 'solved' and first.trajectory is not None
@@ -64,7 +67,7 @@ def test_previous_plan_kept_when_infeasible_or_late() -> None:
 
 
 def test_edges_and_bad_input() -> None:
-    r = Replanner(ReplanConfig(LIMITS, max_steps=100), PiqpBackend())
+    r = Replanner(ReplanConfig(LIMITS, max_steps=100, timeout=NO_DEADLINE), PiqpBackend())
     r.set_target(_target(5.0))
     far = r.step(0.0, np.zeros(3), np.zeros(3))
     assert far.outcome == 'too_far' and far.steps == 250 and 'max_steps=100' in far.message
@@ -78,7 +81,7 @@ def test_edges_and_bad_input() -> None:
 
 
 def test_start_from_plan_ignores_the_estimate() -> None:
-    r = Replanner(ReplanConfig(LIMITS, start_source='plan'), PiqpBackend())
+    r = Replanner(ReplanConfig(LIMITS, start_source='plan', timeout=NO_DEADLINE), PiqpBackend())
     r.set_target(_target(1.0))
     r.step(0.0, np.array([0.0, 0.0, 1.0]), np.zeros(3))
     res = r.step(0.2, np.array([0.3, 0.3, 1.3]), np.ones(3))     # estimate off the plan
