@@ -8,7 +8,7 @@ arena:
     world_file: config/worlds/single.yaml   # arena size + vehicles (relative to the working dir)
     rate: 1.0                      # target real-time factor; <= 0 = as fast as possible
     start_delay: 2.0               # wall s at sim time 0 before the physics runs (lets every node connect)
-    clock_rate_hz: 400.0           # /clock rate in sim time
+    clock_rate_hz: 200.0           # /clock rate in sim time (= the time resolution of sim-time timers)
     truth_rate_hz: 200.0           # /<v>/truth/odom and /<v>/rotors
     publish_imu: true              # /<v>/imu at the physics rate (800 Hz)
     seed: 0

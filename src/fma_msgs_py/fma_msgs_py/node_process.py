@@ -52,7 +52,11 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
             rclpy.try_shutdown()
             return EXIT_BAD_CONFIG
         raise
-    executor = SingleThreadedExecutor()
+    if os.environ.get('FMA_EXECUTOR', 'events') == 'events':
+        from rclpy.experimental import EventsExecutor
+        executor = EventsExecutor()
+    else:
+        executor = SingleThreadedExecutor()
     executor.add_node(node)
     print(f'{node.get_name()} ready', flush=True)
     try:

@@ -111,6 +111,7 @@ class BagWriter:
         self.types: dict[str, str] = {}
         self.span = TimeSpan()
         self.time_base = 'sim'
+        self.custom_data: dict[str, str] = {}     # more custom_data (e.g. the recorder's loss)
         self._closed = False
         self._open_file()
 
@@ -193,6 +194,7 @@ class BagWriter:
             if value is not None:
                 data[key] = str(int(value))
         data[TIME_BASE] = self.time_base
+        data.update(self.custom_data)
         return data
 
     def flush(self) -> None:

@@ -9,6 +9,7 @@ PNG per vehicle (position truth vs mocap vs estimate, commands, failsafe state, 
 from __future__ import annotations
 
 import argparse
+import json
 import re
 from datetime import datetime, timezone
 from pathlib import Path
@@ -63,6 +64,19 @@ def _qos_text(qos: list[dict]) -> str:
                              for q in qos}))
 
 
+def recorded_loss(custom_data: dict[str, str]) -> dict[str, int] | None:
+    """Messages the recorder counted as lost per topic (``fma.lost``), None for a bag
+    recorded without the count (another recorder, or an older fma)."""
+    text = custom_data.get('fma.lost')
+    if text is None:
+        return None
+    try:
+        data = json.loads(text)
+        return {str(k): int(v) for k, v in data.items()}
+    except (ValueError, TypeError, AttributeError):
+        return None
+
+
 def describe(info: BagInfo) -> str:
     sim = info.custom_data.get('fma.time_base', 'sim' if info.start_ns < 10**17 else 'wall') == 'sim'
     lines = [f'Bag:               {info.path}']
@@ -76,10 +90,23 @@ def describe(info: BagInfo) -> str:
     lines.append(f'Messages:          {info.message_count}')
     if info.real_time_factor is not None:
         lines.append(f'Real-time factor:  {info.real_time_factor:.3f}')
+    lost = recorded_loss(info.custom_data)
+    try:
+        publishers = json.loads(info.custom_data.get('fma.publishers', '{}'))
+    except ValueError:
+        publishers = {}
+    if lost is not None:
+        lines.append(f'Lost (recorder):   {sum(lost.values())}' + (
+            '' if sum(lost.values()) else ' (every sample the publishers sent is in the bag)'))
     width = max([len(t) for t in info.topics] + [5])
     lines.append(f'Topics:            {len(info.topics)}')
     for name, t in sorted(info.topics.items()):
-        lines.append(f'  {name:<{width}}  {t.msgtype:<40} {t.count:>8}  QoS {_qos_text(t.offered_qos)}')
+        gone = ''
+        if lost and lost.get(name):
+            who = publishers.get(name)
+            gone = f'  lost {lost[name]}' + (f' (from {", ".join(who)})' if who else '')
+        lines.append(f'  {name:<{width}}  {t.msgtype:<40} {t.count:>8}  QoS '
+                     f'{_qos_text(t.offered_qos)}{gone}')
     if info.recovery is not None:
         lines.append(f'WARNING: unfinished bag: {info.recovery.describe()}')
     return '\n'.join(lines)

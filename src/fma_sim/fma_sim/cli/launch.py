@@ -22,6 +22,7 @@ from pathlib import Path
 from fma_msgs_py.config import ConfigError
 from fma_sim.cli.ament import find_executable
 from fma_sim.cli.errors import CliError
+from fma_sim.cli.graph_usage import GraphUsage, cpu_seconds, usage_lines
 from fma_sim.cli.launch_file import RECORDER_NAME, LaunchConfig, RecordSpec, load_launch_file
 from fma_sim.cli.supervisor import Child, Supervisor, describe_status
 
@@ -77,6 +78,8 @@ class Launcher:
         self.signals: list[int] = []
         self.monitor = None
         self._stop_wait = threading.Event()
+        self._cpu_start: dict[str, float] | None = None
+        self.usage: GraphUsage | None = None     # what the graph cost, once it has run
 
     # --- setup ----------------------------------------------------------------------------
     def _children(self) -> tuple[Child | None, list[Child]]:
@@ -97,6 +100,8 @@ class Launcher:
     def _on_signal(self, signum: int, _frame) -> None:
         self.signals.append(signum)
         self._stop_wait.set()
+        if self.monitor is not None:
+            self.monitor.wake()
 
     def _tick(self, timeout_s: float) -> None:
         if self.monitor is not None:
@@ -111,10 +116,10 @@ class Launcher:
         started = time.monotonic()
         status = EXIT_FAILED
         try:
-            if self.config.stop_on_event or self.duration is not None:
-                from fma_sim.cli.launch_monitor import LaunchMonitor
-                self.monitor = LaunchMonitor(self.config.stop_on_event)
+            from fma_sim.cli.launch_monitor import LaunchMonitor
+            self.monitor = LaunchMonitor(self.config.stop_on_event)
             status = self._run(recorder, nodes, started)
+            self._report_usage()
         finally:
             groups = [[c for c in self.sup.children if c is not recorder]]
             if recorder is not None:
@@ -135,6 +140,28 @@ class Launcher:
         if self.signals and status == EXIT_OK:
             status = 128 + self.signals[0]
         return status
+
+    def _pids(self) -> dict[str, int]:
+        return {c.label: c.pid for c in self.sup.children if c.running() and c.pid}
+
+    def _start_usage(self) -> None:
+        """Called once sim time runs (first /clock after every node is ready)."""
+        if self._cpu_start is None and self.monitor is not None \
+                and self.monitor.first_clock_ns is not None:
+            self._cpu_start = cpu_seconds(self._pids())
+
+    def _report_usage(self) -> None:
+        """Real-time factor and CPU per sim second since sim time started (before shutdown)."""
+        m = self.monitor
+        if m is None or self._cpu_start is None:
+            return
+        m.spin_once(0.0)
+        sim, wall = m.sim_elapsed_s, m.wall_elapsed_s
+        if not sim or not wall or wall < 0.5:
+            return
+        self.usage = GraphUsage.between(self._cpu_start, cpu_seconds(self._pids()), sim, wall)
+        for line in usage_lines(self.usage):
+            self.sup.say(line)
 
     def _bag_path(self, recorder: Child) -> str:
         if self.config.record and self.config.record.output:
@@ -181,6 +208,7 @@ class Launcher:
         if self.monitor is not None:
             self.monitor.reset_clock()
         while True:
+            self._start_usage()
             dead = self.sup.died()
             if dead:
                 for c in dead:

@@ -57,7 +57,10 @@ class ArenaNode(Node):
                              'world file: arena size and vehicles (see config/worlds/)')
         self.rate = declare(self, 'rate', 1.0, 'target real-time factor; <= 0 runs as fast as '
                             'possible', minimum=-1.0, maximum=1000.0)
-        clock_hz = declare(self, 'clock_rate_hz', 400.0, '/clock publication rate (sim time)')
+        clock_hz = declare(self, 'clock_rate_hz', 200.0,
+                           '/clock publication rate (sim time); every sim-time timer of the '
+                           'graph fires on a /clock update, so this is their time resolution '
+                           '(200 Hz = 5 ms, a multiple of every default period and latency)')
         truth_hz = declare(self, 'truth_rate_hz', 200.0, 'ground truth and rotor state rate')
         self.publish_imu = declare(self, 'publish_imu', True, 'publish /<v>/imu every step')
         seed = declare(self, 'seed', 0, 'random seed (IMU noise)', minimum=0)
@@ -120,6 +123,7 @@ class ArenaNode(Node):
         self.wall_start = time.monotonic() + self.start_delay
         self.sim_start = self.sim.time
         self.slipped = 0.0
+        self._next_slip_warning = 0.0
         self._publish_clock()
         self.create_timer(self.tick_period, self._tick, clock=self.wall_clock)
         self.create_timer(1.0, self._diagnostics, clock=self.wall_clock)
@@ -288,9 +292,11 @@ class ArenaNode(Node):
         max_steps = max(1, int(round(2 * self.tick_period * self.rate / sim.dt)))
         if steps > max_steps:
             self.slipped += (steps - max_steps) * sim.dt
-            self.get_logger().warn(f'behind the x{self.rate:g} schedule by '
-                                   f'{self.slipped:.2f} s of sim time so far (CPU busy?)',
-                                   throttle_duration_sec=5.0)
+            now = time.monotonic()
+            if now >= self._next_slip_warning:     # checked here: rclpy's own throttle
+                self._next_slip_warning = now + 5.0  # inspects the caller's frame every call
+                self.get_logger().warn(f'behind the x{self.rate:g} schedule by '
+                                       f'{self.slipped:.2f} s of sim time so far (CPU busy?)')
             self.sim_start -= (steps - max_steps) * sim.dt     # slip the schedule back
             steps = max_steps
         for _ in range(steps):
@@ -301,19 +307,24 @@ class ArenaNode(Node):
         sim = self.sim
         sim.step(1)
         k = sim.steps
+        truth_due = k % self.truth_every == 0
+        # a volatile topic nobody subscribes to is not built at all: publishing it would
+        # deliver nothing to anyone (get_subscription_count costs ~1 us)
         for name, (odom, imu, rotors) in self.pubs.items():
-            if self.publish_imu:
+            if self.publish_imu and imu.get_subscription_count():
                 imu.publish(imu_to_msg(sim.imu(name), name, self.imu_msgs[name]))
-            if k % self.truth_every == 0:
-                odom.publish(state_to_odometry(sim.truth(name), name))
-                rotors.publish(rotors_to_msg(sim.rotors(name), name))
+            if truth_due:
+                if odom.get_subscription_count():
+                    odom.publish(state_to_odometry(sim.truth(name), name))
+                if rotors.get_subscription_count():
+                    rotors.publish(rotors_to_msg(sim.rotors(name), name))
         if self.ball_pubs:
             balls = sim.balls
             if balls.events:
                 self._publish_ball_events()
-            if k % self.truth_every == 0:
+            if truth_due:
                 for name, pub in self.ball_pubs.items():
-                    if balls.phase(name) is not BallPhase.PARKED:
+                    if balls.phase(name) is not BallPhase.PARKED and pub.get_subscription_count():
                         pub.publish(state_to_odometry(balls.truth(name), name))
         if k % self.clock_every == 0:
             self._publish_clock()

@@ -2,17 +2,31 @@
 
 Topics are discovered every ``discovery_period`` seconds (wall clock) and subscribed raw, with
 the QoS matched to their publishers (best effort if any publisher is, transient local if all
-are). Log time = receive time on the node clock: sim time under ``use_sim_time`` once ``/clock``
-runs. Under ``use_sim_time``, messages that arrive before the first ``/clock`` are held
-(at most ``clock_wait`` wall seconds) and stamped with the first sim time, so a bag never mixes
-time bases; without any ``/clock`` in that time the whole bag falls back to wall time. The
-bag is flushed every ``flush_period`` (with a checkpoint ``metadata.yaml``), so a recorder
+are) and a deep reader history. No executor dispatches them: every ``poll_period`` the
+recorder takes what has arrived on each topic (:mod:`fma_msgs_py.polled`), in receive order,
+with the DDS message info, so a busy graph costs it a batch of takes instead of a Python
+wake-up per message.
+
+* **Log time** = the receive time on the sim clock under ``use_sim_time``: the sim time of the
+  newest ``/clock`` that had arrived when the message arrived (both receive times come from
+  DDS, so the batching does not blur them). Messages that arrive before the first ``/clock``
+  (sim time > 0) are held and stamped with its sim time, however long the graph takes to
+  start; ``clock_wait`` > 0 gives up after that many wall seconds and records in wall time,
+  with a warning. A bag never mixes time bases, and never falls back to wall time silently.
+* **Loss**: the publication sequence numbers of every writer (:mod:`fma_sim.bag.loss`) count
+  what the bag misses, per topic; the stop line and ``fma bag info`` print ``lost N``, the
+  bag's ``custom_data`` keeps them (``fma.lost``).
+* **Shutdown** drains what is queued before it closes the bag.
+
+The bag is flushed every ``flush_period`` (with a checkpoint ``metadata.yaml``), so a recorder
 killed with SIGKILL loses at most that much; ``max_bag_size`` / ``max_bag_duration`` split
 it into several files. The bag's ``custom_data`` keeps the wall and sim time span
 (``fma.wall_start_ns`` ... ``fma.sim_end_ns``) so ``fma summary`` can give a real-time factor.
 """
 from __future__ import annotations
 
+import bisect
+import json
 import re
 import time
 from datetime import datetime
@@ -20,13 +34,19 @@ from pathlib import Path
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock as ClockMsg
 
 from fma_msgs_py.node_process import ParameterError, declare, run_node, string_list
-from fma_msgs_py.topics import message_class
+from fma_msgs_py.polled import PolledSubscription, Taken, create_taps_node
+from fma_msgs_py.topics import CLOCK, message_class
+from fma_sim.bag.loss import LossCounter
 from fma_sim.bag.writer import BagWriter, QosSpec
 
-RECORD_DEPTH = 1000      # deep reader queues: a busy recorder catches up instead of losing
+RECORD_DEPTH = 5000      # deep reader histories: 6 s of 800 Hz IMU while the recorder is busy
+LOST_KEY = 'fma.lost'    # custom_data: JSON {topic: messages lost}
+PUBLISHERS_KEY = 'fma.publishers'   # custom_data: JSON {topic: [publisher nodes seen]}
 
 
 def _nanoseconds(duration) -> int:
@@ -66,6 +86,9 @@ class Recorder(Node):
                           "recorded ('' = none)")
         period = declare(self, 'discovery_period', 0.5, 'seconds between topic discoveries '
                          '(wall clock)', minimum=0.01, maximum=60.0)
+        poll_period = declare(self, 'poll_period', 0.01, 'wall seconds between takes of what '
+                              'has arrived (the reader histories hold RECORD_DEPTH messages '
+                              'per topic meanwhile)', minimum=0.001, maximum=1.0)
         flush_period = declare(self, 'flush_period', 0.25, 'wall seconds between flushes of '
                                'the bag to disk (what a crash can lose at most)', minimum=0.01,
                                maximum=60.0)
@@ -73,9 +96,10 @@ class Recorder(Node):
                            'bytes (0 = never)', minimum=0)
         max_duration = declare(self, 'max_bag_duration', 0.0, 'split into a new file after '
                                'this many seconds of log time (0 = never)', minimum=0.0)
-        self.clock_wait = declare(self, 'clock_wait', 5.0, 'under use_sim_time: wall seconds to '
-                                  'wait for /clock before recording in wall time', minimum=0.0,
-                                  maximum=600.0)
+        self.clock_wait = declare(self, 'clock_wait', 0.0, 'under use_sim_time: wall seconds to '
+                                  'wait for /clock before recording in wall time (with a '
+                                  'warning); 0 = wait as long as it takes', minimum=0.0,
+                                  maximum=3600.0)
         try:
             self.exclude = re.compile(exclude) if exclude else None
         except re.error as exc:
@@ -88,14 +112,29 @@ class Recorder(Node):
         except (FileExistsError, OSError) as exc:
             raise ParameterError(f'parameter {self.get_name()}.output: {exc}') from None
         self._use_sim_time = bool(self.get_parameter('use_sim_time').value)
+        if self._use_sim_time:
+            # the recorder reads sim time from its own polled /clock tap (with DDS receive
+            # times); the node clock itself needs no /clock subscription
+            self.set_parameters([Parameter('use_sim_time', value=False)])
         self._time_base: str | None = None if self._use_sim_time else 'wall'
-        self._held: list[tuple[str, int, bytes]] = []     # waiting for the first /clock
+        self._taps = create_taps_node('recorder', context=self.context)
+        clock_qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=RECORD_DEPTH,
+                               reliability=ReliabilityPolicy.BEST_EFFORT)
+        self._clock_tap = (PolledSubscription(self._taps, ClockMsg, CLOCK.name(), clock_qos)
+                           if self._use_sim_time else None)
+        self._clock_recv: list[int] = []     # receive wall ns of the /clock samples seen ...
+        self._clock_sim: list[int] = []      # ... and their sim ns (only the recent ones kept)
+        self._held: list[tuple[str, Taken]] = []     # waiting for the first /clock
+        self._held_warned_at = time.monotonic()
         self._started_ns = time.time_ns()
-        self._recorded: dict[str, object] = {}
+        self._recorded: dict[str, PolledSubscription] = {}
         self._skipped: set[str] = set()
+        self._publishers: dict[str, set[str]] = {}     # topic -> publisher nodes seen
+        self.loss = LossCounter()
         self._discover()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(period, self._discover, clock=steady)
+        self.create_timer(poll_period, self._poll, clock=steady)
         self.create_timer(flush_period, self.bag.flush, clock=steady)
         self.get_logger().info(f'recording to {path} '
                                f'({", ".join(self.topics) if self.topics else "all topics"})')
@@ -106,12 +145,15 @@ class Recorder(Node):
         return not (self.exclude and self.exclude.search(topic))
 
     def _discover(self) -> None:
-        if self._time_base is None:
-            self._decide_time_base(time.time_ns(), self.get_clock().now().nanoseconds)
         for topic, types in self.get_topic_names_and_types():
-            if topic in self._recorded or topic in self._skipped or not self._wanted(topic):
+            if topic in self._skipped or not self._wanted(topic):
                 continue
-            publishers = self.get_publishers_info_by_topic(topic)
+            publishers = [p for p in self.get_publishers_info_by_topic(topic)
+                          if not p.node_name.startswith('_')]   # hidden nodes: taps only
+            names = self._publishers.setdefault(topic, set())
+            names.update(f'{p.node_namespace.rstrip("/")}/{p.node_name}' for p in publishers)
+            if topic in self._recorded:
+                continue
             if not publishers:
                 continue          # only subscribers so far: the offered QoS is unknown
             msgtype = types[0]
@@ -125,49 +167,106 @@ class Recorder(Node):
                 self.get_logger().warning(f'not recording {topic}: {exc}')
                 self._skipped.add(topic)
                 continue
-            self._recorded[topic] = self.create_subscription(
-                msg_class, topic, lambda data, t=topic: self._on_message(t, data),
-                matching_qos(offers), raw=True)
+            self._recorded[topic] = PolledSubscription(self._taps, msg_class, topic,
+                                                       matching_qos(offers), raw=True)
             self.get_logger().info(f'recording {topic} [{msgtype}]')
 
-    def _decide_time_base(self, wall: int, sim: int) -> None:
-        if sim > 0:
-            self._time_base = 'sim'
-            for topic, _, data in self._held:
-                self.bag.write(topic, sim, data)
-        elif wall - self._started_ns > self.clock_wait * 1e9:
-            self._time_base = 'wall'
-            self.get_logger().warning(f'no /clock within {self.clock_wait:g} s: recording in '
-                                      f'wall time')
-            for topic, held_wall, data in self._held:
-                self.bag.write(topic, held_wall, data)
-        else:
+    # --- time --------------------------------------------------------------------------------
+    def _take_clock(self) -> None:
+        if self._clock_tap is None:
             return
-        self._held.clear()
+        for taken in self._clock_tap.take_all():
+            ns = taken.message.clock.sec * 1_000_000_000 + taken.message.clock.nanosec
+            if ns <= 0:
+                continue                       # the arena holds sim time 0 until it starts
+            self._clock_recv.append(taken.received_ns)
+            self._clock_sim.append(ns)
+        if len(self._clock_recv) > 4096:       # keep the recent past (receive order)
+            del self._clock_recv[:-1024], self._clock_sim[:-1024]
 
-    def _on_message(self, topic: str, data: bytes) -> None:
-        wall = time.time_ns()
-        sim = self.get_clock().now().nanoseconds if self._use_sim_time else 0
+    def _sim_at(self, received_ns: int) -> int | None:
+        """Sim time of the newest /clock received at or before ``received_ns``."""
+        i = bisect.bisect_right(self._clock_recv, received_ns)
+        if i == 0:
+            return self._clock_sim[0] if self._clock_sim else None
+        return self._clock_sim[i - 1]
+
+    def _decide_time_base(self) -> None:
+        if self._clock_sim:
+            self._time_base = 'sim'
+            first, first_recv = self._clock_sim[0], self._clock_recv[0]
+            for topic, taken in self._held:
+                self._write(topic, taken, first, max(taken.received_ns, first_recv))
+            self._held.clear()
+            return
+        waited = (time.time_ns() - self._started_ns) * 1e-9
+        if self.clock_wait > 0 and waited > self.clock_wait:
+            self._time_base = 'wall'
+            self.get_logger().warning(f'no /clock within clock_wait={self.clock_wait:g} s: '
+                                      f'recording in WALL time')
+            for topic, taken in self._held:
+                self._write(topic, taken, taken.received_ns)
+            self._held.clear()
+        elif self._held and time.monotonic() - self._held_warned_at > 10.0:
+            self._held_warned_at = time.monotonic()
+            self.get_logger().info(f'waiting for /clock (sim time > 0): holding '
+                                   f'{len(self._held)} messages so far')
+
+    # --- recording ---------------------------------------------------------------------------
+    def _write(self, topic: str, taken: Taken, log_ns: int, wall_ns: int | None = None) -> None:
+        self.bag.write(topic, log_ns, taken.message)
+        self.bag.span.add(taken.received_ns if wall_ns is None else wall_ns,
+                          log_ns if self._time_base == 'sim' else None)
+
+    def _poll(self) -> int:
+        """Take and write everything that has arrived; returns how many messages."""
+        self._take_clock()
+        batch: list[tuple[int, str, Taken]] = []
+        for topic, sub in self._recorded.items():
+            for taken in sub.take_all():
+                self.loss.add(topic, taken.sequence)
+                batch.append((taken.received_ns, topic, taken))
+        batch.sort(key=lambda item: item[0])
         if self._time_base is None:
-            self._decide_time_base(wall, sim)
+            self._decide_time_base()
+        for _, topic, taken in batch:
             if self._time_base is None:
-                self._held.append((topic, wall, data))
-                return
-        on_sim = self._time_base == 'sim'
-        self.bag.write(topic, sim if on_sim else wall, data)
-        self.bag.span.add(wall, sim if on_sim else None)
+                self._held.append((topic, taken))
+            elif self._time_base == 'sim':
+                self._write(topic, taken, self._sim_at(taken.received_ns))
+            else:
+                self._write(topic, taken, taken.received_ns)
+        return len(batch)
 
     def close(self) -> None:
-        """Finish the bag and print the message count per topic."""
-        for topic, held_wall, data in self._held:      # never saw /clock
-            self.bag.write(topic, held_wall, data)
-        self._held.clear()
+        """Drain what is queued, finish the bag, print the count and loss per topic."""
+        deadline = time.monotonic() + 2.0
+        while self._poll() and time.monotonic() < deadline:
+            pass
+        if self._held:                                   # never saw /clock
+            self.get_logger().warning(f'no /clock (sim time > 0) while recording: '
+                                      f'{len(self._held)} messages written in WALL time')
+            self._time_base = 'wall'
+            for topic, taken in self._held:
+                self._write(topic, taken, taken.received_ns)
+            self._held.clear()
         self.bag.time_base = self._time_base or 'wall'
+        lost = {t: n for t, n in self.loss.lost().items() if n}
+        self.bag.custom_data[LOST_KEY] = json.dumps(lost, sort_keys=True)
+        self.bag.custom_data[PUBLISHERS_KEY] = json.dumps(
+            {t: sorted(n) for t, n in self._publishers.items() if t in self._recorded},
+            sort_keys=True)
         counts = self.bag.close()
         width = max([len(t) for t in counts] + [5])
-        lines = [f'bag {self.bag.path}: {sum(counts.values())} messages on {len(counts)} topics']
-        lines += [f'  {t:<{width}}  {n:>8}' for t, n in sorted(counts.items())]
+        total_lost = sum(lost.values())
+        lines = [f'bag {self.bag.path}: {sum(counts.values())} messages on {len(counts)} topics, '
+                 f'lost {total_lost}' + ('' if self._time_base != 'wall' or not self._use_sim_time
+                                         else ' (WALL time: no /clock)')]
+        lines += [f'  {t:<{width}}  {n:>8}' + (
+            f'  lost {lost[t]} (from {", ".join(sorted(self._publishers.get(t, ())))})'
+            if t in lost else '') for t, n in sorted(counts.items())]
         print('\n'.join(lines), flush=True)
+        self._taps.destroy_node()
 
 
 def main(args: list[str] | None = None) -> int:
