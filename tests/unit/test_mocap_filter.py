@@ -212,3 +212,27 @@ def test_non_finite_poses_are_rejected(position, quaternion):
 def test_invalid_params_rejected():
     with pytest.raises(ValueError, match='position_noise'):
         MocapFilterParams(position_noise=0.0)
+
+
+def test_float_quaternion_helpers_match_scipy():
+    """The filter's hand-written quaternion algebra (hot path) against scipy's Rotation."""
+    from scipy.spatial.transform import Rotation
+
+    from fma_estimator.core.mocap_filter import (_conjugate, _quat_from_rotvec, _quat_mul,
+                                                 _quat_to_rotvec)
+    rng = np.random.default_rng(5)
+    axes = rng.normal(size=(7, 3))
+    vectors = [a / np.linalg.norm(a) * angle
+               for a, angle in zip(axes, (1e-9, 1e-5, 1e-3, 0.01, 0.5, 2.0, 3.1))]
+    for v in vectors:
+        np.testing.assert_allclose(_quat_from_rotvec(*v), Rotation.from_rotvec(v).as_quat(),
+                                   atol=1e-15, rtol=1e-12)
+        q = Rotation.from_rotvec(v).as_quat()
+        np.testing.assert_allclose(_quat_to_rotvec(tuple(q)), v, atol=1e-13, rtol=1e-11)
+        np.testing.assert_allclose(_quat_to_rotvec(tuple(-q)), v, atol=1e-13, rtol=1e-11)
+    for _ in range(20):
+        a, b = Rotation.random(random_state=rng), Rotation.random(random_state=rng)
+        np.testing.assert_allclose(_quat_mul(tuple(a.as_quat()), tuple(b.as_quat())),
+                                   (a * b).as_quat(), atol=1e-15)
+        np.testing.assert_allclose(_quat_mul(_conjugate(tuple(a.as_quat())), tuple(b.as_quat())),
+                                   (a.inv() * b).as_quat(), atol=1e-15)

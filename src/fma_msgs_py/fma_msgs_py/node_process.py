@@ -4,7 +4,8 @@
 own SIGINT/SIGTERM handling, ``spin_once`` loop, a "ready" line for harnesses,
 a watchdog against rare hangs in ``destroy_node``. A node whose constructor
 rejects its parameters or config exits with status 2 and a one-line reason
-instead of a traceback.
+instead of a traceback. :func:`run_nodes` runs several nodes in one process on one
+executor (composition, :mod:`fma_msgs_py.container`).
 """
 from __future__ import annotations
 
@@ -23,8 +24,33 @@ class ParameterError(ValueError):
 
 def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
              shutdown_grace_s: float = 3.0) -> int:
+    """Run one node in this process until SIGINT/SIGTERM; the exit status."""
+    return run_nodes([factory], args, shutdown_grace_s=shutdown_grace_s)
+
+
+def make_executor() -> Any:
+    """The executor of every fma process: rclpy's EventsExecutor (a C++ event queue: no
+    wait set rebuilt in Python per wake-up, which cost a SingleThreadedExecutor node most of
+    its CPU); ``FMA_EXECUTOR=single`` selects the SingleThreadedExecutor instead."""
+    choice = os.environ.get('FMA_EXECUTOR', 'events')
+    if choice == 'single':
+        from rclpy.executors import SingleThreadedExecutor
+        return SingleThreadedExecutor()
+    if choice != 'events':
+        raise ValueError(f"FMA_EXECUTOR must be 'events' or 'single', got {choice!r}")
+    from rclpy.experimental import EventsExecutor
+    return EventsExecutor()
+
+
+def run_nodes(factories: Sequence[Callable[[], Any]], args: Sequence[str] | None = None, *,
+              ready_name: str | None = None, shutdown_grace_s: float = 3.0) -> int:
+    """Run several nodes in one process, on one executor (``fma launch`` composition): each
+    prints its "<name> ready" line, then ``ready_name`` (when given) prints one for all.
+
+    A node whose constructor rejects its parameters or config stops the whole process with
+    exit status 2 and a one-line reason.
+    """
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
     from fma_msgs_py.config import ConfigError
@@ -39,26 +65,29 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
+    nodes: list[Any] = []
     try:
-        node = factory()
+        for factory in factories:
+            nodes.append(factory())
     except (ConfigError, ParameterError) as exc:
         print(f'error: {exc}', file=sys.stderr)
+        _destroy(nodes)
         rclpy.try_shutdown()
         return EXIT_BAD_CONFIG
     except Exception as exc:
         from rclpy.exceptions import ParameterException
         if isinstance(exc, ParameterException) or type(exc).__name__.startswith('Parameter'):
             print(f'error: bad parameter: {exc}', file=sys.stderr)
+            _destroy(nodes)
             rclpy.try_shutdown()
             return EXIT_BAD_CONFIG
         raise
-    if os.environ.get('FMA_EXECUTOR', 'events') == 'events':
-        from rclpy.experimental import EventsExecutor
-        executor = EventsExecutor()
-    else:
-        executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    print(f'{node.get_name()} ready', flush=True)
+    executor = make_executor()
+    for node in nodes:
+        executor.add_node(node)
+        print(f'{node.get_name()} ready', flush=True)
+    if ready_name:
+        print(f'{ready_name} ready', flush=True)
     try:
         while not stop.is_set():
             executor.spin_once(timeout_sec=0.1)
@@ -66,19 +95,28 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
         pass
     finally:
         try:
-            node.get_logger().info('shutting down')
-            closer = getattr(node, 'close', None)
-            if callable(closer):
-                closer()
+            for node in nodes:
+                node.get_logger().info('shutting down')
+                closer = getattr(node, 'close', None)
+                if callable(closer):
+                    closer()
         finally:
             watchdog = threading.Timer(shutdown_grace_s, lambda: os._exit(0))
             watchdog.daemon = True
             watchdog.start()
             executor.shutdown()
-            node.destroy_node()
+            _destroy(nodes)
             rclpy.try_shutdown()
             watchdog.cancel()
     return 0
+
+
+def _destroy(nodes: list[Any]) -> None:
+    for node in nodes:
+        try:
+            node.destroy_node()
+        except Exception:   # noqa: BLE001 - shutting down anyway
+            pass
 
 
 def declare(node: Any, name: str, default: Any, description: str, *,

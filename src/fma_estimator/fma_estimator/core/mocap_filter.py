@@ -41,7 +41,9 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.spatial.transform import Rotation
+
+
+_EYE3 = np.eye(3)
 
 
 class PoseVerdict(enum.Enum):
@@ -88,48 +90,98 @@ class MocapEstimate:
     velocity_covariance_world: NDArray[np.float64]   # 3x3, world frame (for NEES checks)
 
 
-def _transition(dt: float) -> NDArray[np.float64]:
-    return np.array([[1.0, dt], [0.0, 1.0]])
+# --- unit quaternions (x, y, z, w) as float tuples -----------------------------------------
+# The filter runs at 200 Hz per vehicle on single rotations, where scipy's Rotation objects
+# cost ~10 us per operation (eight per update); these few Hamilton-product helpers in plain
+# floats compute the same rotations (scipy's convention: ``a * b`` applies b first) in ~1 us.
+Quat = tuple[float, float, float, float]
 
 
-def _process_noise(psd: float, dt: float) -> NDArray[np.float64]:
-    return psd * np.array([[dt ** 3 / 3.0, dt ** 2 / 2.0], [dt ** 2 / 2.0, dt]])
+def _quat_mul(a: Quat, b: Quat) -> Quat:
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz)
+
+
+def _quat_from_rotvec(x: float, y: float, z: float) -> Quat:
+    angle = math.sqrt(x * x + y * y + z * z)
+    if angle < 1e-3:     # sin(a/2)/a by its series (as scipy does), exact to double precision
+        half = 0.5 - angle * angle / 48.0 + angle ** 4 / 3840.0
+    else:
+        half = math.sin(0.5 * angle) / angle
+    return (x * half, y * half, z * half, math.cos(0.5 * angle))
+
+
+def _quat_to_rotvec(q: Quat) -> tuple[float, float, float]:
+    x, y, z, w = q
+    if w < 0.0:          # the same rotation with w >= 0: angle in [0, pi]
+        x, y, z, w = -x, -y, -z, -w
+    s = math.sqrt(x * x + y * y + z * z)
+    angle = 2.0 * math.atan2(s, w)
+    if angle < 1e-3:     # angle / sin(angle/2) by its series
+        scale = 2.0 + angle * angle / 12.0 + 7.0 * angle ** 4 / 2880.0
+    else:
+        scale = angle / math.sin(0.5 * angle)
+    return (x * scale, y * scale, z * scale)
+
+
+def _conjugate(q: Quat) -> Quat:
+    return (-q[0], -q[1], -q[2], q[3])
 
 
 class AxisFilter:
-    """Constant-velocity Kalman filter run on three axes with one shared 2x2 covariance."""
+    """Constant-velocity Kalman filter run on three axes with one shared 2x2 covariance.
+
+    The covariance is kept as its three distinct entries in floats (predict and Joseph-form
+    update written out: the same arithmetic as the matrix form, without the numpy overhead
+    that dominated a 2x2 update).
+    """
 
     def __init__(self, psd: float, measurement_std: float) -> None:
         self.psd = psd
         self.measurement_var = measurement_std ** 2
         self.value = np.zeros(3)       # position (or attitude error) per axis
         self.rate = np.zeros(3)        # velocity (or body rate) per axis
-        self.cov = np.eye(2)
+        self._p00, self._p01, self._p11 = 1.0, 0.0, 1.0
+
+    @property
+    def cov(self) -> NDArray[np.float64]:
+        return np.array([[self._p00, self._p01], [self._p01, self._p11]])
 
     def initialise(self, value: ArrayLike, rate_std: float) -> None:
         self.value = np.asarray(value, dtype=float).copy()
         self.rate = np.zeros(3)
-        self.cov = np.diag([self.measurement_var, rate_std ** 2])
+        self._p00, self._p01, self._p11 = self.measurement_var, 0.0, rate_std ** 2
 
     def predict(self, dt: float) -> None:
-        f = _transition(dt)
+        """F P F^T + Q with F = [[1, dt], [0, 1]], Q = psd [[dt^3/3, dt^2/2], [dt^2/2, dt]]."""
         self.value = self.value + dt * self.rate
-        self.cov = f @ self.cov @ f.T + _process_noise(self.psd, dt)
+        p00, p01, p11, q = self._p00, self._p01, self._p11, self.psd
+        self._p00 = p00 + 2.0 * dt * p01 + dt * dt * p11 + q * dt ** 3 / 3.0
+        self._p01 = p01 + dt * p11 + q * dt * dt / 2.0
+        self._p11 = p11 + q * dt
 
     def gain(self) -> NDArray[np.float64]:
         """Kalman gain (value, rate) for a measurement of the value."""
-        s = self.cov[0, 0] + self.measurement_var
-        return self.cov[:, 0] / s
+        s = self._p00 + self.measurement_var
+        return np.array([self._p00 / s, self._p01 / s])
 
     def correct(self, innovation: NDArray[np.float64]) -> None:
         """Apply an innovation (measurement minus predicted value) on all three axes."""
-        k = self.gain()
-        self.value = self.value + k[0] * innovation
-        self.rate = self.rate + k[1] * innovation
-        h = np.array([[1.0, 0.0]])
-        i_kh = np.eye(2) - np.outer(k, h)
-        # Joseph form keeps the covariance symmetric positive definite.
-        self.cov = i_kh @ self.cov @ i_kh.T + self.measurement_var * np.outer(k, k)
+        p00, p01, p11, r = self._p00, self._p01, self._p11, self.measurement_var
+        s = p00 + r
+        k0, k1 = p00 / s, p01 / s
+        self.value = self.value + k0 * innovation
+        self.rate = self.rate + k1 * innovation
+        # Joseph form (I - K H) P (I - K H)^T + K r K^T with H = [1, 0], written out: it keeps
+        # the covariance symmetric positive definite.
+        a = 1.0 - k0
+        self._p00 = a * a * p00 + k0 * k0 * r
+        self._p01 = a * (p01 - k1 * p00) + k0 * k1 * r
+        self._p11 = p11 - 2.0 * k1 * p01 + k1 * k1 * p00 + k1 * k1 * r
 
 
 class MocapFilter:
@@ -140,7 +192,7 @@ class MocapFilter:
         p = self.params
         self._translation = AxisFilter(p.accel_psd, p.position_noise)
         self._rotation = AxisFilter(p.angular_accel_psd, p.attitude_noise)
-        self._attitude = Rotation.identity()
+        self._attitude: Quat = (0.0, 0.0, 0.0, 1.0)
         self._last_quaternion: NDArray[np.float64] | None = None
         self.last_stamp: float | None = None
         self.accepted = 0
@@ -160,16 +212,16 @@ class MocapFilter:
         """Process one pose captured at ``stamp``; returns the verdict and the new estimate."""
         pos = np.asarray(position, dtype=float).reshape(-1)
         quat = np.asarray(quaternion_xyzw, dtype=float).reshape(-1)
-        norm = float(np.linalg.norm(quat)) if quat.size == 4 else float('nan')
-        if (pos.size != 3 or not np.all(np.isfinite(pos)) or not math.isfinite(stamp)
+        norm = math.sqrt(float(quat @ quat)) if quat.size == 4 else float('nan')
+        if (pos.size != 3 or not math.isfinite(float(pos.sum())) or not math.isfinite(stamp)
                 or not math.isfinite(norm) or norm < 1e-6):
             self.rejected += 1
             return PoseVerdict.REJECTED_INVALID, None
-        quat = quat / norm
         if self.last_stamp is not None and stamp <= self.last_stamp:
             self.rejected += 1
             return PoseVerdict.REJECTED_STALE, None
-        measured = Rotation.from_quat(quat)
+        qx, qy, qz, qw = (float(c) / norm for c in quat)
+        measured: Quat = (qx, qy, qz, qw)
         if self.last_stamp is None or stamp - self.last_stamp > self.params.reset_after:
             verdict = PoseVerdict.INITIALISED if self.last_stamp is None else PoseVerdict.RESET
             self._translation.initialise(pos, self.params.initial_velocity_std)
@@ -181,12 +233,14 @@ class MocapFilter:
             self._translation.predict(dt)
             self._translation.correct(pos - self._translation.value)
             # Attitude: propagate with the body rate, then correct with the body-frame residual.
-            self._attitude = self._attitude * Rotation.from_rotvec(self._rotation.rate * dt)
+            wx, wy, wz = (float(c) * dt for c in self._rotation.rate)
+            self._attitude = _quat_mul(self._attitude, _quat_from_rotvec(wx, wy, wz))
             self._rotation.predict(dt)
             self._rotation.value = np.zeros(3)     # the prediction lives in self._attitude
-            residual = (self._attitude.inv() * measured).as_rotvec()
+            residual = np.array(_quat_to_rotvec(_quat_mul(_conjugate(self._attitude), measured)))
             self._rotation.correct(residual)
-            self._attitude = self._attitude * Rotation.from_rotvec(self._rotation.value)
+            dx, dy, dz = (float(c) for c in self._rotation.value)
+            self._attitude = _quat_mul(self._attitude, _quat_from_rotvec(dx, dy, dz))
             self._rotation.value = np.zeros(3)
         self.last_stamp = stamp
         self.accepted += 1
@@ -196,12 +250,12 @@ class MocapFilter:
         """The current estimate (valid only once :attr:`initialised`)."""
         if self.last_stamp is None:
             raise RuntimeError('mocap filter has no pose yet')
-        quat = self._attitude.as_quat()
+        quat = np.array(self._attitude)
         if self._last_quaternion is not None and float(np.dot(quat, self._last_quaternion)) < 0:
             quat = -quat      # q and -q are the same rotation: keep the published sign continuous
         self._last_quaternion = quat
         t_cov, r_cov = self._translation.cov, self._rotation.cov
-        eye = np.eye(3)
+        eye = _EYE3
         pose_cov = np.zeros((6, 6))
         pose_cov[:3, :3] = t_cov[0, 0] * eye
         pose_cov[3:, 3:] = r_cov[0, 0] * eye        # isotropic: same in body and world frame
