@@ -9,7 +9,8 @@ nav_msgs/Odometry) for ``--seconds``; a subscriber process receives them with
 * ``polled``: no executor at all; the process takes what arrived every 10 ms
   (``fma_msgs_py.polled``, what the recorder and the launcher do),
 * ``sim_time_idle``: a node with ``use_sim_time`` that subscribes to nothing: the cost of
-  following ``/clock`` alone (only meaningful with ``--type clock``),
+  following ``/clock`` alone with rclpy's TimeSource (only with ``--type clock``),
+* ``sim_time_lean``: the same with ``fma_msgs_py.sim_clock.LeanTimeSource`` (fma's nodes),
 
 and the subscriber's user + system CPU time (psutil) divided by the messages it got is
 the cost per delivery. The publisher's CPU is reported too. Prints one JSON object.
@@ -28,7 +29,7 @@ import time
 
 import psutil
 
-MODES = ('single', 'events', 'events_raw', 'polled', 'sim_time_idle')
+MODES = ('single', 'events', 'events_raw', 'polled', 'sim_time_idle', 'sim_time_lean')
 
 _SUBSCRIBER = r'''
 import sys, time, threading, rclpy
@@ -45,16 +46,19 @@ qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
 count = [0]
 def cb(_m):
     count[0] += 1
-if mode == 'sim_time_idle':
+if mode in ('sim_time_idle', 'sim_time_lean'):
     node = Node('bench_sub', parameter_overrides=[rclpy.parameter.Parameter('use_sim_time', value=True)])
+    if mode == 'sim_time_lean':
+        from fma_msgs_py.sim_clock import use_lean_clock
+        use_lean_clock(node)
 else:
     node = Node('bench_sub')
 if mode == 'polled':
     from fma_msgs_py.polled import PolledSubscription
     sub = PolledSubscription(node, msg_type, topic, qos, raw=False)
-elif mode != 'sim_time_idle':
+elif not mode.startswith('sim_time'):
     node.create_subscription(msg_type, topic, cb, qos, raw=(mode == 'events_raw'))
-if mode in ('events', 'events_raw', 'sim_time_idle'):
+if mode in ('events', 'events_raw', 'sim_time_idle', 'sim_time_lean'):
     from rclpy.experimental import EventsExecutor
     ex = EventsExecutor()
 elif mode == 'single':
@@ -76,7 +80,7 @@ while not stop.is_set():
         count[0] += len(sub.take_all())
 if mode == 'polled':
     count[0] += len(sub.take_all())
-if mode == 'sim_time_idle':
+if mode.startswith('sim_time'):
     count[0] = -1
 print('count', count[0], flush=True)
 '''
@@ -161,7 +165,7 @@ def main() -> int:
     env.pop('ROS_LOCALHOST_ONLY', None)
     results = []
     for mode in args.modes:
-        if mode == 'sim_time_idle' and args.type != 'clock':
+        if mode.startswith('sim_time') and args.type != 'clock':
             continue
         print(f'[wake_cost] {mode} ...', file=sys.stderr, flush=True)
         results.append(run_mode(mode, args.type, args.rate, args.seconds, env))

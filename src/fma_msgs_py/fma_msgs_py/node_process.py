@@ -82,6 +82,10 @@ def run_nodes(factories: Sequence[Callable[[], Any]], args: Sequence[str] | None
             rclpy.try_shutdown()
             return EXIT_BAD_CONFIG
         raise
+    if os.environ.get('FMA_LEAN_CLOCK', '1') != '0':
+        from fma_msgs_py.sim_clock import use_lean_clock
+        for node in nodes:
+            use_lean_clock(node)
     executor = make_executor()
     for node in nodes:
         executor.add_node(node)

@@ -1,0 +1,70 @@
+"""A leaner ``/clock`` follower for nodes on sim time (``use_sim_time``).
+
+rclpy's :class:`~rclpy.time_source.TimeSource` turns every ``/clock`` sample into a Python
+``rosgraph_msgs/Clock`` (two message objects built by their Python ``__init__``), then into an
+``rclpy.time.Time`` via ``Time.from_msg``, before it sets the node clocks. At the arena's
+200 Hz that is most of what an idle node costs. :class:`LeanTimeSource` subscribes *raw* and
+reads ``sec`` / ``nanosec`` straight from the CDR bytes (a ``builtin_interfaces/Time`` after
+the 4-byte encapsulation header), then sets the same clocks the same way: timers, ``now()``,
+jump callbacks and the ``use_sim_time`` parameter behave exactly as with rclpy's own.
+
+:func:`use_lean_clock` swaps it in on a constructed node; :func:`fma_msgs_py.node_process.run_nodes`
+does so for every fma node (``FMA_LEAN_CLOCK=0`` keeps rclpy's).
+"""
+from __future__ import annotations
+
+import struct
+from typing import Any
+
+from rclpy.clock import ClockType
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.time import Time
+from rclpy.time_source import CLOCK_TOPIC, TimeSource
+from rosgraph_msgs.msg import Clock
+
+_LITTLE = struct.Struct('<iI')
+_BIG = struct.Struct('>iI')
+
+
+def clock_from_cdr(data: bytes) -> tuple[int, int]:
+    """(sec, nanosec) of a serialised ``rosgraph_msgs/Clock``; ValueError if it is not one."""
+    if len(data) < 12 or data[0] != 0 or data[1] not in (0, 1):
+        raise ValueError(f'not a CDR-encoded rosgraph_msgs/Clock ({len(data)} bytes)')
+    return (_LITTLE if data[1] == 1 else _BIG).unpack_from(data, 4)
+
+
+class LeanTimeSource(TimeSource):
+    """:class:`TimeSource` whose ``/clock`` subscription is raw (see the module docstring)."""
+
+    def _subscribe_to_clock_topic(self) -> None:
+        if self._clock_sub is None:
+            node = self._get_node()
+            if node is not None:
+                self._clock_sub = node.create_subscription(
+                    Clock, CLOCK_TOPIC, self._on_raw_clock,
+                    QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT), raw=True)
+
+    def _on_raw_clock(self, data: bytes) -> None:
+        try:
+            sec, nanosec = clock_from_cdr(data)
+        except ValueError:
+            return                               # not a clock: ignore, as a bad sample
+        t = Time(seconds=sec, nanoseconds=nanosec, clock_type=ClockType.ROS_TIME)
+        self._last_time_set = t
+        for clock in self._associated_clocks:
+            clock.set_ros_time_override(t)
+
+
+def use_lean_clock(node: Any) -> bool:
+    """Make ``node`` follow ``/clock`` with :class:`LeanTimeSource`; True if it follows /clock."""
+    source = getattr(node, '_time_source', None)
+    if not isinstance(source, TimeSource) or isinstance(source, LeanTimeSource):
+        return isinstance(source, LeanTimeSource) and source.ros_time_is_active
+    active = source.ros_time_is_active
+    if source._clock_sub is not None:
+        node.destroy_subscription(source._clock_sub)
+        source._clock_sub = None
+    source.__class__ = LeanTimeSource
+    if active:
+        source._subscribe_to_clock_topic()
+    return active
