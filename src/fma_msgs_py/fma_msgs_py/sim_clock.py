@@ -68,3 +68,19 @@ def use_lean_clock(node: Any) -> bool:
     if active:
         source._subscribe_to_clock_topic()
     return active
+
+
+def pause_clock(node: Any) -> None:
+    """Stop following ``/clock`` (the node's sim time stays at the last value it saw): for a
+    node with nothing left to do on sim time (no timers), so it costs nothing at all while the
+    arena runs. :func:`resume_clock` follows it again."""
+    source = getattr(node, '_time_source', None)
+    if isinstance(source, TimeSource) and source._clock_sub is not None:
+        node.destroy_subscription(source._clock_sub)
+        source._clock_sub = None
+
+
+def resume_clock(node: Any) -> None:
+    source = getattr(node, '_time_source', None)
+    if isinstance(source, TimeSource) and source.ros_time_is_active:
+        source._subscribe_to_clock_topic()

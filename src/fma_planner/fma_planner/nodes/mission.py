@@ -21,6 +21,7 @@ from fma_msgs_py.conversions import (MessageError, event_to_msg, msg_to_events,
 from fma_msgs_py.node_process import ParameterError, declare, run_node
 from fma_msgs_py.quaternion import yaw_from_quaternion_xyzw
 from fma_msgs_py.records import ArenaEvent
+from fma_msgs_py.sim_clock import pause_clock
 from fma_planner.core.mission import (Actions, MissionParams, MissionRunner, Phase,
                                       waypoints_from_flat)
 
@@ -64,16 +65,17 @@ class MissionNode(Node):
                                                   topics.qos_profile(topics.SETPOINT.qos))
         self.event_pub = self.create_publisher(DiagnosticArray, topics.EVENTS.name(),
                                                topics.qos_profile(topics.EVENTS.qos))
-        self.create_subscription(Odometry, pose_topic, self._on_estimate,
-                                 topics.qos_profile(topics.ESTIMATE_ODOM.qos))
-        self.create_subscription(DiagnosticArray, topics.EVENTS.name(), self._on_events,
-                                 topics.qos_profile(topics.EVENTS.qos))
+        self._inputs = [
+            self.create_subscription(Odometry, pose_topic, self._on_estimate,
+                                     topics.qos_profile(topics.ESTIMATE_ODOM.qos)),
+            self.create_subscription(DiagnosticArray, topics.EVENTS.name(), self._on_events,
+                                     topics.qos_profile(topics.EVENTS.qos))]
         self.land_client = self.create_client(Trigger, service)
         self.service = service
         self._land_future = None
         self._last_repeat = -math.inf
         self._last_warn = -math.inf
-        self.create_timer(0.05, self._tick)
+        self._timer = self.create_timer(0.05, self._tick)
         self.get_logger().info(f'mission for {self.vehicle}: {len(params.waypoints)} waypoints, '
                                f'land via {service}')
 
@@ -116,6 +118,17 @@ class MissionNode(Node):
             self._request_land()
         if self.runner.phase is Phase.DONE:
             self.get_logger().info('mission done')
+            self._go_idle()
+
+    def _go_idle(self) -> None:
+        """Nothing left to do: drop the inputs, the timer and the /clock subscription, so a
+        finished mission costs no CPU (a land request still in flight completes: service
+        replies do not need them)."""
+        for sub in self._inputs:
+            self.destroy_subscription(sub)
+        self._inputs = []
+        self.destroy_timer(self._timer)
+        pause_clock(self)
 
     def _request_land(self) -> None:
         if self._land_future is not None and not self._land_future.done():

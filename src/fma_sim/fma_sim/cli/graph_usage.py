@@ -62,6 +62,13 @@ class GraphUsage:
     def total_per_sim_second(self) -> float:
         return sum(self.per_sim_second().values())
 
+    def as_dict(self) -> dict:
+        return {'sim_s': round(self.sim_s, 3), 'wall_s': round(self.wall_s, 3),
+                'real_time_factor': round(self.real_time_factor, 4),
+                'cpu_s': {k: round(v, 3) for k, v in sorted(self.cpu_s.items())},
+                'cpu_per_sim_s': {k: round(v, 4) for k, v in sorted(self.per_sim_second().items())},
+                'total_cpu_per_sim_s': round(self.total_per_sim_second, 4)}
+
     def heaviest(self) -> tuple[str, float] | None:
         per = self.per_sim_second()
         if not per:

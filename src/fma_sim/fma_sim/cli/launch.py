@@ -13,6 +13,7 @@ executable (nothing started), or a node rejected its configuration (exit 2) at s
 from __future__ import annotations
 
 import argparse
+import json
 import signal
 import threading
 import time
@@ -48,6 +49,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help='give up after S wall seconds (overrides timeout: of the file)')
     p.add_argument('--quiet', action='store_true',
                    help="don't echo the nodes' output (the last stderr lines are still reported)")
+    p.add_argument('--usage-json', type=Path, metavar='FILE',
+                   help='write the real-time factor and the CPU seconds per sim second of every '
+                   'node to FILE (JSON) at the end (bench/graph_cpu.py reads it)')
     p.set_defaults(func=run)
 
 
@@ -65,7 +69,12 @@ def run(args: argparse.Namespace) -> int:
                                                 output=str(args.record)))
     if args.timeout is not None:
         config = replace(config, timeout=args.timeout)
-    return Launcher(config, duration=args.duration, quiet=args.quiet).run()
+    launcher = Launcher(config, duration=args.duration, quiet=args.quiet)
+    status = launcher.run()
+    if args.usage_json is not None:
+        args.usage_json.write_text(json.dumps(
+            launcher.usage.as_dict() if launcher.usage else {}, indent=2) + '\n')
+    return status
 
 
 class Launcher:

@@ -1,0 +1,305 @@
+"""CPU per sim second of every node of the live node graphs, and the real-time factor reached.
+
+Each graph is started with the real ``fma launch`` (every node its own process, or composed
+with ``--compose``), on its own ROS domain, for ``--duration`` sim seconds; ``fma launch
+--usage-json`` reports the user + system CPU seconds of every node process between the first
+``/clock`` after start-up and the end, divided by the sim seconds in between, i.e. the cores
+the node needs at 1x real time. CPU time, not wall time: the figure stays meaningful on a busy
+machine (a process waiting for the CPU is not charged), while the real-time factor does not.
+
+Graphs (``--graphs``, default all):
+
+* ``hover``: arena, mocap, radio, mocap_estimator, controller; a setpoint 1 m up, hovering;
+* ``idle``: the same graph with nothing to do (no setpoint: the controller stays disarmed);
+  ``idle_node_percent`` = the controller's CPU in percent of one core at 1x;
+* ``mission_idle``: the hover graph with a mission that takes off, hovers 1 s and stays (no
+  waypoints left, no landing); the mission's CPU is measured after its ``mission/done``;
+* ``demo``: the demo graph (hover graph + mission: take-off, waypoints, landing) + recorder;
+* ``catch``: the catch graph + recorder, the vehicle hovering, a throw every 4 s (wall);
+* ``uwb``: the UWB hover graph (arena, radio, uwb, uwb_ekf, controller) + recorder, hovering;
+* ``fleet1/2/4/8/16``: ``config/launch/fleet.yaml`` on ``config/worlds/fleetN.yaml``: arena,
+  mocap, radio + mocap_estimator, controller and mission per vehicle.
+
+Prints one JSON object (per graph: nodes, total, real-time factor; for the fleet the slope of
+CPU per added vehicle) and a progress line per graph on stderr. Run it on a machine that is
+otherwise idle when the real-time factor matters. Usage::
+
+    python bench/graph_cpu.py [--graphs hover demo fleet4 ...] [--duration 20] [--compose]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import psutil
+
+ROOT = Path(__file__).resolve().parent.parent
+FMA = [sys.executable, '-m', 'fma_sim.cli.main']
+FLEET_SIZES = (1, 2, 4, 8, 16)
+
+
+@dataclass
+class Graph:
+    launch: str
+    setpoint: bool = False            # send cf1 (every vehicle) a hover setpoint 1 m up
+    record: bool = False
+    throws: bool = False              # a throw every 4 s once hovering
+    world: str | None = None
+    args: list[str] = field(default_factory=list)
+    idle_after_event: str | None = None   # also measure CPU after this event (idle window)
+
+
+GRAPHS: dict[str, Graph] = {
+    'hover': Graph('config/launch/hover.yaml', setpoint=True),
+    'idle': Graph('config/launch/hover.yaml'),
+    'mission_idle': Graph('bench/launch/mission_idle.yaml', idle_after_event='mission/done'),
+    'demo': Graph('config/launch/demo.yaml', record=True),
+    'catch': Graph('config/launch/catch.yaml', setpoint=True, record=True, throws=True),
+    'uwb': Graph('config/launch/uwb_hover.yaml', setpoint=True, record=True),
+    **{f'fleet{n}': Graph('config/launch/fleet.yaml', world=f'config/worlds/fleet{n}.yaml')
+       for n in FLEET_SIZES},
+}
+
+
+def _say(text: str) -> None:
+    print(f'[graph_cpu] {text}', file=sys.stderr, flush=True)
+
+
+class Driver:
+    """The bench's own rclpy node: hover setpoints, throws, and the events it waits for."""
+
+    def __init__(self, vehicles: list[str]) -> None:
+        import rclpy
+        from diagnostic_msgs.msg import DiagnosticArray
+        from geometry_msgs.msg import PoseStamped
+
+        from fma_msgs_py import topics
+
+        self.rclpy = rclpy
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node('graph_cpu_driver', context=self.context,
+                                      start_parameter_services=False)
+        self.setpoints = {v: topics.create_publisher(self.node, topics.SETPOINT, vehicle=v)
+                          for v in vehicles}
+        self.events: list[tuple[str, float]] = []
+        self.node.create_subscription(DiagnosticArray, topics.EVENTS.name(), self._on_events,
+                                      topics.qos_profile(topics.EVENTS.qos))
+        self._pose = PoseStamped
+        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+
+    def _spin(self) -> None:
+        while not self._stop.is_set():
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def _on_events(self, msg) -> None:
+        for s in msg.status:
+            self.events.append((s.name, time.monotonic()))
+
+    def send_setpoints(self, timeout: float = 60.0) -> bool:
+        """A setpoint 1 m above the origin of each vehicle once its controller listens."""
+        deadline = time.monotonic() + timeout
+        pending = dict(self.setpoints)
+        while pending and time.monotonic() < deadline:
+            for v, pub in list(pending.items()):
+                if pub.get_subscription_count() > 0:
+                    msg = self._pose()
+                    msg.header.frame_id = 'map'
+                    msg.pose.position.z = 1.0
+                    msg.pose.orientation.w = 1.0
+                    pub.publish(msg)
+                    del pending[v]
+            time.sleep(0.1)
+        return not pending
+
+    def seen(self, name: str) -> float | None:
+        for n, t in self.events:
+            if n == name:
+                return t
+        return None
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=2.0)
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self.rclpy.try_shutdown(context=self.context)
+
+
+def _children_cpu(pid: int) -> dict[str, float]:
+    """CPU seconds of every node process below the launcher, by node label."""
+    out: dict[str, float] = {}
+    try:
+        kids = psutil.Process(pid).children(recursive=True)
+    except psutil.Error:
+        return out
+    for c in kids:
+        try:
+            cmd = c.cmdline()
+            t = c.cpu_times()
+        except psutil.Error:
+            continue
+        label = next((a.split(':=', 1)[1] for a in cmd if a.startswith('__node:=')), None)
+        ns = next((a.split(':=', 1)[1] for a in cmd if a.startswith('__ns:=')), '')
+        if label is None:
+            label = Path(cmd[1]).name if len(cmd) > 1 else c.name()
+        label = f'{ns.strip("/")}/{label}' if ns else label
+        out[label] = out.get(label, 0.0) + t.user + t.system
+    return out
+
+
+def run_graph(name: str, graph: Graph, duration: float, domain: int, compose: bool,
+              workdir: Path) -> dict:
+    launch = ROOT / graph.launch
+    if not launch.is_file():
+        return {'graph': name, 'skipped': f'{graph.launch} not found'}
+    if graph.world and not (ROOT / graph.world).is_file():
+        return {'graph': name, 'skipped': f'{graph.world} not found'}
+    usage = workdir / f'{name}.json'
+    cmd = FMA + ['launch', str(launch), '--duration', f'{duration:g}', '--quiet',
+                 '--usage-json', str(usage)] + graph.args
+    if graph.world:
+        cmd += ['--world', str(ROOT / graph.world)]
+    if compose:
+        cmd += ['--compose']
+    if graph.record:
+        cmd += ['--record', str(workdir / f'{name}-bag')]
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               PYTHONUNBUFFERED='1')
+    env.pop('ROS_LOCALHOST_ONLY', None)
+    vehicles = ['cf1']
+    if graph.world:
+        import yaml
+        world = yaml.safe_load((ROOT / graph.world).read_text())
+        vehicles = [v['name'] for v in world.get('vehicles', [])]
+    os.environ['ROS_DOMAIN_ID'] = str(domain)
+    driver = Driver(vehicles)
+    t0 = time.monotonic()
+    proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True)
+    reader.start()
+    idle_start: tuple[float, dict[str, float]] | None = None
+    last: tuple[float, dict[str, float]] = (time.monotonic(), {})
+    sent = False
+    next_throw = None
+    throw_seed = 0
+    while proc.poll() is None:
+        time.sleep(0.2)
+        now = time.monotonic()
+        if (graph.setpoint or graph.throws) and not sent and any('ready in' in ln for ln in lines):
+            sent = driver.send_setpoints()
+            next_throw = now + 6.0
+        if graph.throws and next_throw is not None and now >= next_throw:
+            subprocess.run(FMA + ['throw', '--vehicle', 'cf1', '--seed', str(throw_seed)],
+                           cwd=ROOT, env=env, capture_output=True, timeout=30)
+            throw_seed += 1
+            next_throw = now + 4.0
+        snap = _children_cpu(proc.pid)
+        if idle_start is None:
+            if snap:
+                last = (now, snap)
+            if graph.idle_after_event and driver.seen(graph.idle_after_event):
+                idle_start = (now, snap)
+        elif set(idle_start[1]) <= set(snap):      # every node still running: window goes on
+            last = (now, snap)
+    reader.join(timeout=5)
+    driver.close()
+    result: dict = {'graph': name, 'launch': graph.launch, 'exit_status': proc.returncode,
+                    'wall_total_s': round(time.monotonic() - t0, 1)}
+    if graph.world:
+        result['world'] = graph.world
+        result['vehicles'] = len(vehicles)
+    if compose:
+        result['composed'] = True
+    try:
+        result.update(json.loads(usage.read_text()))
+    except (OSError, ValueError):
+        result['error'] = 'no usage report: ' + ''.join(lines[-15:])
+        return result
+    if idle_start is not None:
+        (ta, a), (tb, b) = idle_start, last
+        rtf = result.get('real_time_factor') or 1.0
+        sim = (tb - ta) * rtf
+        if sim > 2.0:
+            result['idle_window'] = {
+                'after': graph.idle_after_event, 'sim_s': round(sim, 2),
+                'cpu_per_sim_s': {k: round((b[k] - a.get(k, 0.0)) / sim, 4) for k in b}}
+    slow = [ln.strip() for ln in lines if 'WARNING: the graph ran below real time' in ln]
+    if slow:
+        result['warning'] = slow[-1]
+    return result
+
+
+def _fleet_slope(results: list[dict]) -> dict | None:
+    pts = [(r['vehicles'], r['total_cpu_per_sim_s']) for r in results
+           if r.get('vehicles') and 'total_cpu_per_sim_s' in r]
+    if len(pts) < 2:
+        return None
+    n = len(pts)
+    mx = sum(p[0] for p in pts) / n
+    my = sum(p[1] for p in pts) / n
+    sxx = sum((p[0] - mx) ** 2 for p in pts)
+    slope = sum((p[0] - mx) * (p[1] - my) for p in pts) / sxx
+    return {'cpu_per_sim_s_per_vehicle': round(slope, 4),
+            'intercept': round(my - slope * mx, 4), 'points': pts}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter,
+                                 epilog='Graphs: ' + ', '.join(GRAPHS))
+    ap.add_argument('--graphs', nargs='+', choices=list(GRAPHS), default=list(GRAPHS),
+                    metavar='GRAPH', help='graphs to run (default: all)')
+    ap.add_argument('--duration', type=float, default=20.0,
+                    help='sim seconds per graph (default 20; the demo stops at mission/done)')
+    ap.add_argument('--compose', action='store_true',
+                    help='run each vehicle\'s nodes in one process (fma launch --compose)')
+    ap.add_argument('--domain', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', '90')),
+                    help='ROS domain of the first graph (each graph takes the next)')
+    args = ap.parse_args()
+    if not args.duration > 0:
+        ap.error('--duration must be > 0')
+    results = []
+    with tempfile.TemporaryDirectory(prefix='fma_graph_cpu_') as tmp:
+        for i, name in enumerate(args.graphs):
+            _say(f'{name} ({i + 1}/{len(args.graphs)}) ...')
+            r = run_graph(name, GRAPHS[name], args.duration, args.domain + i % 5,
+                          args.compose, Path(tmp))
+            results.append(r)
+            _say(f'{name}: ' + (r.get('skipped') or r.get('error', '')[:200] or
+                                f"x{r['real_time_factor']:.3f} real time, "
+                                f"{r['total_cpu_per_sim_s']:.3f} cores at 1x"))
+    out = {'bench': 'graph_cpu', 'duration_sim_s': args.duration, 'composed': args.compose,
+           'cores': psutil.cpu_count(), 'load_average_1min_at_end': round(os.getloadavg()[0], 2),
+           'graphs': results}
+    idle = next((r for r in results if r['graph'] == 'idle' and 'cpu_per_sim_s' in r), None)
+    if idle:
+        out['idle_controller_percent_of_core'] = round(
+            100 * idle['cpu_per_sim_s'].get('controller', float('nan')), 2)
+    mission = next((r for r in results if r.get('idle_window')), None)
+    if mission:
+        out['idle_mission_percent_of_core'] = round(
+            100 * mission['idle_window']['cpu_per_sim_s'].get('mission', float('nan')), 2)
+    slope = _fleet_slope([r for r in results if r['graph'].startswith('fleet')])
+    if slope:
+        out['fleet_scaling'] = slope
+    print(json.dumps(out, indent=2))
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
