@@ -180,7 +180,13 @@ def create_publisher(node: Any, spec: TopicSpec, **names: str) -> Any:
                                  qos_profile(spec.qos))
 
 
-def create_subscription(node: Any, spec: TopicSpec, callback: Any, **names: str) -> Any:
-    """A subscription to ``spec`` on ``node``: its message type, filled-in name and QoS."""
+def create_subscription(node: Any, spec: TopicSpec, callback: Any, *, raw: bool = False,
+                        **names: str) -> Any:
+    """A subscription to ``spec`` on ``node``: its message type, filled-in name and QoS.
+
+    ``raw=True`` hands the callback the serialised CDR bytes: for a node that only forwards a
+    message (the radio's data channel) or decodes one of many, this skips building a Python
+    message per sample (~50 us for an Odometry).
+    """
     return node.create_subscription(message_class(spec.msg_type), spec.name(**names), callback,
-                                    qos_profile(spec.qos))
+                                    qos_profile(spec.qos), raw=raw)

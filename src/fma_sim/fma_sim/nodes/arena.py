@@ -77,7 +77,7 @@ class ArenaNode(Node):
                                    'wall seconds to hold sim time at 0 after start-up, so that '
                                    'the other nodes and a recorder are connected before the '
                                    'physics runs', minimum=0.0, maximum=60.0)
-        self.tick_period = declare(self, 'tick_period', 0.0025,
+        self.tick_period = declare(self, 'tick_period', 0.005,
                                    'wall-clock period of the stepping loop (s)',
                                    minimum=1e-4, maximum=0.1)
         failures = string_list(self, 'propeller_failures', [],

@@ -53,9 +53,11 @@ class RadioNode(Node):
                 'data': topics.create_publisher(self, topics.RADIO_DATA, vehicle=v)}
             topics.create_subscription(self, topics.COMMAND,
                                        lambda msg, n=v: self._on_command(n, msg), vehicle=v)
+            # the data channel forwards the newest estimate as it is (10 Hz of 200): raw
+            # bytes in, raw bytes out, no Python message built per sample
             topics.create_subscription(self, topics.ESTIMATE_ODOM,
                                        lambda msg, n=v: self.links[n]['data'].offer(msg),
-                                       vehicle=v)
+                                       raw=True, vehicle=v)
         self.event_pub = topics.create_publisher(self, topics.EVENTS)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.create_timer(0.001, self._update)
