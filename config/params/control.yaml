@@ -2,11 +2,14 @@
 #   ros2 run fma_estimator mocap_estimator --ros-args --params-file config/params/control.yaml
 #   ros2 run fma_planner controller / mission (same file).
 # Every value below is the node's default; units SI unless the name says otherwise.
+# The keys /**/<node> reach the node in every namespace: the fleet's /cf2/controller gets the
+# same section as /controller. `vehicle` is not set here: it defaults to the node's namespace
+# (cf2 for /cf2/controller, cf1 at /); set it under /<ns>/<node> or with -p where needed.
 
-mocap_estimator:
+/**/mocap_estimator:
   ros__parameters:
     use_sim_time: true             # follow the arena's /clock
-    vehicle: cf1                   # filters /mocap/<vehicle>/pose -> /<vehicle>/estimate/odom
+    # vehicle: cf1                 # filters /mocap/<vehicle>/pose -> /<vehicle>/estimate/odom
     position_noise: 1.0e-4         # m, std of one mocap position (P4 §2.3: ~0.1 mm)
     attitude_noise: 1.745e-3       # rad, std of one mocap attitude per axis (~0.1 deg)
     accel_psd: 2.0                 # m^2/s^3, white-acceleration process noise density
@@ -16,10 +19,10 @@ mocap_estimator:
     reset_after: 0.5               # s, a gap between poses longer than this restarts the filter
     timeout: 0.05                  # s without a pose -> "mocap lost" on /diagnostics
 
-controller:
+/**/controller:
   ros__parameters:
     use_sim_time: true
-    vehicle: cf1                   # /<vehicle>/estimate/odom, setpoint, trajectory -> /<vehicle>/cmd
+    # vehicle: cf1                 # /<vehicle>/estimate/odom, setpoint, trajectory -> /<vehicle>/cmd
     rate_hz: 50.0                  # command rate (sim time)
     natural_frequency: 2.0         # rad/s, position loop omega_n (P4 §4.2; P3 uses 1.5)
     damping_ratio: 0.7             # position loop zeta (P4 §4.2, P3 §4)
@@ -41,11 +44,11 @@ controller:
     land_speed: 0.4                # m/s, descent speed of ~/land
     touchdown_height: 0.05         # m, below this and nearly still (< 0.1 m/s) -> motors off
 
-mission:
+/**/mission:
   ros__parameters:
     use_sim_time: true
-    vehicle: cf1
-    controller_node: controller    # its ~/land service: /controller/land
+    # vehicle: cf1
+    controller_node: controller    # its ~/land service, in this node's namespace: /cf2/controller/land
     takeoff_height: 1.0            # m above the start position
     hover_time: 5.0                # s of hover after take-off
     # flattened x, y, z, yaw (m, m, m, rad) per waypoint; write floats (1.0, not 1)
@@ -57,3 +60,4 @@ mission:
     tolerance: 0.1                 # m, distance that counts as reached
     land: true                     # land after the last waypoint (false: keep hovering there)
     start_delay: 1.0               # s of sim time after the first estimate before take-off
+    waypoints_from_start: false    # true: waypoint x, y are offsets from the start x, y (fleets)

@@ -2,10 +2,10 @@
 #   ros2 run fma_failsafe relaxed_hover --ros-args --params-file config/params/failsafe.yaml
 # Every value below is the node's default; units SI unless the name says otherwise.
 
-relaxed_hover:
+/**/relaxed_hover:
   ros__parameters:
     use_sim_time: true
-    vehicle: cf1                       # guards /<vehicle>: /<v>/nominal/cmd -> /<v>/cmd
+    # vehicle: cf1                     # guards /<vehicle>: /<v>/nominal/cmd -> /<v>/cmd
     world_file: config/worlds/single.yaml   # where the vehicle model comes from
     rate_hz: 50.0                      # relaxed-hover command rate (the radio's slot rate)
     natural_frequency: 1.5             # rad/s, position loop omega_n (P3 §5.3)

@@ -3,10 +3,10 @@
 # Every value below is the node's default except estimator.delay_source (see there). Run the
 # arena with command_input: onboard.
 
-blind_hover_watchdog:
+/**/blind_hover_watchdog:
   ros__parameters:
     use_sim_time: true
-    vehicle: cf1                            # its command path: /cf1/radio/cmd -> /cf1/onboard/cmd
+    # vehicle: cf1                          # its command path: /cf1/radio/cmd -> /cf1/onboard/cmd
     world_file: config/worlds/single_p4.yaml   # the vehicle model (mass, arm, inertia)
     publish_every: 2                        # emergency commands every 2nd onboard cycle (400 Hz)
     state_rate_hz: 10.0                     # /<v>/failsafe/state

@@ -163,3 +163,16 @@ def test_land_refused_because_already_idle_finishes():
     assert mission.phase is Phase.LAND
     mission.on_land_response(False, controller_idle=True)
     assert [e.kind for e in mission.step(1.3, [0, 0, 0]).events] == ['done']
+
+
+def test_waypoints_from_start_are_offsets_of_the_start_xy():
+    wps = (Waypoint((0.5, 0.0, 1.2)), Waypoint((0.5, 0.5, 1.0)))
+    r = MissionRunner(MissionParams(hover_time=0.0, start_delay=0.0, tolerance=0.05,
+                                    hold_time=0.0, waypoints=wps, waypoints_from_start=True))
+    r.step(0.0, [3.0, -1.0, 0.0])
+    r.step(0.1, [3.0, -1.0, 1.0])            # take-off point reached: hover (0 s) starts
+    a = r.step(0.2, [3.0, -1.0, 1.0])        # first waypoint
+    assert r.phase is Phase.WAYPOINT
+    np.testing.assert_allclose(a.setpoint[0], [3.5, -1.0, 1.2])
+    a = r.step(0.3, [3.5, -1.0, 1.2])
+    np.testing.assert_allclose(a.setpoint[0], [3.5, -0.5, 1.0])

@@ -17,6 +17,7 @@ from fma_estimator.core.mocap_filter import MocapFilter, MocapFilterParams, Pose
 from fma_msgs_py import topics
 from fma_msgs_py.conversions import (MessageError, diagnostic_array, pose_to_arrays,
                                      state_to_odometry)
+from fma_msgs_py.namespaces import declare_vehicle
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.records import BodyState
 
@@ -28,7 +29,7 @@ class MocapEstimatorNode(Node):
 
     def __init__(self) -> None:
         super().__init__('mocap_estimator')
-        self.vehicle = declare(self, 'vehicle', 'cf1', 'vehicle whose mocap poses are filtered')
+        self.vehicle = declare_vehicle(self, 'vehicle whose mocap poses are filtered')
         defaults = MocapFilterParams()
         try:
             params = MocapFilterParams(

@@ -24,6 +24,7 @@ from visualization_msgs.msg import MarkerArray
 from fma_estimator.core.uwb import EstimatorSettings, UwbEstimator, VehicleParams
 from fma_msgs_py import topics
 from fma_msgs_py.conversions import diagnostic_array, seconds, state_to_odometry
+from fma_msgs_py.namespaces import declare_vehicle
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.records import BodyState
 
@@ -50,7 +51,7 @@ class UwbEkfNode(Node):
         super().__init__('uwb_ekf')
         d = EstimatorSettings()
         dv = VehicleParams()
-        self.vehicle = declare(self, 'vehicle', 'cf1', 'vehicle to estimate')
+        self.vehicle = declare_vehicle(self, 'vehicle to estimate')
         try:
             topics.UWB_ESTIMATE.name(vehicle=self.vehicle)
         except ValueError as exc:

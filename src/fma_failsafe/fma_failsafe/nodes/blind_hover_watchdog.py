@@ -26,6 +26,7 @@ from fma_msgs_py import topics
 from fma_msgs_py.config import ConfigError, load_world
 from fma_msgs_py.conversions import (MessageError, command_to_joy, diagnostic_array, event_to_msg,
                                      joy_to_command, msg_to_imu, odometry_to_state)
+from fma_msgs_py.namespaces import declare_vehicle
 from fma_msgs_py.node_process import ParameterError, declare, run_node
 from fma_msgs_py.records import ArenaEvent
 
@@ -62,7 +63,7 @@ _MIN = {'estimator.dt': 1e-5, 'estimator.delay_cycles': 0, 'estimator.max_delay_
 class BlindHoverWatchdogNode(Node):
     def __init__(self) -> None:
         super().__init__('blind_hover_watchdog')
-        vehicle = declare(self, 'vehicle', 'cf1', 'vehicle whose command path this node is')
+        vehicle = declare_vehicle(self, 'vehicle whose command path this node is')
         world_file = declare(self, 'world_file', 'config/worlds/single_p4.yaml',
                              'world file: the vehicle model (mass, arm, inertia) comes from it')
         self.publish_every = declare(self, 'publish_every', 2,

@@ -30,6 +30,7 @@ from fma_msgs_py import topics
 from fma_msgs_py.config import ConfigError, load_world
 from fma_msgs_py.conversions import (MessageError, command_to_joy, diagnostic_array, event_to_msg,
                                      odometry_to_state)
+from fma_msgs_py.namespaces import declare_vehicle
 from fma_msgs_py.node_process import ParameterError, declare, run_node
 from fma_msgs_py.records import ArenaEvent, RadioCommand, RelaxedHoverCommand
 
@@ -37,7 +38,7 @@ from fma_msgs_py.records import ArenaEvent, RadioCommand, RelaxedHoverCommand
 class RelaxedHoverNode(Node):
     def __init__(self) -> None:
         super().__init__('relaxed_hover')
-        self.vehicle = declare(self, 'vehicle', 'cf1', 'vehicle to protect')
+        self.vehicle = declare_vehicle(self, 'vehicle to protect')
         world_file = declare(self, 'world_file', 'config/worlds/single.yaml',
                              'world file: the vehicle model (mass, inertia, propellers)')
         rate_hz = declare(self, 'rate_hz', 50.0, 'relaxed-hover command rate (Hz, sim time)',

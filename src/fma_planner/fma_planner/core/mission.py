@@ -8,7 +8,9 @@ Phases, in order::
 * TAKEOFF: setpoint ``takeoff_height`` above the start x-y (start yaw); ends when the vehicle is
   within ``tolerance`` of it.
 * HOVER: hold the take-off point for ``hover_time``.
-* WAYPOINT i: setpoint = waypoint i; once within ``tolerance``, hold ``hold_time``.
+* WAYPOINT i: setpoint = waypoint i; once within ``tolerance``, hold ``hold_time``. With
+  ``waypoints_from_start`` the waypoints' x and y are offsets from the start position (z stays a
+  height): every vehicle of a fleet flies the same pattern in its own space.
 * LAND (only if ``land``): ask the controller to land (retried until it accepts), then wait for
   the controller to report IDLE. Without ``land`` the mission is DONE after the last waypoint
   (the vehicle keeps hovering there).
@@ -53,6 +55,7 @@ class MissionParams:
     tolerance: float = 0.1
     land: bool = True
     start_delay: float = 1.0
+    waypoints_from_start: bool = False    # waypoint x, y relative to the start x, y
     land_retry: float = 1.0         # s between land requests the controller has not accepted
 
     def __post_init__(self) -> None:
@@ -107,6 +110,7 @@ class MissionRunner:
         self.target: NDArray[np.float64] | None = None
         self.target_yaw = 0.0
         self._first_estimate: float | None = None
+        self.start_xy = np.zeros(2)         # where the vehicle was when it took off
         self._phase_start = 0.0
         self._reached_at: float | None = None
         self._land_accepted = False
@@ -142,6 +146,7 @@ class MissionRunner:
                 self._first_estimate = t
             if (p is not None and self._first_estimate is not None
                     and t - self._first_estimate >= self.params.start_delay):
+                self.start_xy = np.array([p[0], p[1]])
                 start = np.array([p[0], p[1], self.params.takeoff_height])
                 self._enter(t, Phase.TAKEOFF, start, yaw, actions)
             return actions
@@ -175,7 +180,10 @@ class MissionRunner:
         if index < len(waypoints):
             wp = waypoints[index]
             self.index = index
-            self._enter(t, Phase.WAYPOINT, np.array(wp.position), wp.yaw, actions,
+            target = np.array(wp.position)
+            if self.params.waypoints_from_start:
+                target[:2] += self.start_xy
+            self._enter(t, Phase.WAYPOINT, target, wp.yaw, actions,
                         extra={'index': str(index)})
         elif self.params.land:
             landing = np.array([self.target[0], self.target[1], 0.0])

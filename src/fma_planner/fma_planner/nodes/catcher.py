@@ -37,6 +37,7 @@ from fma_msgs_py.conversions import (MessageError, diagnostic_array, event_to_ms
                                      odometry_to_state, point, seconds, setpoint_msg,
                                      state_to_odometry, target_to_msg, time_msg, trajectory_to_msg,
                                      xyz)
+from fma_msgs_py.namespaces import declare_vehicle
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.quaternion import yaw_from_quaternion_xyzw
 from fma_msgs_py.records import ArenaEvent, BodyState, InterceptionTarget
@@ -67,7 +68,7 @@ class CatcherNode(Node):
     def __init__(self) -> None:
         super().__init__('catcher')
         d, b, s = CatcherConfig(), BallEstimatorConfig(), SupervisorParams()
-        self.vehicle = declare(self, 'vehicle', 'cf1', 'vehicle that catches')
+        self.vehicle = declare_vehicle(self, 'vehicle that catches')
         self.ball_name = declare(self, 'ball', 'ball1', 'ball to catch (mocap point name)')
         self.planner = declare(self, 'planner', 'primitive',
                                "'primitive': publish the chosen trajectory; 'mpc': publish the "

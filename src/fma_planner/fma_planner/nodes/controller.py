@@ -23,6 +23,7 @@ from fma_msgs_py import topics
 from fma_msgs_py.conversions import (MessageError, command_to_joy, diagnostic_array, event_to_msg,
                                      msg_to_trajectory, odometry_to_state, setpoint_to_arrays,
                                      state_to_odometry)
+from fma_msgs_py.namespaces import declare_vehicle
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.quaternion import yaw_quaternion_xyzw
 from fma_msgs_py.records import ArenaEvent, BodyState, RadioCommand
@@ -41,7 +42,7 @@ class ControllerNode(Node):
         d = ControllerGains()
         s = ShaperLimits()
         f = FlightParams()
-        self.vehicle = declare(self, 'vehicle', 'cf1', 'vehicle to control')
+        self.vehicle = declare_vehicle(self, 'vehicle to control')
         rate_hz = float(declare(self, 'rate_hz', 50.0, 'command rate (Hz, sim time)',
                                 minimum=1.0, maximum=1000.0))
         try:

@@ -3,7 +3,8 @@
 Subscribes ``/<v>/estimate/odom`` and ``/fma/events`` (the controller's ``controller/mode``
 events for the vehicle); publishes ``/<v>/setpoint`` (at each phase start and again every
 second) and the phase events ``mission/<kind>`` (takeoff, hover, waypoint, land, done) on
-``/fma/events``; calls ``/<controller_node>/land`` (std_srvs/Trigger) to land.
+``/fma/events``; calls ``<controller_node>/land`` (std_srvs/Trigger, resolved in the node's
+namespace: ``/cf2/controller/land`` for ``/cf2/mission``) to land.
 """
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ from std_srvs.srv import Trigger
 from fma_msgs_py import topics
 from fma_msgs_py.conversions import (MessageError, event_to_msg, msg_to_events,
                                      odometry_to_state, setpoint_msg)
+from fma_msgs_py.namespaces import declare_vehicle
 from fma_msgs_py.node_process import ParameterError, declare, run_node
 from fma_msgs_py.quaternion import yaw_from_quaternion_xyzw
 from fma_msgs_py.records import ArenaEvent
@@ -33,11 +35,12 @@ class MissionNode(Node):
 
     def __init__(self) -> None:
         super().__init__('mission')
-        self.vehicle = declare(self, 'vehicle', 'cf1', 'vehicle flown by the mission')
+        self.vehicle = declare_vehicle(self, 'vehicle flown by the mission')
         flat = declare(self, 'waypoints', _DEFAULT_WAYPOINTS,
                        'flattened x,y,z,yaw per waypoint (m, m, m, rad)')
         controller = declare(self, 'controller_node', 'controller',
-                             'name of the controller node (its ~/land service is called)')
+                             'controller node whose ~/land service is called (relative names '
+                             'resolve in this node\'s namespace: /cf2/controller for /cf2/mission)')
         try:
             params = MissionParams(
                 takeoff_height=declare(self, 'takeoff_height', 1.0,
@@ -51,10 +54,13 @@ class MissionNode(Node):
                                   'distance counting as reached (m)', minimum=1e-3),
                 land=declare(self, 'land', True, 'land after the last waypoint'),
                 start_delay=declare(self, 'start_delay', 1.0,
-                                    'wait after the first estimate (s, sim time)', minimum=0.0))
+                                    'wait after the first estimate (s, sim time)', minimum=0.0),
+                waypoints_from_start=declare(self, 'waypoints_from_start', False,
+                                             'waypoint x, y are offsets from the start x, y '
+                                             '(z stays a height)'))
             pose_topic = topics.ESTIMATE_ODOM.name(vehicle=self.vehicle)
             setpoint_topic = topics.SETPOINT.name(vehicle=self.vehicle)
-            service = f'/{controller.strip("/")}/land'
+            service = f'{controller.rstrip("/")}/land'
         except ValueError as exc:
             raise ParameterError(str(exc)) from None
         self.runner = MissionRunner(params)
@@ -68,8 +74,12 @@ class MissionNode(Node):
                                  topics.qos_profile(topics.ESTIMATE_ODOM.qos))
         self.create_subscription(DiagnosticArray, topics.EVENTS.name(), self._on_events,
                                  topics.qos_profile(topics.EVENTS.qos))
-        self.land_client = self.create_client(Trigger, service)
-        self.service = service
+        try:
+            self.land_client = self.create_client(Trigger, service)
+        except Exception as exc:        # rclpy's InvalidServiceNameException
+            raise ParameterError(f'parameter controller_node: {controller!r} gives no valid '
+                                 f'service name ({exc})'.splitlines()[0]) from None
+        self.service = service = self.resolve_service_name(service)
         self._land_future = None
         self._last_repeat = -math.inf
         self._last_warn = -math.inf

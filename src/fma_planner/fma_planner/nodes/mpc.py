@@ -22,6 +22,7 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 from fma_msgs_py import topics
 from fma_msgs_py.conversions import (MessageError, diagnostic_array, msg_to_target,
                                      odometry_to_state, trajectory_to_msg)
+from fma_msgs_py.namespaces import declare_vehicle
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.quaternion import yaw_from_quaternion_xyzw
 from fma_msgs_py.records import BodyState
@@ -41,7 +42,7 @@ class MpcNode(Node):
 
     def __init__(self) -> None:
         super().__init__('mpc')
-        self.vehicle = declare(self, 'vehicle', 'cf1', 'vehicle to plan for')
+        self.vehicle = declare_vehicle(self, 'vehicle to plan for')
         rate_hz = float(declare(self, 'rate_hz', 50.0, 'replanning rate (Hz, sim time); '
                                 'P2: the controller rate', minimum=1.0, maximum=500.0))
         try:

@@ -14,10 +14,13 @@ from __future__ import annotations
 
 import argparse
 import signal
+import tempfile
 import threading
 import time
 from dataclasses import replace
 from pathlib import Path
+
+import yaml
 
 from fma_msgs_py.config import ConfigError
 from fma_sim.cli.ament import find_executable
@@ -47,6 +50,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help='give up after S wall seconds (overrides timeout: of the file)')
     p.add_argument('--quiet', action='store_true',
                    help="don't echo the nodes' output (the last stderr lines are still reported)")
+    p.add_argument('--world', type=Path, metavar='FILE',
+                   help='world file (replaces world: of the launch file): its vehicles get the '
+                   'per_vehicle nodes, $(world) in node args names it')
+    p.add_argument('--vehicles', nargs='+', metavar='V',
+                   help='start the per_vehicle nodes for these vehicles only, e.g. --vehicles '
+                   'cf1 cf2 or cf1,cf2 (default: every vehicle of the world)')
     p.set_defaults(func=run)
 
 
@@ -56,7 +65,9 @@ def run(args: argparse.Namespace) -> int:
     if args.timeout is not None and not args.timeout > 0:
         raise CliError(f'--timeout must be > 0, got {args.timeout}')
     try:
-        config = load_launch_file(args.file)
+        config = load_launch_file(args.file, world=getattr(args, 'world', None),
+                                  vehicles=[v for text in getattr(args, 'vehicles', None) or []
+                                            for v in text.split(',') if v] or None)
     except ConfigError as exc:
         raise CliError(str(exc)) from None
     if args.record is not None:
@@ -77,14 +88,15 @@ class Launcher:
         self.signals: list[int] = []
         self.monitor = None
         self._stop_wait = threading.Event()
+        self._tmp: tempfile.TemporaryDirectory | None = None
 
     # --- setup ----------------------------------------------------------------------------
     def _children(self) -> tuple[Child | None, list[Child]]:
         """Resolve every executable first: nothing starts if one is missing."""
         def child(spec) -> Child:
             exe = find_executable(spec.package, spec.executable)
-            return Child(spec.label, f'{spec.package}/{spec.executable}', spec.command(exe.path),
-                         spec.name)
+            return Child(spec.label, f'{spec.package}/{spec.executable}',
+                         spec.command(exe.path, self._parameters_file(spec)), spec.name)
 
         recorder = None
         if self.config.record is not None:
@@ -93,6 +105,16 @@ class Launcher:
                                f'(bags are never overwritten)')
             recorder = child(self.config.record.node(self.config.params))
         return recorder, [child(n) for n in self.config.nodes]
+
+    def _parameters_file(self, spec) -> Path | None:
+        """A node's ``parameters:`` as a params file of its own (None when it has none)."""
+        if not spec.parameters:
+            return None
+        if self._tmp is None:
+            self._tmp = tempfile.TemporaryDirectory(prefix='fma_launch_')
+        path = Path(self._tmp.name) / f'{spec.label.replace("/", "__")}.yaml'
+        path.write_text(yaml.safe_dump(spec.parameters_yaml()))
+        return path
 
     def _on_signal(self, signum: int, _frame) -> None:
         self.signals.append(signum)
@@ -124,6 +146,8 @@ class Launcher:
                 self.monitor.close()
             for s, handler in old.items():
                 signal.signal(s, handler)
+            if self._tmp is not None:
+                self._tmp.cleanup()
             n = len(self.sup.children)
             self.sup.say(f'{n} node{"s" if n != 1 else ""} down after '
                          f'{time.monotonic() - started:.1f} s; shutdown '

@@ -10,21 +10,29 @@ Schema::
       - {package: fma_sim, executable: arena}
       - {package: fma_planner, executable: controller, name: controller,
          params: [...], args: ['-p', 'vehicle:=cf1']}
+    world: ../worlds/fleet4.yaml        # optional: vehicles of per_vehicle, $(world)
+    per_vehicle:                        # optional: started once per vehicle in /<vehicle>
+      - {package: fma_planner, executable: controller}
     record: {output: out/demo, topics: all, exclude: ''}    # optional
     stop_on_event: mission/done         # optional, a status name on /fma/events
     timeout: 120                        # optional, wall seconds before giving up
     ready_timeout: 30                   # optional, wall seconds for each "<name> ready"
+
+A node entry may also give ``namespace: cf2`` (the node runs as ``/cf2/<name>``); the
+``per_vehicle`` expansion and ``$(...)`` substitutions are in :mod:`fma_sim.cli.launch_vehicles`.
 """
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from fma_msgs_py.config import ConfigError, Section, load_yaml
+from fma_sim.cli import launch_vehicles
 
 ROS_NAME_RE = re.compile(r'^[A-Za-z_][A-Za-z0-9_]*$')
+NAMESPACE_RE = re.compile(r'^/?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$')
 PACKAGE_RE = re.compile(r'^[a-z][a-z0-9_]*$')
 EVENT_RE = re.compile(r'^[A-Za-z0-9_]+/[A-Za-z0-9_]+$')
 RECORDER_NAME = 'recorder'
@@ -39,18 +47,36 @@ class NodeSpec:
     name: str | None = None                  # remaps __node when given
     params: tuple[Path, ...] = ()            # launch-wide files first, then the node's own
     args: tuple[str, ...] = ()               # extra ROS arguments, after the params files
+    namespace: str | None = None             # absolute ROS namespace ('/cf2'); None = '/'
+    parameters: tuple[tuple[str, Any], ...] = ()   # values that win over every params file
+
+    @property
+    def parameter_key(self) -> str:
+        """The params-file key that reaches exactly this node: ``/cf2/controller``."""
+        return f'{self.namespace or ""}/{self.name or "*"}'
+
+    def parameters_yaml(self) -> dict[str, Any]:
+        """:attr:`parameters` as a params file (the launcher gives it after all others)."""
+        return {self.parameter_key: {'ros__parameters': dict(self.parameters)}}
 
     @property
     def label(self) -> str:
-        """Name used in the launcher's output prefix and reports."""
-        return self.name or self.executable
+        """Name used in the launcher's output prefix and reports: ``cf2/controller``."""
+        base = self.name or self.executable
+        return f'{self.namespace.strip("/")}/{base}' if self.namespace else base
 
-    def command(self, path: str | Path) -> list[str]:
+    def command(self, path: str | Path, parameters_file: str | Path | None = None) -> list[str]:
+        """The ROS command line; ``parameters_file`` holds :meth:`parameters_yaml` (the
+        node-specific key of a file given last beats the other files and a plain ``-p``)."""
         cmd = [str(path), '--ros-args']
         for p in self.params:
             cmd += ['--params-file', str(p)]
+        if parameters_file is not None:
+            cmd += ['--params-file', str(parameters_file)]
         if self.name:
             cmd += ['-r', f'__node:={self.name}']
+        if self.namespace:
+            cmd += ['-r', f'__ns:={self.namespace}']
         return cmd + list(self.args)
 
 
@@ -86,6 +112,8 @@ class LaunchConfig:
     timeout: float | None = None
     ready_timeout: float = 30.0
     extra: dict[str, Any] = field(default_factory=dict)
+    world: Path | None = None                # world: / --world (absolute)
+    vehicles: tuple[str, ...] = ()           # the vehicles per_vehicle was expanded for
 
 
 def _optional_string(s: Section, key: str) -> str | None:
@@ -114,26 +142,92 @@ def _param_paths(s: Section, key: str, base: Path) -> list[Path]:
     return out
 
 
-def load_launch_file(path: str | Path) -> LaunchConfig:
-    """Parse and validate a launch file and every params file it names."""
+def _node_entry(n: Section, base: Path, common: list[Path], namespace_key: bool = True
+                ) -> NodeSpec:
+    package = n.string('package', pattern=PACKAGE_RE)
+    executable = n.string('executable')
+    if not executable or '/' in executable:
+        raise n.error('executable', f'{executable!r} is not an executable name')
+    name = _optional_string(n, 'name')
+    if name is not None and not ROS_NAME_RE.match(name):
+        raise n.error('name', f'{name!r} is not a valid ROS node name')
+    namespace = _optional_string(n, 'namespace') if namespace_key else None
+    if namespace is not None:
+        if not NAMESPACE_RE.match(namespace):
+            raise n.error('namespace', f'{namespace!r} is not a valid ROS namespace')
+        namespace = '/' + namespace.strip('/')
+    own = _param_paths(n, 'params', base)
+    args = _string_list(n, 'args')
+    parameters = n._get('parameters', {}) or {}
+    if not isinstance(parameters, dict) or not all(isinstance(k, str) for k in parameters):
+        raise n.error('parameters', f'must be a mapping of parameter names to values, '
+                      f'got {parameters!r}')
+    _check_values(parameters, n.origin, f'{n.path}.parameters' if n.path else 'parameters')
+    n.done()
+    return NodeSpec(package, executable, name, tuple(common + own), tuple(args), namespace,
+                    tuple(parameters.items()))
+
+
+def _substituted(spec: NodeSpec, values: dict[str, str], where: str,
+                 fleet: list[str]) -> NodeSpec:
+    """``$(...)`` replaced in the args and in the string (array) values of ``parameters``;
+    a parameter whose whole value is ``$(vehicles)`` becomes the list of vehicle names."""
+    def value(v: Any, key: str) -> Any:
+        if isinstance(v, str) and v.strip() == '$(vehicles)' and fleet:
+            return list(fleet)
+        if isinstance(v, str):
+            return launch_vehicles.substitute([v], values, f'{where}.parameters.{key}')[0]
+        if isinstance(v, list):
+            return [value(x, key) for x in v]
+        return v
+
+    return replace(spec, args=launch_vehicles.substitute(spec.args, values, where),
+                   parameters=tuple((k, value(v, k)) for k, v in spec.parameters))
+
+
+def load_launch_file(path: str | Path, world: str | Path | None = None,
+                     vehicles: list[str] | None = None) -> LaunchConfig:
+    """Parse and validate a launch file and every params file it names.
+
+    ``world`` (relative to the working directory) replaces the file's ``world:``;
+    ``vehicles`` replaces the world's vehicle list for the ``per_vehicle`` nodes.
+    """
     path = Path(path)
     origin = str(path)
     s = Section(load_yaml(path), origin)
     base = path.resolve().parent
     common = _param_paths(s, 'params', base)
-    nodes = []
-    for n in s.sections('nodes'):
-        package = n.string('package', pattern=PACKAGE_RE)
-        executable = n.string('executable')
-        if not executable or '/' in executable:
-            raise n.error('executable', f'{executable!r} is not an executable name')
-        name = _optional_string(n, 'name')
-        if name is not None and not ROS_NAME_RE.match(name):
-            raise n.error('name', f'{name!r} is not a valid ROS node name')
-        own = _param_paths(n, 'params', base)
-        args = _string_list(n, 'args')
-        n.done()
-        nodes.append(NodeSpec(package, executable, name, tuple(common + own), tuple(args)))
+    nodes = [_node_entry(n, base, common) for n in s.sections('nodes')]
+    world_text = _optional_string(s, 'world')
+    if world is not None:
+        world_path: Path | None = Path(world).resolve()
+        if not world_path.is_file():
+            raise ConfigError(f'--world: no such world file {world}')
+    elif world_text is not None:
+        world_path = (base / world_text).resolve()
+        if not world_path.is_file():
+            raise s.error('world', f'world file {world_text!r} not found (looked at '
+                          f'{world_path})')
+    else:
+        world_path = None
+    templates = ([_node_entry(n, base, common, namespace_key=False)
+                  for n in s.sections('per_vehicle')] if s.data.get('per_vehicle') else [])
+    s._used.add('per_vehicle')
+    fleet: list[str] = []
+    if templates or vehicles:
+        fleet = launch_vehicles.fleet(world_path, vehicles, origin)
+    elif world_path is not None:
+        fleet = launch_vehicles.world_vehicles(world_path)
+    values = {'vehicles': launch_vehicles.ros_string_array(fleet)} if fleet else {}
+    if world_path is not None:
+        values['world'] = str(world_path)
+    nodes = [_substituted(n, values, f'{origin}: nodes[{i}]', fleet)
+             for i, n in enumerate(nodes)]
+    for vehicle in fleet:
+        for i, t in enumerate(templates):
+            nodes.append(replace(_substituted(t, {**values, 'vehicle': vehicle},
+                                              f'{origin}: per_vehicle[{i}]', fleet),
+                                 namespace=f'/{vehicle}'))
     record = None
     if 'record' in s.data:
         record = _record(s.section('record'))
@@ -151,7 +245,7 @@ def load_launch_file(path: str | Path) -> LaunchConfig:
             raise ConfigError(f'{origin}: {where}: duplicate node name {label!r} '
                               f'(give each node a distinct name:)')
     config = LaunchConfig(path, tuple(nodes), tuple(common), record, stop_on_event, timeout,
-                          ready_timeout)
+                          ready_timeout, world=world_path, vehicles=tuple(fleet))
     for p in sorted({p for n in nodes for p in n.params}):
         validate_params_file(p)
     return config

@@ -119,6 +119,7 @@ class GraphClient:
 
     # -- parameters ---------------------------------------------------------------------
     def _client(self, srv, node: str, suffix: str):
+        """``node``: the node's full name without the leading slash (``cf2/controller``)."""
         key = (node, suffix)
         if key not in self._clients:
             client = self.node.create_client(srv, f'/{node}/{suffix}')
@@ -142,14 +143,17 @@ class GraphClient:
     def call_service(self, srv: Any, node: str, name: str, request: Any) -> Any:
         """Call ``/<node>/<name>`` (type ``srv``) and return its response (CliError when the node
         is not running or does not answer within the service timeout)."""
+        node = node.strip('/')          # '/cf2/controller' or 'cf2/controller'
         return self._call(self._client(srv, node, name), request, f'/{node}/{name}')
 
     def prepare(self, node: str) -> None:
         """Discover ``node``'s parameter services now, so a later call is not delayed."""
+        node = node.strip('/')          # '/cf2/controller' or 'cf2/controller'
         self._client(GetParameters, node, 'get_parameters')
         self._client(SetParameters, node, 'set_parameters')
 
     def get_parameters(self, node: str, names: tuple[str, ...] | list[str]) -> dict[str, Any]:
+        node = node.strip('/')          # '/cf2/controller' or 'cf2/controller'
         client = self._client(GetParameters, node, 'get_parameters')
         reply = self._call(client, GetParameters.Request(names=list(names)),
                            f'get parameters of /{node}')
@@ -165,6 +169,7 @@ class GraphClient:
 
     def set_parameters(self, node: str, values: dict[str, Any]) -> None:
         """Set parameters atomically per parameter; raises CliError with the node's reason."""
+        node = node.strip('/')          # '/cf2/controller' or 'cf2/controller'
         client = self._client(SetParameters, node, 'set_parameters')
         request = SetParameters.Request(parameters=[
             Parameter(name=k, value=to_parameter_value(v)) for k, v in values.items()])

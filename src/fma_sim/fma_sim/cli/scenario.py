@@ -82,9 +82,11 @@ def launch_file_for(s: Scenario, output: Path, tmp: Path) -> Path:
     data = yaml.safe_load(s.launch.read_text()) or {}
     base = s.launch.parent
     data['params'] = _absolute(data.get('params', []), base)
-    for node in data.get('nodes') or []:
+    for node in (data.get('nodes') or []) + (data.get('per_vehicle') or []):
         if isinstance(node, dict) and 'params' in node:
             node['params'] = _absolute(node['params'], base)
+    if isinstance(data.get('world'), str):
+        data['world'] = str((base / data['world']).resolve())
     data['record'] = {'output': str(output.resolve()),
                       'topics': list(s.record_topics) or 'all', 'exclude': s.record_exclude}
     data['timeout'] = s.timeout
