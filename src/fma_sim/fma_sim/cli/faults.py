@@ -8,11 +8,17 @@ both go through here, so a scenario's fault is exactly the command-line one.
 Owners (see README "Faults while flying"): mocap ``occluded`` / ``outage`` /
 ``dropout_probability``; radio ``<channel>_down`` / ``<channel>_loss_probability``; arena
 ``propeller_failures`` (``'<vehicle>:<propeller>'``, the complete set).
+
+With vehicles named, every fault hits those vehicles only: mocap-outage occludes them,
+mocap-loss sets their own ``dropout_bodies`` entries, radio faults their
+``<channel>_down_vehicles`` / ``<channel>_loss_vehicles``; the other vehicles fly on.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from typing import Any
+
+from fma_sim.core.body_values import format_body_probabilities, parse_body_probabilities
 
 MOCAP, RADIO, ARENA = 'mocap', 'radio', 'arena'
 CHANNELS = ('command', 'data')
@@ -20,18 +26,22 @@ CHANNELS = ('command', 'data')
 # fault name -> (owning node, one-line help)
 FAULTS: dict[str, tuple[str, str]] = {
     'mocap-dropout': (MOCAP, 'hide vehicles/balls from the motion capture (occlusion)'),
-    'mocap-outage': (MOCAP, 'the whole motion-capture system stops (all bodies)'),
-    'mocap-loss': (MOCAP, 'random mocap frame dropouts with a probability'),
-    'radio-dropout': (RADIO, 'radio channel(s) down: nothing arrives'),
-    'radio-loss': (RADIO, 'radio packets lost with a probability'),
+    'mocap-outage': (MOCAP, 'the whole motion-capture system stops (all bodies; with '
+                            '--vehicle only those)'),
+    'mocap-loss': (MOCAP, 'random mocap frame dropouts with a probability (all bodies or '
+                          '--vehicle)'),
+    'radio-dropout': (RADIO, 'radio channel(s) down: nothing arrives (all vehicles or '
+                             '--vehicle)'),
+    'radio-loss': (RADIO, 'radio packets lost with a probability (all vehicles or --vehicle)'),
     'propeller-failure': (ARENA, 'vehicle loses propellers (1 front, 2 left, 3 rear, 4 right)'),
     'propeller-restore': (ARENA, 'give a vehicle (or every vehicle) its propellers back'),
 }
 
 # the parameters each plan needs to read first
 READS: dict[str, tuple[str, ...]] = {
-    MOCAP: ('vehicles', 'points', 'occluded', 'outage', 'dropout_probability'),
-    RADIO: ('vehicles',) + tuple(f'{c}_{f}' for c in CHANNELS for f in ('down', 'loss_probability')),
+    MOCAP: ('vehicles', 'points', 'occluded', 'outage', 'dropout_probability', 'dropout_bodies'),
+    RADIO: ('vehicles',) + tuple(f'{c}_{f}' for c in CHANNELS for f in (
+        'down', 'loss_probability', 'down_vehicles', 'loss_vehicles')),
     ARENA: ('propeller_failures',),
 }
 
@@ -103,6 +113,68 @@ def _as_param_list(names: list[str]) -> list[str]:
     return sorted(names) or ['']
 
 
+def _plan_mocap(name: str, node: str, current: dict[str, Any], vehicles: list[str],
+                probability: float | None) -> Fault:
+    known = _string_list(current.get('vehicles')) + _string_list(current.get('points'))
+    if name == 'mocap-outage' and not vehicles:
+        return Fault(name, node, {'outage': True}, {'outage': bool(current.get('outage'))})
+    if name == 'mocap-loss' and not vehicles:
+        p = _check_probability(probability)
+        return Fault(name, node, {'dropout_probability': p},
+                     {'dropout_probability': float(current.get('dropout_probability') or 0.0)},
+                     details={'probability': f'{p:g}'})
+    _check_known(vehicles, known, 'mocap tracks')
+    if name == 'mocap-loss':        # these bodies' own probability
+        p = _check_probability(probability)
+        before = _string_list(current.get('dropout_bodies'))
+        after = {**_body_values(before, known, 'dropout_bodies'), **{v: p for v in vehicles}}
+        return Fault(name, node, {'dropout_bodies': format_body_probabilities(after)},
+                     {'dropout_bodies': before or ['']}, tuple(vehicles),
+                     {'probability': f'{p:g}'})
+    before = _string_list(current.get('occluded'))    # dropout / outage of these bodies
+    after = sorted(set(before) | set(vehicles))
+    return Fault(name, node, {'occluded': _as_param_list(after)},
+                 {'occluded': _as_param_list(before)}, tuple(vehicles))
+
+
+def _body_values(entries: list[str], known: list[str], what: str) -> dict[str, float]:
+    try:
+        return parse_body_probabilities(entries, known, what)
+    except ValueError as exc:
+        raise FaultError(f'the node reports an unusable {what}: {exc}') from None
+
+
+def _plan_radio(name: str, node: str, current: dict[str, Any], vehicles: list[str],
+                probability: float | None, channel: str) -> Fault:
+    chans = _channels(channel)
+    p = _check_probability(probability) if name == 'radio-loss' else None
+    details = {'channel': channel, **({'probability': f'{p:g}'} if p is not None else {})}
+    if not vehicles:               # the channel settings shared by every vehicle's link
+        if name == 'radio-dropout':
+            start = {f'{c}_down': True for c in chans}
+            restore = {f'{c}_down': bool(current.get(f'{c}_down')) for c in chans}
+        else:
+            start = {f'{c}_loss_probability': p for c in chans}
+            restore = {f'{c}_loss_probability': float(current.get(f'{c}_loss_probability')
+                                                      or 0.0) for c in chans}
+        return Fault(name, node, start, restore, (), details)
+    served = _string_list(current.get('vehicles'))
+    _check_known(vehicles, served, 'the radio serves')
+    start, restore = {}, {}
+    for c in chans:
+        if name == 'radio-dropout':
+            key = f'{c}_down_vehicles'
+            before = _string_list(current.get(key))
+            start[key] = _as_param_list(sorted(set(before) | set(vehicles)))
+        else:
+            key = f'{c}_loss_vehicles'
+            before = _string_list(current.get(key))
+            after = {**_body_values(before, served, key), **{v: p for v in vehicles}}
+            start[key] = format_body_probabilities(after)
+        restore[key] = before or ['']
+    return Fault(name, node, start, restore, tuple(vehicles), details)
+
+
 def plan_fault(name: str, current: dict[str, Any], vehicles: list[str] | None = None,
                probability: float | None = None, channel: str = 'command',
                props: list[int] | None = None, propeller_counts: dict[str, int] | None = None
@@ -117,34 +189,10 @@ def plan_fault(name: str, current: dict[str, Any], vehicles: list[str] | None = 
         raise FaultError(f'unknown fault {name!r} (known: {", ".join(FAULTS)})')
     node = FAULTS[name][0]
     vehicles = list(vehicles or [])
-    if name == 'mocap-dropout':
-        known = _string_list(current.get('vehicles')) + _string_list(current.get('points'))
-        _check_known(vehicles, known, 'mocap tracks')
-        before = _string_list(current.get('occluded'))
-        after = sorted(set(before) | set(vehicles))
-        return Fault(name, node, {'occluded': _as_param_list(after)},
-                     {'occluded': _as_param_list(before)}, tuple(vehicles))
-    if name == 'mocap-outage':
-        return Fault(name, node, {'outage': True}, {'outage': bool(current.get('outage'))})
-    if name == 'mocap-loss':
-        p = _check_probability(probability)
-        return Fault(name, node, {'dropout_probability': p},
-                     {'dropout_probability': float(current.get('dropout_probability') or 0.0)},
-                     details={'probability': f'{p:g}'})
+    if name in ('mocap-dropout', 'mocap-outage', 'mocap-loss'):
+        return _plan_mocap(name, node, current, vehicles, probability)
     if name in ('radio-dropout', 'radio-loss'):
-        if vehicles:   # the radio's channel settings are shared by every vehicle's link
-            _check_known(vehicles, _string_list(current.get('vehicles')), 'the radio serves')
-        chans = _channels(channel)
-        if name == 'radio-dropout':
-            start = {f'{c}_down': True for c in chans}
-            restore = {f'{c}_down': bool(current.get(f'{c}_down')) for c in chans}
-            return Fault(name, node, start, restore, tuple(vehicles), {'channel': channel})
-        p = _check_probability(probability)
-        start = {f'{c}_loss_probability': p for c in chans}
-        restore = {f'{c}_loss_probability': float(current.get(f'{c}_loss_probability') or 0.0)
-                   for c in chans}
-        return Fault(name, node, start, restore, tuple(vehicles),
-                     {'channel': channel, 'probability': f'{p:g}'})
+        return _plan_radio(name, node, current, vehicles, probability, channel)
     # propeller failures
     before = _string_list(current.get('propeller_failures'))
     counts = dict(propeller_counts or {})

@@ -16,8 +16,11 @@ from fma_sim.cli.errors import CliError
 
 _EXAMPLES = """examples:
   fma inject mocap-dropout --vehicle cf1 --duration 2.0 --start-in 0.5
-  fma inject mocap-outage --duration 1.0
+  fma inject mocap-outage --duration 1.0                 # every body
+  fma inject mocap-outage --vehicle cf2 --duration 3    # cf2 only (the others are tracked)
+  fma inject mocap-loss --vehicle cf3 --probability 0.5
   fma inject radio-dropout --channel command --duration 0.5
+  fma inject radio-dropout --vehicle cf3 --channel command   # cf3's command link only
   fma inject radio-loss --probability 0.3 --channel both --duration 5
   fma inject propeller-failure --vehicle cf1 --props 1
   fma inject propeller-restore --vehicle cf1
@@ -42,12 +45,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     sub = p.add_subparsers(title='faults', metavar='<fault>', dest='fault')
     for name, (node, text) in fl.FAULTS.items():
         f = sub.add_parser(name, help=text, description=f'{text} (parameters of /{node}).')
-        if name in ('mocap-dropout', 'propeller-failure', 'propeller-restore', 'radio-dropout',
-                    'radio-loss'):
-            f.add_argument('--vehicle', nargs='+', default=[], metavar='V',
-                           required=name in ('mocap-dropout', 'propeller-failure'),
-                           help='vehicle(s) (mocap-dropout: balls too)' if name != 'propeller-'
-                           'restore' else 'vehicle(s) to restore (default: all)')
+        f.add_argument('--vehicle', nargs='+', default=[], metavar='V',
+                       required=name in ('mocap-dropout', 'propeller-failure'),
+                       help={'mocap-dropout': 'vehicle(s) or ball(s) to hide',
+                             'propeller-failure': 'the vehicle that loses propellers',
+                             'propeller-restore': 'vehicle(s) to restore (default: all)'}.get(
+                           name, 'hit only these vehicle(s) (default: every vehicle)'))
         if name == 'propeller-failure':
             f.add_argument('--props', nargs='+', type=int, required=True, metavar='N',
                            help='propellers lost: 1 front, 2 left, 3 rear, 4 right')

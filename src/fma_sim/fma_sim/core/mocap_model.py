@@ -50,6 +50,7 @@ class MocapModel:
         self.rng = rng
         self.occluded: set[str] = set()
         self.outage = False
+        self.body_dropout: dict[str, float] = {}    # per-body dropout probability (overrides)
         self.queue: DelayLine[MocapSample] = DelayLine()
         self.captured = 0
         self.lost = 0
@@ -61,8 +62,8 @@ class MocapModel:
                 quaternion: NDArray[np.float64] | None) -> bool:
         """Take one frame of ``body``; True if it will be published (after the latency)."""
         s = self.settings
-        if not self.visible(body) or (s.dropout_probability > 0
-                                      and self.rng.random() < s.dropout_probability):
+        dropout = self.body_dropout.get(body, s.dropout_probability)
+        if not self.visible(body) or (dropout > 0 and self.rng.random() < dropout):
             self.lost += 1
             return False
         noisy_p = position + s.position_std * self.rng.standard_normal(3)

@@ -4,7 +4,9 @@ The command channel is slotted: at every slot (50 Hz by default) the newest
 command not yet sent goes on air, is lost with a probability, and arrives after
 the latency. A channel that is down sends nothing, which is what the vehicle sees
 when the radio fails. The data channel works the same way at its own rate and
-carries the offboard state estimate to the vehicle (10 Hz in P4 §5.1).
+carries the offboard state estimate to the vehicle (10 Hz in P4 §5.1). The settings are
+shared by every vehicle's channel; one vehicle's channel can also be down on its own
+(:attr:`RadioChannel.down`) or lose packets at its own rate (:attr:`RadioChannel.loss_probability`).
 """
 from __future__ import annotations
 
@@ -48,6 +50,8 @@ class RadioChannel(Generic[T]):
         self.queue: DelayLine[T] = DelayLine()
         self.sent = 0
         self.lost = 0
+        self.down = False                           # this channel only, beside settings.down
+        self.loss_probability: float | None = None  # this channel's own; None = the settings'
 
     def offer(self, item: T) -> None:
         """The newest item to send; replaces an older one not sent yet."""
@@ -60,8 +64,10 @@ class RadioChannel(Generic[T]):
             # align slots to the rate grid; skip slots missed while the clock jumped
             self._next_slot = (np.floor(now / period + 1e-9) + 1.0) * period
             item, self._pending = self._pending, None
-            if item is not None and not self.settings.down:
-                if self.rng.random() < self.settings.loss_probability:
+            loss = self.settings.loss_probability if self.loss_probability is None \
+                else self.loss_probability
+            if item is not None and not (self.settings.down or self.down):
+                if self.rng.random() < loss:
                     self.lost += 1
                 else:
                     self.queue.push(now + self.settings.latency, item)

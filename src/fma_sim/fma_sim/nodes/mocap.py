@@ -3,8 +3,9 @@
 Captures the arena's ground truth of every tracked body, adds noise and latency and
 publishes ``/mocap/<v>/pose`` (vehicles) and ``/mocap/<b>/point`` (balls), stamped
 at capture time. Faults are parameters, settable while running
-(``ros2 param set /mocap outage true``, ``occluded: [cf1]``, ``dropout_probability``);
-every change is announced on /fma/events.
+(``ros2 param set /mocap outage true``, ``occluded: [cf1]``, ``dropout_probability``,
+``dropout_bodies: ['cf2:0.3']`` for one body's own probability); every change is announced
+on /fma/events.
 """
 from __future__ import annotations
 
@@ -22,10 +23,11 @@ from fma_msgs_py.conversions import (MessageError, event_to_msg, odometry_to_sta
                                      point_stamped, pose_stamped)
 from fma_msgs_py.node_process import ParameterError, declare, run_node, string_list
 from fma_msgs_py.records import ArenaEvent
+from fma_sim.core.body_values import parse_body_probabilities
 from fma_sim.core.mocap_model import MocapModel, MocapSettings
 
-_FAULT_PARAMS = ('occluded', 'outage', 'dropout_probability', 'latency', 'position_noise_std',
-                 'attitude_noise_std_deg')
+_FAULT_PARAMS = ('occluded', 'outage', 'dropout_probability', 'dropout_bodies', 'latency',
+                 'position_noise_std', 'attitude_noise_std_deg')
 
 
 class MocapNode(Node):
@@ -47,6 +49,9 @@ class MocapNode(Node):
                                         'probability that a frame of a body is lost',
                                         minimum=0.0, maximum=1.0))
         occluded = string_list(self, 'occluded', [], 'bodies currently hidden from the cameras')
+        dropout_bodies = string_list(self, 'dropout_bodies', [],
+                                     "per-body frame loss probability, e.g. ['cf2:0.3'] "
+                                     '(overrides dropout_probability for those bodies)')
         outage = declare(self, 'outage', False, 'whole mocap system out (no data at all)')
         seed = declare(self, 'seed', 1, 'random seed', minimum=0)
         bodies = self.vehicles + self.points
@@ -55,6 +60,11 @@ class MocapNode(Node):
         self.model = MocapModel(settings, np.random.default_rng(seed))
         self._check_bodies(occluded)
         self.model.occluded = set(occluded)
+        try:
+            self.model.body_dropout = parse_body_probabilities(dropout_bodies, bodies,
+                                                               'dropout_bodies')
+        except ValueError as exc:
+            raise ParameterError(f'mocap: {exc}') from None
         self.model.outage = outage
         self.next_capture = {b: -math.inf for b in bodies}
         self.pubs = {}
@@ -121,6 +131,9 @@ class MocapNode(Node):
                 elif p.name == 'outage':
                     if not isinstance(value, bool):
                         raise ParameterError('outage must be true or false')
+                elif p.name == 'dropout_bodies':
+                    value = parse_body_probabilities(value or [], self.vehicles + self.points,
+                                                     'dropout_bodies')
                 elif p.name == 'dropout_probability' and not 0.0 <= float(value) <= 1.0:
                     raise ParameterError(f'dropout_probability must be in [0, 1], got {value}')
                 elif p.name in ('latency', 'position_noise_std', 'attitude_noise_std_deg') \
@@ -136,6 +149,9 @@ class MocapNode(Node):
                 self.model.outage = bool(value)
             elif name == 'dropout_probability':
                 s.dropout_probability = float(value)
+            elif name == 'dropout_bodies':
+                self.model.body_dropout = value
+                value = [f'{b}:{q:g}' for b, q in sorted(value.items())]
             elif name == 'latency':
                 s.latency = float(value)
             elif name == 'position_noise_std':
@@ -148,10 +164,11 @@ class MocapNode(Node):
     def _announce(self, name: str, value) -> None:
         now = self.get_clock().now().nanoseconds * 1e-9
         text = ','.join(value) if isinstance(value, (list, tuple)) else str(value).lower()
-        level = 1 if (name == 'outage' and value) or (name == 'occluded' and value) else 0
+        level = 1 if (name in ('outage', 'occluded', 'dropout_bodies') and value) else 0
+        bodies = value if name == 'occluded' else [v.split(':')[0] for v in value] \
+            if name == 'dropout_bodies' else []
         self.event_pub.publish(event_to_msg(ArenaEvent(
-            stamp=now, source='mocap', kind=name, level=level,
-            body=','.join(value) if name == 'occluded' else '',
+            stamp=now, source='mocap', kind=name, level=level, body=','.join(bodies),
             message=f'mocap {name} = {text}', values={name: text})))
         self.get_logger().info(f'mocap {name} = {text}')
 

@@ -4,7 +4,9 @@ Carries ``/<v>/cmd`` (offboard controller) to ``/<v>/radio/cmd`` (the vehicle) a
 ``/<v>/estimate/odom`` to ``/<v>/radio/data`` (offboard estimate updates for the
 onboard failsafe). Faults are parameters settable while running:
 ``command_down`` / ``data_down`` (channel off), ``command_loss_probability``,
-``data_loss_probability``, latencies; every change is announced on /fma/events.
+``data_loss_probability``, latencies; per vehicle ``<channel>_down_vehicles`` (e.g.
+``command_down_vehicles: [cf2]``) and ``<channel>_loss_vehicles`` (``['cf2:0.3']``, the
+vehicle's own loss probability); every change is announced on /fma/events.
 """
 from __future__ import annotations
 
@@ -17,6 +19,7 @@ from fma_msgs_py import topics
 from fma_msgs_py.conversions import MessageError, event_to_msg, joy_to_command
 from fma_msgs_py.node_process import ParameterError, declare, run_node, string_list
 from fma_msgs_py.records import ArenaEvent
+from fma_sim.core.body_values import parse_body_probabilities
 from fma_sim.core.radio_link import ChannelSettings, RadioChannel
 
 _CHANNELS = ('command', 'data')
@@ -56,6 +59,17 @@ class RadioNode(Node):
             topics.create_subscription(self, topics.ESTIMATE_ODOM,
                                        lambda msg, n=v: self.links[n]['data'].offer(msg),
                                        vehicle=v)
+        for ch in _CHANNELS:
+            down = string_list(self, f'{ch}_down_vehicles', [],
+                               f'vehicles whose {ch} channel alone is out')
+            loss = string_list(self, f'{ch}_loss_vehicles', [],
+                               f"own {ch} loss probability per vehicle, e.g. ['cf2:0.3']")
+            try:
+                self._apply_vehicle_faults(ch, 'down', self._down_set(down))
+                self._apply_vehicle_faults(ch, 'loss', parse_body_probabilities(
+                    loss, self.vehicles, f'{ch}_loss_vehicles'))
+            except ValueError as exc:
+                raise ParameterError(f'radio: {exc}') from None
         self.event_pub = topics.create_publisher(self, topics.EVENTS)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.create_timer(0.001, self._update)
@@ -81,9 +95,48 @@ class RadioNode(Node):
                 for msg in link.update(now):
                     self.out[v][ch].publish(msg)
 
+    def _down_set(self, names: list[str]) -> set[str]:
+        names = [n for n in names if n]
+        unknown = [n for n in names if n not in self.vehicles]
+        if unknown:
+            raise ValueError(f'unknown vehicle {", ".join(map(repr, unknown))} (the radio '
+                             f'serves: {", ".join(self.vehicles)})')
+        return set(names)
+
+    def _apply_vehicle_faults(self, ch: str, kind: str, value) -> None:
+        for v, links in self.links.items():
+            if kind == 'down':
+                links[ch].down = v in value
+            else:
+                links[ch].loss_probability = value.get(v)
+
+    def _parse_vehicle_parameter(self, ch: str, kind: str, value) -> set[str] | dict[str, float]:
+        if kind == 'down':
+            return self._down_set(list(value or []))
+        return parse_body_probabilities(value or [], self.vehicles, f'{ch}_loss_vehicles')
+
+    def _announce_vehicle_faults(self, ch: str, kind: str, parsed) -> None:
+        text = ','.join(sorted(parsed)) if kind == 'down' else \
+            ','.join(f'{v}:{p:g}' for v, p in sorted(parsed.items()))
+        now = self.get_clock().now().nanoseconds * 1e-9
+        self.event_pub.publish(event_to_msg(ArenaEvent(
+            stamp=now, source='radio', kind=f'{ch}_{kind}_vehicles', body=','.join(sorted(parsed)),
+            level=1 if parsed else 0, message=f'radio {ch}_{kind}_vehicles = [{text}]',
+            values={f'{ch}_{kind}_vehicles': text})))
+        self.get_logger().info(f'radio {ch}_{kind}_vehicles = [{text}]')
+
     def _on_set_parameters(self, params) -> SetParametersResult:
-        updates = []
+        updates, vehicle_updates = [], []
         for p in params:
+            if p.name.endswith(('_down_vehicles', '_loss_vehicles')):
+                ch, kind = p.name.split('_')[:2]
+                if ch in _CHANNELS:
+                    try:
+                        vehicle_updates.append((ch, kind, self._parse_vehicle_parameter(
+                            ch, kind, p.value)))
+                    except (TypeError, ValueError) as exc:
+                        return SetParametersResult(successful=False, reason=str(exc))
+                continue
             ch, _, field = p.name.partition('_')
             if ch not in _CHANNELS or field not in ('rate_hz', 'latency', 'loss_probability',
                                                     'down'):
@@ -103,6 +156,9 @@ class RadioNode(Node):
                 stamp=now, source='radio', kind=f'{ch}_{field}', level=1 if bad else 0,
                 message=f'radio {ch} {field} = {value}', values={f'{ch}_{field}': str(value)})))
             self.get_logger().info(f'radio {ch}_{field} = {value}')
+        for ch, kind, parsed in vehicle_updates:
+            self._apply_vehicle_faults(ch, kind, parsed)
+            self._announce_vehicle_faults(ch, kind, parsed)
         return SetParametersResult(successful=True)
 
 
