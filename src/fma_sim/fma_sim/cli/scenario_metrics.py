@@ -15,6 +15,7 @@ import numpy as np
 
 from fma_msgs_py.conversions import msg_to_events
 from fma_sim.bag.reader import read_messages
+from fma_sim.cli import fleet_metrics
 
 
 class BagData:
@@ -108,6 +109,7 @@ def max_position_error(bag: BagData, vehicle: str, start: float = 0.0,
 METRICS: dict[str, Callable[..., dict]] = {
     'hover_error': hover_error, 'mocap_gaps': mocap_gaps, 'events': events,
     'estimate_error': max_position_error,
+    'min_separation': fleet_metrics.min_separation, 'fleet': fleet_metrics.fleet,
 }
 
 

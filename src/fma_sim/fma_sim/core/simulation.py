@@ -8,6 +8,7 @@ single-process experiments alike::
     sim.send_command('cf1', RadioCommand(stamp=sim.time, thrust=9.81, rates=(0, 0, 0)))
     sim.balls.throw('ball1', Throw(position=(3, 0, 1.2), velocity=(-3, 0, 4)))   # balls
     sim.step(800)                      # one second at the 800 Hz physics/firmware rate
+    sim.contacts.pop_events()          # vehicle-vehicle collisions since the last call
     state = sim.truth('cf1')           # BodyState: world position/velocity, body rates
     imu = sim.imu('cf1')               # latest ImuSample (noise and bias applied)
 
@@ -31,6 +32,7 @@ from fma_sim.core.ball_bodies import ArenaBalls
 from fma_sim.core.firmware import Firmware
 from fma_sim.core.imu_model import ImuModel
 from fma_sim.core.propulsion import Propulsion
+from fma_sim.core.vehicle_contacts import VehicleContacts
 from fma_sim.core.world_model import build_world_xml
 
 
@@ -66,6 +68,9 @@ class ArenaSimulation:
             self._vehicles[spawn.name] = self._bind(spawn)
         self.balls = ArenaBalls(self.model, self.data, world, {   # see ball_bodies.py
             n: (v.body_id, v.qpos, v.qvel, v.spawn.model) for n, v in self._vehicles.items()})
+        self.contacts = VehicleContacts(self.model, self.data, {   # vehicle-vehicle collisions
+            n: v.body_id for n, v in self._vehicles.items()}, {
+            n: tuple(v.spawn.model.collision_half_size) for n, v in self._vehicles.items()})
         mujoco.mj_forward(self.model, self.data)
         for v in self._vehicles.values():
             self._read_imu(v)
@@ -189,7 +194,7 @@ class ArenaSimulation:
 
     def step(self, n: int = 1) -> None:
         """Advance ``n`` physics/firmware steps."""
-        data, dt, balls = self.data, self.dt, self.balls
+        data, dt, balls, contacts = self.data, self.dt, self.balls, self.contacts
         for _ in range(n):
             now = float(data.time)
             for v in self._vehicles.values():
@@ -206,6 +211,8 @@ class ArenaSimulation:
             mujoco.mj_step(self.model, data)
             if balls.active:
                 balls.after_step()
+            if contacts.active:
+                contacts.after_step()
             for v in self._vehicles.values():
                 self._read_imu(v)
         self.steps += n

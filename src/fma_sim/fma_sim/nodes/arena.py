@@ -6,7 +6,9 @@ Publishes per vehicle ``/<v>/truth/odom``, ``/<v>/imu`` (every step), ``/<v>/rot
 takes commands from ``/<v>/radio/cmd``. Balls of the world (``balls:``) are thrown by the
 ``~/throw`` service (std_srvs/Trigger; the throw is set by the ``throw_*`` parameters first,
 see ``fma throw``); a ball in play publishes ``/<b>/truth/odom``; throws, catches, landings
-are ``arena/throw``, ``arena/catch``, ``arena/ball_landed`` events on /fma/events.
+are ``arena/throw``, ``arena/catch``, ``arena/ball_landed`` events on /fma/events; two
+vehicles touching is an ``arena/collision`` event (hardware_id ``cf1,cf2``, values
+``relative_speed``, ``normal_speed``, ``position``, ``time``).
 """
 from __future__ import annotations
 
@@ -213,6 +215,14 @@ class ArenaNode(Node):
                     message=text, values=values)
         self.get_logger().info(text)
 
+    def _publish_collisions(self) -> None:
+        for c in self.sim.contacts.pop_events():
+            text = (f'{c.vehicles[0]} and {c.vehicles[1]} collided at {c.relative_speed:.2f} m/s '
+                    f'(normal {c.normal_speed:.2f} m/s)')
+            self._event('collision', body=','.join(c.vehicles), level=1, message=text,
+                        values=c.as_values())
+            self.get_logger().warn(text)
+
     def _event(self, kind: str, body: str = '', level: int = 0, message: str = '',
                values: dict[str, str] | None = None) -> None:
         self.event_pub.publish(event_to_msg(ArenaEvent(
@@ -301,6 +311,8 @@ class ArenaNode(Node):
         sim = self.sim
         sim.step(1)
         k = sim.steps
+        if sim.contacts.events:
+            self._publish_collisions()
         for name, (odom, imu, rotors) in self.pubs.items():
             if self.publish_imu:
                 imu.publish(imu_to_msg(sim.imu(name), name, self.imu_msgs[name]))
