@@ -244,3 +244,15 @@ def test_layout_file_shows_the_scene_topics_and_plots_existing_status_fields():
     def leaves(node):
         return [node] if isinstance(node, str) else leaves(node['first']) + leaves(node['second'])
     assert sorted(leaves(layout['layout'])) == sorted(panels)
+
+
+def test_every_vehicle_of_a_fleet_is_drawn_at_its_truth():
+    world = load_world(WORLD.parent / 'fleet4.yaml')
+    builder, inputs = SceneBuilder(world), SceneInputs(world.vehicle_names, [])
+    for k, name in enumerate(world.vehicle_names):
+        inputs.ingest('truth', name, state_to_odometry(_state((k, -k, 1.0 + k)), name))
+    frame = builder.frame(inputs, 1.0)
+    for k, name in enumerate(world.vehicle_names):
+        body = _entity(frame, '/viz/vehicles', f'{name}/body')
+        centre = body['cubes'][2]['pose']['position']          # zero fields are left out
+        assert [centre.get(a, 0.0) for a in 'xyz'] == pytest.approx([k, -k, 1.0 + k])

@@ -128,3 +128,78 @@ def fleet(bag: Any, vehicles: list[str] | None = None, start: float = 0.0,
                               **({'phase': e.values['phase']} if 'phase' in e.values else {})}
                              for e in mine]}
     return {'vehicles': out}
+
+
+def tracking_error(bag: Any, vehicle: str, start: float = 0.0, end: float = math.inf,
+                   **_: Any) -> dict:
+    """RMS / max distance of the true position from the controller's reference (the shaped
+    setpoint or trajectory it was tracking) over ``[start, end]``."""
+    t, p = _track(bag, f'/{vehicle}/truth/odom', start, end)
+    rt, rp = _track(bag, f'/{vehicle}/controller/reference', start, end)
+    if t.size == 0 or rt.size < 2:
+        return {'error': f'no truth or controller reference of {vehicle} in [{start:g}, {end:g}] s'}
+    return tracking(t, p, rt, rp)
+
+
+def _speeds(bag: Any, vehicle: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    items = bag.messages(f'/{vehicle}/truth/odom')
+    t = np.array([_stamp(m) for _, m in items])
+    v = np.array([[m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z]
+                  for _, m in items]).reshape(-1, 3)
+    return t, np.linalg.norm(v, axis=1)
+
+
+def failsafe_outcome(bag: Any, vehicle: str, fault_at: float, kind: str = 'blind_hover',
+                     end: float = math.inf, settle_band: float = 0.3, floor_height: float = 0.1,
+                     **_: Any) -> dict:
+    """What a vehicle did after its fault at ``fault_at`` (sim s), as its failsafe promises.
+
+    ``blind_hover`` (P4): when the watchdog switched (emergency hover, crash landing, motors
+    off, s after the fault), the hover's length, its horizontal drift and mean speed, the
+    touchdown (time, speed, distance from where the fault hit). ``relaxed_hover`` (P3): when
+    it engaged, the height lost, when it settled within ``settle_band`` of the position at the
+    fault for good, the RMS distance from that position over the last 5 s.
+    """
+    t, p = _track(bag, f'/{vehicle}/truth/odom', 0.0, end)
+    after = t >= fault_at
+    if not after.any():
+        return {'error': f'no truth of {vehicle} after {fault_at:g} s'}
+    i0 = int(np.argmax(after))
+    p0 = p[i0]
+    times = {}
+    for _, msg in bag.messages('/fma/events'):
+        for e in msg_to_events(msg):
+            if e.source == kind and e.body == vehicle and e.stamp >= fault_at - 0.05:
+                times.setdefault(e.kind, round(e.stamp - fault_at, 4))
+    out: dict[str, Any] = {'vehicle': vehicle, 'kind': kind, 'fault_at_s': fault_at,
+                           'position_at_fault': [round(float(x), 3) for x in p0],
+                           'transitions_s': times,
+                           'min_height_m': round(float(p[after, 2].min()), 3),
+                           'height_lost_m': round(float(p0[2] - p[after, 2].min()), 3)}
+    horizontal = np.linalg.norm(p[:, :2] - p0[:2], axis=1)
+    if kind == 'blind_hover':
+        ts, speed = _speeds(bag, vehicle)
+        start, stop = times.get('emergency_hover'), times.get('crash_landing')
+        if start is not None and stop is not None:
+            hover = (t >= fault_at + start) & (t <= fault_at + stop)
+            out['emergency_hover_s'] = round(stop - start, 3)
+            out['hover_drift_m'] = round(float(horizontal[hover].max()), 3)
+            out['hover_mean_speed_mps'] = round(float(np.mean(
+                np.interp(t[hover], ts, speed))), 4)
+        down = np.nonzero(after & (p[:, 2] < floor_height))[0]
+        if down.size:
+            k = int(down[0])
+            out['touchdown'] = {'after_s': round(float(t[k] - fault_at), 3),
+                                'speed_mps': round(float(np.interp(t[k], ts, speed)), 3),
+                                'distance_m': round(float(horizontal[k]), 3)}
+        else:
+            out['touchdown'] = None
+        return out
+    err = np.linalg.norm(p - p0, axis=1)
+    outside = np.nonzero(after & (err > settle_band))[0]
+    out['settled_after_s'] = round(float(t[outside[-1]] - fault_at), 3) if outside.size else 0.0
+    if outside.size and outside[-1] == len(t) - 1:
+        out['settled_after_s'] = None
+    last = after & (t >= t[-1] - 5.0)
+    out['rms_last_5s_m'] = round(float(np.sqrt(np.mean(err[last] ** 2))), 4)
+    return out

@@ -11,6 +11,7 @@ Schema::
       - {package: fma_planner, executable: controller, name: controller,
          params: [...], args: ['-p', 'vehicle:=cf1']}
     world: ../worlds/fleet4.yaml        # optional: vehicles of per_vehicle, $(world)
+    vehicles: [cf1, cf3]                # optional: only these of the world get per_vehicle nodes
     per_vehicle:                        # optional: started once per vehicle in /<vehicle>
       - {package: fma_planner, executable: controller}
     record: {output: out/demo, topics: all, exclude: ''}    # optional
@@ -210,6 +211,9 @@ def load_launch_file(path: str | Path, world: str | Path | None = None,
                           f'{world_path})')
     else:
         world_path = None
+    if vehicles is None and s.data.get('vehicles') is not None:
+        vehicles = _string_list(s, 'vehicles')
+    s._used.add('vehicles')
     templates = ([_node_entry(n, base, common, namespace_key=False)
                   for n in s.sections('per_vehicle')] if s.data.get('per_vehicle') else [])
     s._used.add('per_vehicle')

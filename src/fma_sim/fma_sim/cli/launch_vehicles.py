@@ -4,7 +4,8 @@ A launch file's ``per_vehicle:`` list holds node entries like ``nodes:``; the la
 each of them once for every vehicle, in the vehicle's namespace (``/cf2/controller``), so one
 parameter file serves the fleet through ``/**/controller:`` and ``/cf2/controller:`` keys.
 The vehicles are those of the world file (launch key ``world:`` or ``fma launch --world``),
-or the ``--vehicles`` list (which must be vehicles of the world when one is given).
+or the ``--vehicles`` list / launch key ``vehicles:`` (which must be vehicles of the world
+when one is given).
 
 Substitutions in every node's ``args``: ``$(world)`` the world file (absolute path),
 ``$(vehicles)`` the vehicle list as a ROS string array (``[cf1,cf2]``); in per-vehicle

@@ -87,6 +87,10 @@ def launch_file_for(s: Scenario, output: Path, tmp: Path) -> Path:
             node['params'] = _absolute(node['params'], base)
     if isinstance(data.get('world'), str):
         data['world'] = str((base / data['world']).resolve())
+    if s.world is not None:
+        data['world'] = str(s.world)
+    if s.vehicles:
+        data['vehicles'] = list(s.vehicles)
     data['record'] = {'output': str(output.resolve()),
                       'topics': list(s.record_topics) or 'all', 'exclude': s.record_exclude}
     data['timeout'] = s.timeout
@@ -260,10 +264,12 @@ def run(args: argparse.Namespace) -> int:
 
     started = time.monotonic()
     with tempfile.TemporaryDirectory(prefix='fma_scenario_') as tmp:
-        graph = _LaunchProcess(launch_file_for(s, output, Path(tmp)), args.quiet)
+        launch = launch_file_for(s, output, Path(tmp))
+        ready_timeout = float((yaml.safe_load(launch.read_text()) or {}).get('ready_timeout', 30))
+        graph = _LaunchProcess(launch, args.quiet)
         log: list[dict] = []
         try:
-            graph.wait_ready(timeout=120.0)
+            graph.wait_ready(timeout=max(120.0, 1.5 * ready_timeout))
             with GraphClient('fma_scenario') as client:
                 if not client.wait_for_clock(timeout=30.0):
                     raise CliError('no /clock from the scenario graph within 30 s', EXIT_FAILED)

@@ -3,6 +3,8 @@
 ```yaml
 description: cf1 hovers; mocap loses it for 0.5 s
 launch: ../launch/hover.yaml          # relative to this file
+world: ../worlds/fleet4.yaml          # optional: replaces world: of the launch file
+vehicles: [cf4]                       # optional: only these get the launch file's per_vehicle nodes
 duration: 12.0                        # sim seconds (from sim time 0) before the graph is stopped
 timeout: 240                          # wall seconds before giving up (default 10 x duration + 60)
 record: {topics: all, exclude: '^/(rosout|parameter_events)$'}   # output: --output or out/scenarios/
@@ -63,6 +65,8 @@ class Scenario:
     record_exclude: str
     events: tuple[ScenarioEvent, ...]
     metrics: tuple[dict[str, Any], ...] = field(default_factory=tuple)
+    world: Path | None = None
+    vehicles: tuple[str, ...] = ()
 
 
 def _err(path: Path, where: str, text: str) -> ConfigError:
@@ -165,7 +169,8 @@ def load_scenario(path: str | Path) -> Scenario:
         raise ConfigError(f'{path}: not valid YAML: {exc}') from None
     if not isinstance(data, dict):
         raise ConfigError(f'{path}: must be a mapping (launch, duration, events, ...)')
-    known = {'description', 'launch', 'duration', 'timeout', 'record', 'events', 'metrics'}
+    known = {'description', 'launch', 'duration', 'timeout', 'record', 'events', 'metrics',
+             'world', 'vehicles'}
     extra = set(data) - known
     if extra:
         raise ConfigError(f'{path}: unknown key(s) {sorted(extra)} (known: {sorted(known)})')
@@ -191,5 +196,14 @@ def load_scenario(path: str | Path) -> Scenario:
     for i, m in enumerate(metrics):
         if not isinstance(m, dict) or 'metric' not in m:
             raise _err(path, f'metrics[{i}]', "must be a mapping with 'metric'")
+    world = None
+    if data.get('world') is not None:
+        world = (path.parent / str(data['world'])).resolve()
+        if not world.is_file():
+            raise _err(path, 'world', f'no such world file {world}')
+    vehicles = data.get('vehicles') or []
+    if not isinstance(vehicles, list) or not all(isinstance(v, str) for v in vehicles):
+        raise _err(path, 'vehicles', f'must be a list of vehicle names, got {vehicles!r}')
     return Scenario(path, path.stem, str(data.get('description', '')), launch, duration,
-                    timeout, topics, str(record.get('exclude', '')), events, tuple(metrics))
+                    timeout, topics, str(record.get('exclude', '')), events, tuple(metrics),
+                    world, tuple(vehicles))

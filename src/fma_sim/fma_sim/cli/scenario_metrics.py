@@ -110,6 +110,8 @@ METRICS: dict[str, Callable[..., dict]] = {
     'hover_error': hover_error, 'mocap_gaps': mocap_gaps, 'events': events,
     'estimate_error': max_position_error,
     'min_separation': fleet_metrics.min_separation, 'fleet': fleet_metrics.fleet,
+    'tracking_error': fleet_metrics.tracking_error,
+    'failsafe_outcome': fleet_metrics.failsafe_outcome,
 }
 
 
