@@ -10,13 +10,13 @@ timeout: 900
 record:
   topics: [/cf4/truth/odom, /cf4/controller/reference, /cf4/setpoint, /fma/events]
 events:
-  - {at: 0.5, setpoint: {vehicle: cf4, position: [1.0, -1.0, 2.5]}}
-  - {at: 6.0, setpoint: {vehicle: cf4, position: [-1.0, 1.0, 2.5]}}
-  - {at: 11.0, setpoint: {vehicle: cf4, position: [1.0, -1.0, 2.5]}}
-  - {at: 16.0, setpoint: {vehicle: cf4, position: [-1.0, 1.0, 2.5]}}
-  - {at: 21.0, setpoint: {vehicle: cf4, position: [1.0, -1.0, 2.5]}}
-  - {at: 26.0, setpoint: {vehicle: cf4, position: [-1.0, 1.0, 2.5]}}
-  - {at: 31.0, setpoint: {vehicle: cf4, position: [1.0, -1.0, 2.5]}}
+  - {at: 0.5, setpoint: {vehicle: cf4, position: [1.0, -1.0, 2.8]}}
+  - {at: 6.0, setpoint: {vehicle: cf4, position: [-1.0, 1.0, 2.8]}}
+  - {at: 11.0, setpoint: {vehicle: cf4, position: [1.0, -1.0, 2.8]}}
+  - {at: 16.0, setpoint: {vehicle: cf4, position: [-1.0, 1.0, 2.8]}}
+  - {at: 21.0, setpoint: {vehicle: cf4, position: [1.0, -1.0, 2.8]}}
+  - {at: 26.0, setpoint: {vehicle: cf4, position: [-1.0, 1.0, 2.8]}}
+  - {at: 31.0, setpoint: {vehicle: cf4, position: [1.0, -1.0, 2.8]}}
 metrics:
   - {metric: tracking_error, vehicle: cf4, from: 6.0, to: 34.0}
   - {metric: fleet, from: 1.0}
