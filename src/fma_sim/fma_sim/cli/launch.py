@@ -15,15 +15,19 @@ from __future__ import annotations
 import argparse
 import json
 import signal
+import tempfile
 import threading
 import time
 from dataclasses import replace
 from pathlib import Path
 
+import yaml
+
 from fma_msgs_py.config import ConfigError
 from fma_sim.cli.ament import find_executable
 from fma_sim.cli.errors import CliError
 from fma_sim.cli.graph_usage import GraphUsage, cpu_seconds, usage_lines
+from fma_sim.cli.launch_compose import compose
 from fma_sim.cli.launch_file import RECORDER_NAME, LaunchConfig, RecordSpec, load_launch_file
 from fma_sim.cli.supervisor import Child, Supervisor, describe_status
 
@@ -52,6 +56,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument('--usage-json', type=Path, metavar='FILE',
                    help='write the real-time factor and the CPU seconds per sim second of every '
                    'node to FILE (JSON) at the end (bench/graph_cpu.py reads it)')
+    p.add_argument('--compose', action='store_true',
+                   help='run the nodes of each namespace in one process (the root nodes in one, '
+                   'each vehicle\'s in another): same nodes and topics, less CPU '
+                   '(see fma_sim/cli/launch_compose.py)')
+    p.add_argument('--world', type=Path, metavar='FILE',
+                   help='world file (replaces world: of the launch file): its vehicles get the '
+                   'per_vehicle nodes, $(world) in node args names it')
+    p.add_argument('--vehicles', nargs='+', metavar='V',
+                   help='start the per_vehicle nodes for these vehicles only, e.g. --vehicles '
+                   'cf1 cf2 or cf1,cf2 (default: every vehicle of the world)')
     p.set_defaults(func=run)
 
 
@@ -61,7 +75,9 @@ def run(args: argparse.Namespace) -> int:
     if args.timeout is not None and not args.timeout > 0:
         raise CliError(f'--timeout must be > 0, got {args.timeout}')
     try:
-        config = load_launch_file(args.file)
+        config = load_launch_file(args.file, world=getattr(args, 'world', None),
+                                  vehicles=[v for text in getattr(args, 'vehicles', None) or []
+                                            for v in text.split(',') if v] or None)
     except ConfigError as exc:
         raise CliError(str(exc)) from None
     if args.record is not None:
@@ -69,6 +85,8 @@ def run(args: argparse.Namespace) -> int:
                                                 output=str(args.record)))
     if args.timeout is not None:
         config = replace(config, timeout=args.timeout)
+    if getattr(args, 'compose', False):
+        config = replace(config, compose=True)
     launcher = Launcher(config, duration=args.duration, quiet=args.quiet)
     status = launcher.run()
     if args.usage_json is not None:
@@ -89,14 +107,15 @@ class Launcher:
         self._stop_wait = threading.Event()
         self._cpu_start: dict[str, float] | None = None
         self.usage: GraphUsage | None = None     # what the graph cost, once it has run
+        self._tmp: tempfile.TemporaryDirectory | None = None
 
     # --- setup ----------------------------------------------------------------------------
     def _children(self) -> tuple[Child | None, list[Child]]:
         """Resolve every executable first: nothing starts if one is missing."""
         def child(spec) -> Child:
             exe = find_executable(spec.package, spec.executable)
-            return Child(spec.label, f'{spec.package}/{spec.executable}', spec.command(exe.path),
-                         spec.name)
+            return Child(spec.label, f'{spec.package}/{spec.executable}',
+                         spec.command(exe.path, self._parameters_file(spec)), spec.name)
 
         recorder = None
         if self.config.record is not None:
@@ -104,7 +123,26 @@ class Launcher:
                 raise CliError(f'record output {self.config.record.output} exists already '
                                f'(bags are never overwritten)')
             recorder = child(self.config.record.node(self.config.params))
-        return recorder, [child(n) for n in self.config.nodes]
+        if not self.config.compose:
+            return recorder, [child(n) for n in self.config.nodes]
+        for spec in self.config.nodes:               # every executable resolves first
+            find_executable(spec.package, spec.executable)
+        try:
+            containers = compose(self.config.nodes)
+        except ConfigError as exc:
+            raise CliError(str(exc)) from None
+        files = {n.label: self._parameters_file(n) for n in self.config.nodes}
+        return recorder, [Child(c.label, c.what, c.command(files), c.name) for c in containers]
+
+    def _parameters_file(self, spec) -> Path | None:
+        """A node's ``parameters:`` as a params file of its own (None when it has none)."""
+        if not spec.parameters:
+            return None
+        if self._tmp is None:
+            self._tmp = tempfile.TemporaryDirectory(prefix='fma_launch_')
+        path = Path(self._tmp.name) / f'{spec.label.replace("/", "__")}.yaml'
+        path.write_text(yaml.safe_dump(spec.parameters_yaml()))
+        return path
 
     def _on_signal(self, signum: int, _frame) -> None:
         self.signals.append(signum)
@@ -138,6 +176,8 @@ class Launcher:
                 self.monitor.close()
             for s, handler in old.items():
                 signal.signal(s, handler)
+            if self._tmp is not None:
+                self._tmp.cleanup()
             n = len(self.sup.children)
             self.sup.say(f'{n} node{"s" if n != 1 else ""} down after '
                          f'{time.monotonic() - started:.1f} s; shutdown '

@@ -6,7 +6,9 @@ Publishes per vehicle ``/<v>/truth/odom``, ``/<v>/imu`` (every step), ``/<v>/rot
 takes commands from ``/<v>/radio/cmd``. Balls of the world (``balls:``) are thrown by the
 ``~/throw`` service (std_srvs/Trigger; the throw is set by the ``throw_*`` parameters first,
 see ``fma throw``); a ball in play publishes ``/<b>/truth/odom``; throws, catches, landings
-are ``arena/throw``, ``arena/catch``, ``arena/ball_landed`` events on /fma/events.
+are ``arena/throw``, ``arena/catch``, ``arena/ball_landed`` events on /fma/events; two
+vehicles touching is an ``arena/collision`` event (hardware_id ``cf1,cf2``, values
+``relative_speed``, ``normal_speed``, ``position``, ``time``).
 """
 from __future__ import annotations
 
@@ -217,6 +219,14 @@ class ArenaNode(Node):
                     message=text, values=values)
         self.get_logger().info(text)
 
+    def _publish_collisions(self) -> None:
+        for c in self.sim.contacts.pop_events():
+            text = (f'{c.vehicles[0]} and {c.vehicles[1]} collided at {c.relative_speed:.2f} m/s '
+                    f'(normal {c.normal_speed:.2f} m/s)')
+            self._event('collision', body=','.join(c.vehicles), level=1, message=text,
+                        values=c.as_values())
+            self.get_logger().warn(text)
+
     def _event(self, kind: str, body: str = '', level: int = 0, message: str = '',
                values: dict[str, str] | None = None) -> None:
         self.event_pub.publish(event_to_msg(ArenaEvent(
@@ -307,6 +317,8 @@ class ArenaNode(Node):
         sim = self.sim
         sim.step(1)
         k = sim.steps
+        if sim.contacts.events:
+            self._publish_collisions()
         truth_due = k % self.truth_every == 0
         # a volatile topic nobody subscribes to is not built at all: publishing it would
         # deliver nothing to anyone (get_subscription_count costs ~1 us)
