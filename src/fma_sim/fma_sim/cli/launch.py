@@ -243,8 +243,12 @@ class Launcher:
         return EXIT_FAILED
 
     def _run(self, recorder: Child | None, nodes: list[Child], started: float) -> int:
-        self.sup.say(f'{self.config.path}: starting {len(nodes)} node'
-                     f'{"s" if len(nodes) != 1 else ""}' + (' and the recorder' if recorder else ''))
+        what = f'{len(nodes)} node{"s" if len(nodes) != 1 else ""}'
+        if self.config.compose:
+            what = (f'{len(self.config.nodes)} nodes in {len(nodes)} '
+                    f'process{"es" if len(nodes) != 1 else ""} (composed)')
+        self.sup.say(f'{self.config.path}: starting {what}'
+                     + (' and the recorder' if recorder else ''))
         for group in ([recorder] if recorder else [], nodes):
             if group:
                 failed = self._startup(group)

@@ -1,0 +1,60 @@
+"""fma launch --compose: grouping by namespace and node-targeted ROS arguments."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from fma_msgs_py.config import ConfigError
+from fma_sim.cli.launch_compose import compose, targeted_args
+from fma_sim.cli.launch_file import NodeSpec
+
+SIM = Path('config/params/sim.yaml').resolve()
+CONTROL = Path('config/params/control.yaml').resolve()
+
+
+def _node(exe: str, pkg: str = 'fma_sim', ns: str | None = None, **kw) -> NodeSpec:
+    return NodeSpec(pkg, exe, params=(SIM, CONTROL), namespace=ns, **kw)
+
+
+def test_one_process_per_namespace_in_order() -> None:
+    nodes = [_node('arena'), _node('mocap'), _node('controller', 'fma_planner', '/cf1'),
+             _node('mission', 'fma_planner', '/cf1'), _node('controller', 'fma_planner', '/cf2')]
+    groups = compose(nodes)
+    assert [(g.namespace, [n.executable for n in g.nodes]) for g in groups] == [
+        (None, ['arena', 'mocap']), ('/cf1', ['controller', 'mission']), ('/cf2', ['controller'])]
+    assert [g.name for g in groups] == ['root_nodes', 'cf1_nodes', 'cf2_nodes']
+    assert groups[1].label == 'cf1/[controller+mission]'
+
+
+def test_node_arguments_are_aimed_at_their_node() -> None:
+    spec = _node('controller', 'fma_planner', args=(
+        '-p', 'max_tilt_deg:=60.0', '-p', 'controller:max_rate:=20.0', '-r', '/cf1/cmd:=/x',
+        '--log-level', 'warn'))
+    assert targeted_args(spec) == ['-p', 'controller:max_tilt_deg:=60.0', '-p',
+                                   'controller:max_rate:=20.0', '-r', 'controller:/cf1/cmd:=/x',
+                                   '--log-level', 'warn']
+
+
+def test_command_line_of_a_vehicle_container() -> None:
+    renamed = _node('controller', 'fma_planner', '/cf2', name='ctl', args=('-p', 'a:=1'))
+    cmd = compose([renamed, _node('mission', 'fma_planner', '/cf2')])[0].command(
+        {renamed.label: Path('/tmp/ctl.yaml')})
+    i = cmd.index('--ros-args')
+    assert cmd[1:i] == ['-m', 'fma_msgs_py.container', '--name', 'cf2_nodes',
+                        'fma_planner/controller', 'fma_planner/mission']
+    rest = cmd[i + 1:]
+    assert rest[:6] == ['--params-file', str(SIM), '--params-file', str(CONTROL),
+                        '--params-file', '/tmp/ctl.yaml']          # node parameters: last
+    assert ['-r', '__ns:=/cf2'] == rest[6:8]
+    assert ['-r', 'controller:__node:=ctl', '-p', 'ctl:a:=1'] == rest[8:]
+
+
+def test_private_shared_parameters_and_duplicates_are_refused(tmp_path) -> None:
+    private = tmp_path / 'private.yaml'
+    private.write_text('/**:\n  ros__parameters:\n    vehicle: cf9\n')
+    nodes = [_node('arena'), NodeSpec('fma_sim', 'mocap', params=(SIM, CONTROL, private))]
+    with pytest.raises(ConfigError, match='private.yaml: its /\\*\\* parameters'):
+        compose(nodes)
+    with pytest.raises(ConfigError, match='several nodes named mocap'):
+        compose([_node('mocap'), _node('mocap')])
