@@ -14,6 +14,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
 from std_srvs.srv import Trigger
 
 from fma_msgs_py import topics
@@ -66,14 +67,16 @@ class MissionNode(Node):
             raise ParameterError(str(exc)) from None
         self.runner = MissionRunner(params)
         self.position = None
+        self._estimate_raw: bytes | None = None
         self.yaw = 0.0
         self.setpoint_pub = self.create_publisher(PoseStamped, setpoint_topic,
                                                   topics.qos_profile(topics.SETPOINT.qos))
         self.event_pub = self.create_publisher(DiagnosticArray, topics.EVENTS.name(),
                                                topics.qos_profile(topics.EVENTS.qos))
         self._inputs = [
+            # raw: the 20 Hz tick decodes only the newest of the 200 Hz estimates
             self.create_subscription(Odometry, pose_topic, self._on_estimate,
-                                     topics.qos_profile(topics.ESTIMATE_ODOM.qos)),
+                                     topics.qos_profile(topics.ESTIMATE_ODOM.qos), raw=True),
             self.create_subscription(DiagnosticArray, topics.EVENTS.name(), self._on_events,
                                      topics.qos_profile(topics.EVENTS.qos))]
         try:
@@ -92,9 +95,16 @@ class MissionNode(Node):
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
-    def _on_estimate(self, msg: Odometry) -> None:
+    def _on_estimate(self, data: bytes) -> None:
+        self._estimate_raw = data
+
+    def _take_estimate(self) -> None:
+        """Decode the newest estimate received since the last tick (if any)."""
+        data, self._estimate_raw = self._estimate_raw, None
+        if data is None:
+            return
         try:
-            state = odometry_to_state(msg)
+            state = odometry_to_state(deserialize_message(data, Odometry))
         except MessageError as exc:
             now = self._now()
             if now - self._last_warn > 2.0 or now < self._last_warn:
@@ -112,6 +122,7 @@ class MissionNode(Node):
         now = self._now()
         if self.runner.done:
             return
+        self._take_estimate()
         actions: Actions = self.runner.step(now, self.position, self.yaw)
         for ev in actions.events:
             self.get_logger().info(f'phase {ev.kind} {ev.values}')
