@@ -75,3 +75,12 @@ def test_blind_hover_sample_shows_the_p4_sequence():
     z = [(m.header.stamp.sec + m.header.stamp.nanosec * 1e-9, m.pose.pose.position.z)
          for _, m in msgs['/cf1/truth/odom']]
     assert min(h for s, h in z if s > t['idle'] + 0.5) < 0.1        # on the floor, motors off
+
+
+@pytest.mark.parametrize('bag', sorted(p.name for p in BAG.parent.iterdir()
+                                       if (p / 'metadata.yaml').is_file()))
+def test_every_sample_bag_is_in_sim_time(bag):
+    """Log times on the arena's clock (seconds from 0), never wall time."""
+    info = bag_info(BAG.parent / bag)
+    assert info.custom_data.get('fma.time_base') == 'sim', bag
+    assert 0 <= info.start_ns < 3_600 * 10**9, bag
