@@ -20,9 +20,11 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def console_scripts(setup_py: Path) -> list[tuple[str, str]]:
-    """(exe, 'module:function') pairs declared in a package's setup.py."""
+    """(exe, 'module:function') pairs of the ``console_scripts`` list of a package's setup.py
+    (other entry-point groups, e.g. ``fma.scenario_metrics``, are not executables)."""
+    block = re.search(r"'console_scripts'\s*:\s*\[(.*?)\]", setup_py.read_text(), re.S)
     return re.findall(r"'([A-Za-z0-9_]+)\s*=\s*([A-Za-z0-9_.]+:[A-Za-z0-9_]+)'",
-                      setup_py.read_text())
+                      block.group(1) if block else '')
 
 
 def main() -> int:

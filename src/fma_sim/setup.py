@@ -27,5 +27,11 @@ setup(
             'viz=fma_sim.nodes.viz:main',
             'fma=fma_sim.cli.main:main',
         ],
+        'fma.scenario_metrics': [
+            'hover_error=fma_sim.cli.scenario_metrics:hover_error',
+            'mocap_gaps=fma_sim.cli.scenario_metrics:mocap_gaps',
+            'events=fma_sim.cli.scenario_metrics:events',
+            'estimate_error=fma_sim.cli.scenario_metrics:max_position_error',
+        ],
     },
 )

@@ -69,10 +69,20 @@ def test_propeller_failure_merges_with_the_current_set():
 @pytest.mark.parametrize('argv, text', [
     (['inject', 'mocap-dropout', '--vehicle', 'cf1', '--duration', '-1'], '--duration must be >= 0'),
     (['inject', 'mocap-outage', '--start-in', '-0.5'], '--start-in must be >= 0'),
+    (['inject', 'mocap-outage', '--duration', 'inf'], 'finite number of seconds'),
+    (['inject', 'mocap-loss', '--probability', '1.5'], '--probability must be a number in [0, 1]'),
+    (['inject', 'mocap-loss', '--probability', 'nan'], '--probability must be a number in [0, 1]'),
+    (['inject', 'propeller-failure', '--vehicle', 'cf1', '--props', '0'], '--props must be'),
+    (['inject', 'propeller-failure', '--vehicle', 'cf1', '--props', '-3'], '--props must be'),
 ])
 def test_inject_rejects_a_negative_window_before_touching_ros(argv, text, capsys):
-    assert main(argv) == 2
-    assert text in capsys.readouterr().err
+    try:
+        code = main(argv)
+    except SystemExit as exc:              # argparse's own refusal (usage + one error line)
+        code = exc.code
+    assert code == 2
+    err = capsys.readouterr().err
+    assert text in err and 'Traceback' not in err
 
 
 def test_parameter_values_cover_the_array_types() -> None:

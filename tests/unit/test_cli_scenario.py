@@ -46,7 +46,20 @@ def test_events_are_sorted_and_faults_checked(tmp_path):
     ({'events': [{'at': 1.0, 'setpoint': {'vehicle': 'cf1', 'position': [0, 1]}}]},
      'must be [x, y, z]'),
     ({'events': [{'at': 1.0}]}, 'needs exactly one of'),
-    ({'duration': 'long'}, 'duration: must be a number'),
+    ({'duration': 'long'}, 'duration: must be a finite number'),
+    ({'duration': float('inf')}, 'duration: must be a finite number'),
+    ({'duration': -3.0}, 'duration: must be >= 0.1'),
+    ({'events': 5}, 'events: must be a list'),
+    ({'metrics': 'hover_error'}, 'metrics: must be a list'),
+    ({'metrics': [{'metric': 5}]}, "must be a mapping with 'metric'"),
+    ({'events': [{'at': 1.0, 'setpoint': {'vehicle': 'cf1', 'position': [0, 0, 1],
+                                          'yaw': 'abc'}}]}, 'yaw: must be a finite number'),
+    ({'events': [{'at': 1.0, 'fault': ['x']}]}, 'unknown fault'),
+    ({'events': [{'at': 1.0, 'fault': 'mocap-outage', 'duration': float('inf')}]},
+     'duration: must be a finite number'),
+    ({'events': [{'at': 1.0, 'fault': 'propeller-failure', 'vehicle': 'cf1', 'props': 'x'}]},
+     'props'),
+    ({'record': {'topics': 5}}, 'record.topics'),
     ({'launch': 'nope.yaml'}, 'no such launch file'),
     ({'extra': 1}, "unknown key(s) ['extra']"),
 ])
@@ -99,9 +112,29 @@ def test_metrics_from_a_bag_and_plugins(tmp_path):
     assert out[0]['result']['rms_m'] == pytest.approx(0.01)
     gaps = out[1]['result']['gaps']
     assert len(gaps) == 1 and gaps[0]['length_s'] == pytest.approx(0.205)
-    assert out[2]['result'] == {'value': 3}
+    assert 'unknown metric' in out[2]['result']['error']     # a module path is never imported
+    assert not CALLED
     assert 'no setpoint' in out[3]['result']['error']
 
 
+CALLED: list[int] = []
+
+
 def constant_metric(bag, value, **_):
+    CALLED.append(1)
     return {'value': value}
+
+
+@pytest.mark.parametrize('name', ['this:s', 'os:system', 'test_cli_scenario:constant_metric',
+                                  'subprocess:run'])
+def test_a_scenario_names_metrics_never_code(tmp_path, capsys, name):
+    path = write(tmp_path, metrics=[{'metric': name}])
+    assert main(['scenario', 'check', str(path)]) == 2
+    out = capsys.readouterr()
+    assert "unknown metric" in out.err and 'Zen' not in out.out and not CALLED
+    assert len(out.err.strip().splitlines()) == 1
+
+
+def test_registered_metrics_are_the_entry_points():
+    assert {'hover_error', 'mocap_gaps', 'events', 'estimate_error'} <= set(sm.registered())
+    assert sm.resolve('hover_error') is sm.hover_error

@@ -99,7 +99,9 @@ def test_command_round_trip_and_nan_rejected():
     with pytest.raises(cv.MessageError, match='non-finite'):
         cv.joy_to_command(bad)
     with pytest.raises(cv.MessageError, match='axes'):
-        cv.joy_to_command(Joy(axes=[1.0]))
+        cv.joy_to_command(Joy(axes=[1.0], buttons=[1, 0]))
+    with pytest.raises(cv.MessageError, match='buttons'):       # malformed, not a disarm
+        cv.joy_to_command(Joy(axes=[9.81, 0.0, 0.0, 0.0]))
 
 
 def test_trajectory_round_trip():

@@ -15,6 +15,7 @@ from sensor_msgs.msg import Imu, JointState, Joy
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
 from fma_msgs_py import frames
+from fma_msgs_py import validation as va
 from fma_msgs_py.quaternion import rotate_xyzw, yaw_from_quaternion_xyzw, yaw_quaternion_xyzw
 from fma_msgs_py.records import (ArenaEvent, BodyState, ImuSample, InterceptionTarget,
                                  RadioCommand, RelaxedHoverCommand, RotorState, Trajectory,
@@ -22,7 +23,16 @@ from fma_msgs_py.records import (ArenaEvent, BodyState, ImuSample, InterceptionT
 
 
 class MessageError(ValueError):
-    """A message that cannot be used (NaN, wrong size, ...); the text says why."""
+    """A message that cannot be used (NaN, out of its physical range, wrong size, ...); the
+    text says why. Every decoder below checks finiteness and the ranges of
+    :mod:`fma_msgs_py.validation` (``limits`` argument, default :data:`validation.LIMITS`)."""
+
+
+def _checked(check, *args) -> None:
+    try:
+        check(*args)
+    except ValueError as exc:
+        raise MessageError(str(exc)) from None
 
 
 # --- time ---------------------------------------------------------------------------------
@@ -102,8 +112,12 @@ def _joy_to_relaxed_hover(msg: Joy, buttons: list[int]) -> RadioCommand:
         raise MessageError(f'relaxed-hover command needs axes [f/m, n_des x, y, z, qx, qy, qz, '
                            f'qw], got {len(msg.axes)} axes')
     mask = int(buttons[3])
+    if not 0 < mask < 256:
+        raise MessageError(f'relaxed-hover command: lost-propeller bitmask buttons[3] = {mask} '
+                           f'must be in 1..255')
     failed = tuple(i + 1 for i in range(8) if mask >> i & 1)
     axes = [float(a) for a in msg.axes]
+    _checked(va.check_bound, 'relaxed-hover direction', axes[1:4], 1e3, '')
     try:
         return RadioCommand(stamp=seconds(msg.header.stamp), thrust=axes[0], rates=(0.0, 0.0, 0.0),
                             armed=bool(buttons[0]), mocap_lost=bool(buttons[1]),
@@ -114,9 +128,20 @@ def _joy_to_relaxed_hover(msg: Joy, buttons: list[int]) -> RadioCommand:
         raise MessageError(str(exc)) from None
 
 
-def joy_to_command(msg: Joy) -> RadioCommand:
-    """Decode a command; raises :class:`MessageError` on a malformed or non-finite one."""
+def joy_to_command(msg: Joy, limits: va.Limits = va.LIMITS) -> RadioCommand:
+    """Decode a command; raises :class:`MessageError` on a malformed, non-finite or
+    out-of-range one. A command without the [armed, mocap_lost] buttons is malformed (not
+    a disarm): only an explicit ``buttons[0] = 0`` turns the motors off."""
+    if len(msg.buttons) < 2:
+        raise MessageError(f'command needs buttons [armed, mocap_lost, ...], got '
+                           f'{len(msg.buttons)} buttons')
+    if any(b not in (0, 1) for b in msg.buttons[:2]):
+        raise MessageError(f'command buttons armed/mocap_lost must be 0 or 1, got '
+                           f'{list(msg.buttons[:2])}')
     buttons = list(msg.buttons) + [0, 0, 0, 0]
+    _checked(va.check_stamp_value, 'command stamp', seconds(msg.header.stamp), limits)
+    if len(msg.axes) >= 1:
+        _checked(va.check_thrust, 'command thrust', float(msg.axes[0]), limits)
     if buttons[2] == RELAXED_HOVER_MODE:
         return _joy_to_relaxed_hover(msg, buttons)
     if buttons[2] != 0:
@@ -124,6 +149,7 @@ def joy_to_command(msg: Joy) -> RadioCommand:
                            f'{RELAXED_HOVER_MODE} relaxed hover)')
     if len(msg.axes) != 4:
         raise MessageError(f'command needs axes [thrust, p, q, r], got {len(msg.axes)} axes')
+    _checked(va.check_rates, 'command rates', [float(a) for a in msg.axes[1:4]], limits)
     try:
         return RadioCommand(stamp=seconds(msg.header.stamp), thrust=float(msg.axes[0]),
                             rates=(float(msg.axes[1]), float(msg.axes[2]), float(msg.axes[3])),
@@ -152,8 +178,9 @@ def state_to_odometry(state: BodyState, body: str) -> Odometry:
     return msg
 
 
-def odometry_to_state(msg: Odometry) -> BodyState:
-    """Decode an Odometry; raises :class:`MessageError` on NaN or a zero quaternion."""
+def odometry_to_state(msg: Odometry, limits: va.Limits = va.LIMITS) -> BodyState:
+    """Decode an Odometry; raises :class:`MessageError` on NaN, a zero quaternion or a value
+    out of its range (position outside the arena + margin, speed, rates, stamp)."""
     q = xyzw(msg.pose.pose.orientation)
     norm = float(np.linalg.norm(q))
     if not np.isfinite(norm) or norm < 1e-6:
@@ -167,6 +194,10 @@ def odometry_to_state(msg: Odometry) -> BodyState:
                       twist_covariance=np.array(msg.twist.covariance).reshape(6, 6))
     if not state.is_finite():
         raise MessageError('odometry has non-finite values')
+    _checked(va.check_stamp_value, 'odometry stamp', state.stamp, limits)
+    _checked(va.check_position, 'odometry position', state.position, limits)
+    _checked(va.check_velocity, 'odometry velocity', state.velocity, limits)
+    _checked(va.check_rates, 'odometry angular velocity', state.angular_velocity, limits)
     return state
 
 
@@ -180,15 +211,20 @@ def pose_stamped(stamp: float, position: ArrayLike, q_xyzw: ArrayLike,
     return msg
 
 
-def pose_to_arrays(msg: PoseStamped) -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
-    """(stamp, position, unit quaternion xyzw); raises :class:`MessageError` if unusable."""
+def pose_to_arrays(msg: PoseStamped, limits: va.Limits = va.LIMITS
+                   ) -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
+    """(stamp, position, unit quaternion xyzw); raises :class:`MessageError` if unusable
+    (non-finite, zero quaternion, position outside the arena + margin, absurd stamp)."""
     p = xyz(msg.pose.position)
     q = xyzw(msg.pose.orientation)
     n = float(np.linalg.norm(q))
     if not (np.all(np.isfinite(p)) and np.isfinite(n) and n > 1e-6):
         raise MessageError(f'pose is not finite or has a zero quaternion: p={p.tolist()} '
                            f'q={q.tolist()}')
-    return seconds(msg.header.stamp), p, q / n
+    stamp = seconds(msg.header.stamp)
+    _checked(va.check_stamp_value, 'pose stamp', stamp, limits)
+    _checked(va.check_position, 'pose position', p, limits)
+    return stamp, p, q / n
 
 
 def point_stamped(stamp: float, position: ArrayLike) -> PointStamped:
@@ -199,12 +235,17 @@ def point_stamped(stamp: float, position: ArrayLike) -> PointStamped:
     return msg
 
 
-def setpoint_to_arrays(msg: PoseStamped) -> tuple[NDArray[np.float64], float]:
-    """(position, yaw) of a setpoint; raises :class:`MessageError` on NaN."""
+def setpoint_to_arrays(msg: PoseStamped, limits: va.Limits = va.LIMITS
+                       ) -> tuple[NDArray[np.float64], float]:
+    """(position, yaw) of a setpoint; raises :class:`MessageError` on NaN or a position
+    outside the arena + margin (the controller's envelope is tighter)."""
     p = xyz(msg.pose.position)
     q = xyzw(msg.pose.orientation)
     if not np.all(np.isfinite(p)) or not np.all(np.isfinite(q)):
         raise MessageError(f'setpoint has non-finite values: p={p.tolist()} q={q.tolist()}')
+    _checked(va.check_position, 'setpoint position', p, limits)
+    if float(np.max(np.abs(q))) > 1e3:
+        raise MessageError(f'setpoint orientation {q.tolist()} is not a quaternion')
     yaw = yaw_from_quaternion_xyzw(q) if np.linalg.norm(q) > 1e-6 else 0.0
     return p, yaw
 
@@ -231,10 +272,18 @@ def imu_to_msg(sample: ImuSample, vehicle: str, msg: Imu | None = None) -> Imu:
     return msg
 
 
-def msg_to_imu(msg: Imu) -> ImuSample:
+def msg_to_imu(msg: Imu, limits: va.Limits = va.LIMITS) -> ImuSample:
+    """Decode an IMU sample; raises :class:`MessageError` on NaN or out-of-range values."""
     accel, gyro = xyz(msg.linear_acceleration), xyz(msg.angular_velocity)
     if not (np.all(np.isfinite(accel)) and np.all(np.isfinite(gyro))):
         raise MessageError('IMU sample has non-finite values')
+    _checked(va.check_stamp_value, 'IMU stamp', seconds(msg.header.stamp), limits)
+    _checked(va.check_acceleration, 'IMU acceleration', accel, limits)
+    _checked(va.check_rates, 'IMU angular velocity', gyro, limits)
+    variances = (float(msg.linear_acceleration_covariance[0]),
+                 float(msg.angular_velocity_covariance[0]))
+    if not all(math.isfinite(v) and 0.0 <= v <= 1e6 for v in variances):
+        raise MessageError(f'IMU variances {list(variances)} must be finite and >= 0')
     return ImuSample(stamp=seconds(msg.header.stamp), accel=tuple(accel), gyro=tuple(gyro),
                      accel_variance=float(msg.linear_acceleration_covariance[0]),
                      gyro_variance=float(msg.angular_velocity_covariance[0]))
@@ -266,18 +315,28 @@ def trajectory_to_msg(traj: Trajectory, vehicle: str) -> MultiDOFJointTrajectory
     return msg
 
 
-def msg_to_trajectory(msg: MultiDOFJointTrajectory) -> Trajectory:
-    """Decode a trajectory; raises :class:`MessageError` on empty, NaN or unordered points."""
+def msg_to_trajectory(msg: MultiDOFJointTrajectory, limits: va.Limits = va.LIMITS
+                      ) -> Trajectory:
+    """Decode a trajectory; raises :class:`MessageError` on empty, NaN, out-of-range
+    (position outside the arena + margin, speed, acceleration, time) or unordered points."""
     points = []
+    _checked(va.check_stamp_value, 'trajectory start', seconds(msg.header.stamp), limits)
     for i, pt in enumerate(msg.points):
         if not pt.transforms:
             raise MessageError(f'trajectory point {i} has no transform')
         vel = xyz(pt.velocities[0].linear) if pt.velocities else np.zeros(3)
         acc = xyz(pt.accelerations[0].linear) if pt.accelerations else np.zeros(3)
+        pos = xyz(pt.transforms[0].translation)
         q = xyzw(pt.transforms[0].rotation)
+        t = seconds(pt.time_from_start)
+        _checked(va.check_position, f'trajectory point {i} position', pos, limits)
+        _checked(va.check_velocity, f'trajectory point {i} velocity', vel, limits)
+        _checked(va.check_acceleration, f'trajectory point {i} acceleration', acc, limits)
+        _checked(va.check_range, f'trajectory point {i} time', t, 0.0,
+                 limits.max_time_from_start, 's')
+        _checked(va.check_bound, f'trajectory point {i} rotation', q, 1e3, '')
         yaw = yaw_from_quaternion_xyzw(q) if np.linalg.norm(q) > 1e-6 else 0.0
-        points.append(TrajectoryPoint(time=seconds(pt.time_from_start),
-                                      position=tuple(xyz(pt.transforms[0].translation)),
+        points.append(TrajectoryPoint(time=t, position=tuple(pos),
                                       velocity=tuple(vel), acceleration=tuple(acc), yaw=yaw))
     try:
         return Trajectory(start=seconds(msg.header.stamp), points=tuple(points))
@@ -304,8 +363,10 @@ def target_to_msg(target: InterceptionTarget, vehicle: str) -> MultiDOFJointTraj
     return msg
 
 
-def msg_to_target(msg: MultiDOFJointTrajectory) -> InterceptionTarget:
-    """Decode an interception target; raises :class:`MessageError` when malformed."""
+def msg_to_target(msg: MultiDOFJointTrajectory, limits: va.Limits = va.LIMITS
+                  ) -> InterceptionTarget:
+    """Decode an interception target; raises :class:`MessageError` when malformed or out of
+    range (free components are NaN on purpose and not range-checked)."""
     if len(msg.points) != 1 or not msg.points[0].transforms:
         raise MessageError(f'interception target needs exactly one point with a transform, got '
                            f'{len(msg.points)} points')
@@ -313,6 +374,19 @@ def msg_to_target(msg: MultiDOFJointTrajectory) -> InterceptionTarget:
     vel = xyz(pt.velocities[0].linear) if pt.velocities else np.full(3, np.nan)
     acc = xyz(pt.accelerations[0].linear) if pt.accelerations else np.full(3, np.nan)
     stamp = seconds(msg.header.stamp)
+    _checked(va.check_stamp_value, 'target stamp', stamp, limits)
+    _checked(va.check_range, 'target time from stamp', seconds(pt.time_from_start), 0.0,
+             limits.max_time_from_start, 's')
+    pos = xyz(pt.transforms[0].translation)
+    lo, hi = limits.position_low, limits.position_high
+    for name, v, bound in (('position', pos, None), ('velocity', vel, limits.max_speed),
+                           ('acceleration', acc, limits.max_acceleration)):
+        for k, c in enumerate(v):
+            if math.isnan(c):
+                continue                        # free component
+            if math.isinf(c) or (abs(c) > bound if bound is not None
+                                 else not lo[k] <= c <= hi[k]):
+                raise MessageError(f'target {name} {v.tolist()} is out of range')
     try:
         return InterceptionTarget(stamp=stamp, time=stamp + seconds(pt.time_from_start),
                                   position=tuple(map(float, xyz(pt.transforms[0].translation))),

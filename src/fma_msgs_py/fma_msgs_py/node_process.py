@@ -77,13 +77,72 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
     return 0
 
 
+# --- parameters -------------------------------------------------------------------------
+# Parameters declared with declare()/string_list() are read when the node starts. A node that
+# applies some of them while running names those with runtime_parameters() (its own on-set
+# callback checks their values); a SetParameters request for any other one is refused with
+# the reason "read at start-up only", so a running node never reports successful=true for a
+# value it does not use. Every float has a range in its descriptor (the given one, else
+# +-1e300), which refuses NaN and +-Inf at start-up and at run time; float arrays are checked
+# for finiteness by the guard.
+_FINITE = 1e300
+
+
+def _guard(node: Any) -> None:
+    """Install the set-parameters guard of :func:`declare` once per node."""
+    if getattr(node, '_fma_declared', None) is not None:
+        return
+    node._fma_declared = set()
+    node._fma_runtime = set()
+
+    from rcl_interfaces.msg import SetParametersResult
+
+    def check(params) -> Any:
+        for p in params:
+            if p.name not in node._fma_declared or not node.has_parameter(p.name):
+                continue                  # being declared, or not one of ours (use_sim_time)
+            if p.name not in node._fma_runtime:
+                return SetParametersResult(
+                    successful=False, reason=f'parameter {p.name} is read at start-up only '
+                    f'(restart {node.get_name()} with the new value); runtime parameters of '
+                    f'{node.get_name()}: {", ".join(sorted(node._fma_runtime)) or "none"}')
+            problem = _value_problem(p.name, p.value)
+            if problem:
+                return SetParametersResult(successful=False, reason=problem)
+        return SetParametersResult(successful=True)
+
+    node.add_on_set_parameters_callback(check)
+
+
+def _value_problem(name: str, value: Any) -> str:
+    import math
+    values = value if isinstance(value, (list, tuple)) else [value]
+    for v in values:
+        if isinstance(v, float) and not math.isfinite(v):
+            return f'parameter {name}: {value!r} is not finite'
+    return ''
+
+
+def runtime_parameters(node: Any, names: Any) -> None:
+    """Mark ``names`` as parameters the node applies while running (see above)."""
+    _guard(node)
+    node._fma_runtime.update(names)
+
+
 def declare(node: Any, name: str, default: Any, description: str, *,
             minimum: float | None = None, maximum: float | None = None,
             read_only: bool = False) -> Any:
-    """Declare a parameter with a description (and range), return its value, validated."""
+    """Declare a parameter with a description (and range), return its value, validated.
+
+    A float without a range gets +-1e300 (finite); a float array must be finite; see
+    :func:`runtime_parameters` for changes while the node runs.
+    """
     from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 
+    _guard(node)
     descriptor = ParameterDescriptor(description=description, read_only=read_only)
+    if minimum is None and maximum is None and isinstance(default, float):
+        minimum, maximum = -_FINITE, _FINITE
     if minimum is not None or maximum is not None:
         lo = -1e300 if minimum is None else minimum
         hi = 1e300 if maximum is None else maximum
@@ -99,6 +158,10 @@ def declare(node: Any, name: str, default: Any, description: str, *,
         value = node.declare_parameter(name, default, descriptor).value
     except Exception as exc:  # wrong type or out of range in a params file
         raise ParameterError(f'parameter {node.get_name()}.{name}: {exc}') from None
+    problem = _value_problem(name, value)
+    if problem:
+        raise ParameterError(f'{node.get_name()}: {problem}')
+    node._fma_declared.add(name)
     return value
 
 
@@ -111,11 +174,13 @@ def string_list(node: Any, name: str, default: list[str], description: str) -> l
     """
     from rcl_interfaces.msg import ParameterDescriptor
 
+    _guard(node)
     try:
         value = node.declare_parameter(name, list(default) or [''],
                                        ParameterDescriptor(description=description)).value
     except Exception as exc:
         raise ParameterError(f'parameter {node.get_name()}.{name}: {exc}') from None
+    node._fma_declared.add(name)
     return [v for v in value if v]
 
 

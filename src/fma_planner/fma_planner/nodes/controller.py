@@ -6,6 +6,14 @@ Subscribes ``/<v>/estimate/odom``, ``/<v>/setpoint`` (PoseStamped: position + ya
 ``/diagnostics`` (1 Hz + on change) and every mode change as an ArenaEvent
 ``controller/mode`` on ``/fma/events``. Services: ``~/land`` (std_srvs/Trigger) and ``~/arm``
 (std_srvs/SetBool; false = motors off at once). Logic: :mod:`fma_planner.core.flight_manager`.
+
+Every input is validated (:mod:`fma_msgs_py.validation` ranges) and every setpoint and
+trajectory is checked against the vehicle's safety envelope
+(:mod:`fma_planner.core.safety_envelope`, ``envelope_*`` parameters) before it is flown; a
+refused input keeps the last good one in use, is logged (throttled) and counted on
+/diagnostics (``refused_<input>``). A command the controller cannot compute (non-finite) is
+replaced by the level blind-hover command with ``mocap_lost`` set and counted
+(``refused_command``): the node never exits on a message.
 """
 from __future__ import annotations
 
@@ -26,9 +34,11 @@ from fma_msgs_py.conversions import (MessageError, command_to_joy, diagnostic_ar
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.quaternion import yaw_quaternion_xyzw
 from fma_msgs_py.records import ArenaEvent, BodyState, RadioCommand
+from fma_msgs_py.validation import RefusalCounter
 from fma_planner.core.flight_manager import Command, FlightManager, FlightParams, Mode
 from fma_planner.core.reference_shaper import ShaperLimits
-from fma_planner.core.tracking_controller import ControllerGains
+from fma_planner.core.safety_envelope import SafetyEnvelope
+from fma_planner.core.tracking_controller import ControllerGains, blind_hover_thrust
 
 _LEVEL = {Mode.IDLE: 0, Mode.FLYING: 0, Mode.LANDING: 0}
 
@@ -91,7 +101,31 @@ class ControllerNode(Node):
                 land_speed=declare(self, 'land_speed', f.land_speed,
                                    'descent speed when landing (m/s)', minimum=0.01),
                 touchdown_height=declare(self, 'touchdown_height', f.touchdown_height,
-                                         'below this height and nearly still = landed (m)'))
+                                         'below this height and nearly still = landed (m)',
+                                         minimum=0.0, maximum=1.0))
+            e = SafetyEnvelope()
+            self.envelope = SafetyEnvelope(
+                lower=tuple(declare(self, 'envelope_lower', list(e.lower),
+                                    'safety envelope: lowest x, y, z of setpoints and '
+                                    'trajectories (m; the arena minus 0.5 m, floor allowed)')),
+                upper=tuple(declare(self, 'envelope_upper', list(e.upper),
+                                    'safety envelope: highest x, y, z (m)')),
+                max_speed=declare(self, 'envelope_max_speed', e.max_speed,
+                                  'safety envelope: fastest trajectory sample (m/s)',
+                                  minimum=0.01, maximum=30.0),
+                max_tilt=math.radians(declare(
+                    self, 'envelope_max_tilt_deg', math.degrees(e.max_tilt),
+                    'safety envelope: largest thrust-axis tilt of a trajectory (deg)',
+                    minimum=1.0, maximum=89.0)),
+                min_thrust=declare(self, 'envelope_min_thrust', e.min_thrust,
+                                   'P1 input test of trajectories: f_min (m/s^2)',
+                                   minimum=0.0, maximum=50.0),
+                max_thrust=declare(self, 'envelope_max_thrust', e.max_thrust,
+                                   'P1 input test of trajectories: f_max (m/s^2)',
+                                   minimum=0.1, maximum=100.0),
+                max_body_rate=declare(self, 'envelope_max_body_rate', e.max_body_rate,
+                                      'P1 input test of trajectories: w_max (rad/s)',
+                                      minimum=0.1, maximum=100.0))
         except ValueError as exc:
             raise ParameterError(str(exc)) from None
         try:
@@ -115,6 +149,7 @@ class ControllerNode(Node):
         self.create_service(Trigger, '~/land', self._on_land)
         self.create_service(SetBool, '~/arm', self._on_arm)
         self._warnings = WarningThrottle(self)
+        self.refused = RefusalCounter()
         self._last_diag = -math.inf
         self._last_cmd: Command | None = None
         self._reported_lost = False
@@ -126,23 +161,31 @@ class ControllerNode(Node):
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
+    def _refuse(self, source: str, text: str) -> None:
+        n = self.refused.refuse(source)
+        self._warnings.warn(source, f'{text} ({n} {source} refused so far)')
+
     # --- inputs ---------------------------------------------------------------------------
     def _on_estimate(self, msg: Odometry) -> None:
         try:
             state = odometry_to_state(msg)
         except MessageError as exc:
-            self._warnings.warn('estimate', f'ignoring estimate: {exc}')
+            self._refuse('estimate', f'ignoring estimate: {exc}')
             return
         problem = self.manager.set_estimate(self._now(), state.position, state.velocity,
                                             state.quaternion, stamp=state.stamp)
         if problem:
-            self._warnings.warn('estimate', problem)
+            self._refuse('estimate', problem)
 
     def _on_setpoint(self, msg: PoseStamped) -> None:
         try:
             position, yaw = setpoint_to_arrays(msg)
         except MessageError as exc:
-            self._warnings.warn('setpoint', f'ignoring setpoint: {exc}')
+            self._refuse('setpoint', f'ignoring setpoint: {exc}')
+            return
+        problem = self.envelope.check_setpoint(position)
+        if problem:
+            self._refuse('setpoint', problem)
             return
         problem = self.manager.set_setpoint(self._now(), position, yaw)
         if problem:
@@ -153,7 +196,11 @@ class ControllerNode(Node):
         try:
             traj = msg_to_trajectory(msg)
         except MessageError as exc:
-            self._warnings.warn('trajectory', f'ignoring trajectory: {exc}')
+            self._refuse('trajectory', f'ignoring trajectory: {exc}')
+            return
+        problem = self.envelope.check_trajectory(traj)
+        if problem:
+            self._refuse('trajectory', problem)
             return
         problem = self.manager.set_trajectory(self._now(), traj)
         if problem:
@@ -173,14 +220,33 @@ class ControllerNode(Node):
         return resp
 
     # --- output ---------------------------------------------------------------------------
+    def _safe_command(self, now: float, exc: Exception) -> tuple[Command, RadioCommand]:
+        """The level blind-hover command (mocap_lost) when the controller's own fails."""
+        self._refuse('command', f'controller produced an unusable command ({exc}): sending '
+                     f'the level mocap_lost command and resetting the controller')
+        self.manager.controller.reset()
+        est = self.manager.estimate
+        thrust = blind_hover_thrust(None if est is None else est.quaternion,
+                                    self.manager.controller.gains.gravity)
+        if not math.isfinite(thrust):
+            thrust = self.manager.controller.gains.gravity
+        armed = self.manager.mode is not Mode.IDLE
+        cmd = Command(thrust if armed else 0.0, (0.0, 0.0, 0.0), armed, armed,
+                      self.manager.mode, None, None)
+        return cmd, RadioCommand(stamp=now, thrust=cmd.thrust, rates=cmd.rates,
+                                 armed=cmd.armed, mocap_lost=cmd.mocap_lost)
+
     def _tick(self) -> None:
         now = self._now()
-        cmd = self.manager.step(now)
+        try:
+            cmd = self.manager.step(now)
+            radio = RadioCommand(stamp=now, thrust=cmd.thrust, rates=cmd.rates,
+                                 armed=cmd.armed, mocap_lost=cmd.mocap_lost)
+        except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
+            cmd, radio = self._safe_command(now, exc)
         self._last_cmd = cmd
-        self.cmd_pub.publish(command_to_joy(RadioCommand(
-            stamp=now, thrust=cmd.thrust, rates=cmd.rates, armed=cmd.armed,
-            mocap_lost=cmd.mocap_lost)))
-        if cmd.reference is not None:
+        self.cmd_pub.publish(command_to_joy(radio))
+        if cmd.reference is not None and np.all(np.isfinite(cmd.reference.position)):
             ref = cmd.reference
             self.ref_pub.publish(state_to_odometry(BodyState(
                 stamp=now, position=ref.position, quaternion=yaw_quaternion_xyzw(ref.yaw),
@@ -232,6 +298,7 @@ class ControllerNode(Node):
                        KeyValue(key='yaw_error_deg',
                                 value=f'{math.degrees(cmd.control.yaw_error):.2f}'),
                        KeyValue(key='saturated', value=str(cmd.control.saturated).lower())]
+        values += [KeyValue(key=k, value=str(v)) for k, v in self.refused.values().items()]
         level = 1 if lost else _LEVEL[mode]
         self.diag_pub.publish(diagnostic_array(
             now, f'{self.get_name()}/{self.vehicle}', mode.value + (' (mocap lost)' if lost else ''),

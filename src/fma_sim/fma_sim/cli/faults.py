@@ -172,3 +172,36 @@ def plan_fault(name: str, current: dict[str, Any], vehicles: list[str] | None = 
     return Fault(name, node, {'propeller_failures': _as_param_list(after)},
                  {'propeller_failures': _as_param_list(before)}, (vehicle,),
                  {'props': ','.join(map(str, sorted(set(props))))})
+
+
+def check_arguments(name: Any, vehicles: Any = None, probability: Any = None,
+                    channel: Any = 'command', props: Any = None, duration: Any = None,
+                    start_in: Any = 0.0) -> None:
+    """Everything about a fault that can be checked without asking a node (raises
+    :class:`FaultError`): the name, the vehicle names, a finite probability in [0, 1], the
+    channel, propeller numbers >= 1, a finite duration and start offset >= 0. ``fma inject``
+    and scenario files call it before any node is contacted."""
+    import math
+
+    if not isinstance(name, str) or name not in FAULTS:
+        raise FaultError(f'unknown fault {name!r} (known: {", ".join(FAULTS)})')
+    for what, value in (('--duration', duration), ('--start-in', start_in)):
+        if value is None and what == '--duration':
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or \
+                not math.isfinite(value) or value < 0:
+            raise FaultError(f'{what} must be a finite number of seconds >= 0, got {value!r}')
+    if vehicles is not None and (not isinstance(vehicles, (list, tuple)) or not all(
+            isinstance(v, str) and v for v in vehicles)):
+        raise FaultError(f'--vehicle must be vehicle names, got {vehicles!r}')
+    if probability is not None or name in ('mocap-loss', 'radio-loss'):
+        if isinstance(probability, bool) or not isinstance(probability, (int, float)) or \
+                not 0.0 <= probability <= 1.0:
+            raise FaultError(f'--probability must be a number in [0, 1], got {probability!r}')
+    if name.startswith('radio') and channel not in (*CHANNELS, 'both'):
+        raise FaultError(f"--channel must be command, data or both, got {channel!r}")
+    if props is not None or name == 'propeller-failure':
+        if not isinstance(props, (list, tuple)) or not props or not all(
+                isinstance(p, int) and not isinstance(p, bool) and 1 <= p <= 8 for p in props):
+            raise FaultError(f'--props must be propeller numbers 1..8 (1 front, 2 left, 3 rear, '
+                             f'4 right), got {props!r}')

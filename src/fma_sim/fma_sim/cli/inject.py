@@ -29,8 +29,8 @@ def _seconds(text: str) -> float:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f'not a number of seconds: {text!r}') from None
-    if math.isnan(value):
-        raise argparse.ArgumentTypeError('NaN is not a number of seconds')
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f'must be a finite number of seconds, got {text!r}')
     return value
 
 
@@ -119,6 +119,9 @@ def end_fault(client, fault: fl.Fault, source: str = 'inject') -> None:
 def run(args: argparse.Namespace) -> int:
     try:
         fl.check_window(args.duration, args.start_in)
+        fl.check_arguments(args.fault, getattr(args, 'vehicle', None),
+                           getattr(args, 'probability', None), getattr(args, 'channel', 'command'),
+                           getattr(args, 'props', None), args.duration, args.start_in)
     except fl.FaultError as exc:
         raise CliError(f'{args.fault}: {exc}') from None
     from fma_sim.cli.param_client import GraphClient   # rclpy only when really injecting

@@ -13,7 +13,7 @@ events:                               # 'at' = sim seconds; setpoint, fault, ser
   - {at: 9.5, param: {node: radio, name: command_latency, value: 0.02}}
   - {at: 4.0, throw: {vehicle: cf1, seed: 3}}          # as fma throw (world with balls:)
   - {at: 7.0, throw: {vehicle: cf1, ball: ball1, position: [4, 0, 1.2], velocity: [-4, 0, 4]}}
-metrics:                              # built-in names or 'package.module:function'
+metrics:                              # registered names (entry points fma.scenario_metrics)
   - {metric: hover_error, vehicle: cf1, from: 3.0, to: 6.0}
 ```
 """
@@ -70,15 +70,17 @@ def _err(path: Path, where: str, text: str) -> ConfigError:
 
 
 def _number(path: Path, where: str, value: Any, minimum: float = 0.0) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
-        raise _err(path, where, f'must be a number, got {value!r}')
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise _err(path, where, f'must be a finite number, got {value!r}')
     if value < minimum:
         raise _err(path, where, f'must be >= {minimum:g}, got {value!r}')
     return float(value)
 
 
 def _vehicles(value: Any) -> list[str]:
-    return [value] if isinstance(value, str) else list(value or [])
+    if value is None:
+        return []
+    return list(value) if isinstance(value, (list, tuple)) else [value]
 
 
 def _event(path: Path, i: int, raw: Any) -> ScenarioEvent:
@@ -94,7 +96,7 @@ def _event(path: Path, i: int, raw: Any) -> ScenarioEvent:
     kind = kinds[0]
     if kind == 'fault':
         name = raw['fault']
-        if name not in fl.FAULTS:
+        if not isinstance(name, str) or name not in fl.FAULTS:
             raise _err(path, f'{where}.fault', f'unknown fault {name!r} (known: '
                        f'{", ".join(fl.FAULTS)})')
         extra = set(raw) - _FAULT_KEYS - {'at', 'fault'}
@@ -109,6 +111,12 @@ def _event(path: Path, i: int, raw: Any) -> ScenarioEvent:
             p = _number(path, f'{where}.probability', raw['probability'])
             if p > 1:
                 raise _err(path, f'{where}.probability', f'must be in [0, 1], got {p:g}')
+        try:
+            fl.check_arguments(name, spec['vehicle'], spec.get('probability'),
+                               spec.get('channel', 'command'), spec.get('props'),
+                               spec.get('duration'))
+        except fl.FaultError as exc:
+            raise _err(path, where, str(exc).replace('--', '')) from None
         return ScenarioEvent(at, kind, spec)
     spec = raw[kind]
     if not isinstance(spec, dict):
@@ -123,7 +131,11 @@ def _event(path: Path, i: int, raw: Any) -> ScenarioEvent:
         if not (isinstance(pos, list) and len(pos) == 3 and
                 all(isinstance(x, (int, float)) and math.isfinite(x) for x in pos)):
             raise _err(path, f'{where}.setpoint.position', f'must be [x, y, z], got {pos!r}')
-        spec = {**spec, 'yaw': float(spec.get('yaw', 0.0))}
+        spec = {**spec, 'yaw': _number(path, f'{where}.setpoint.yaw', spec.get('yaw', 0.0),
+                                       minimum=-1e3)}
+        if not isinstance(spec['vehicle'], str) or not spec['vehicle']:
+            raise _err(path, f'{where}.setpoint.vehicle',
+                       f'must be a vehicle name, got {spec["vehicle"]!r}')
     if kind == 'throw':
         _check_throw(path, f'{where}.throw', spec)
     if kind == 'service' and len(str(spec['type']).split('/')) != 3:
@@ -180,16 +192,24 @@ def load_scenario(path: str | Path) -> Scenario:
     if not isinstance(record, dict):
         raise _err(path, 'record', 'must be a mapping {topics, exclude}')
     topics = record.get('topics', 'all')
+    if topics not in ('all', None) and not (isinstance(topics, list) and
+                                            all(isinstance(t, str) for t in topics)):
+        raise _err(path, 'record.topics', f"must be 'all' or a list of topics, got {topics!r}")
     topics = () if topics in ('all', None) else tuple(topics)
-    events = tuple(sorted((_event(path, i, e) for i, e in enumerate(data.get('events') or [])),
+    raw_events = data.get('events') or []
+    if not isinstance(raw_events, list):
+        raise _err(path, 'events', f'must be a list of events, got {raw_events!r}')
+    events = tuple(sorted((_event(path, i, e) for i, e in enumerate(raw_events)),
                           key=lambda e: e.at))
     late = [e for e in events if e.at >= duration]
     if late:
         raise _err(path, 'events', f'event at {late[0].at:g} s is after the end '
                    f'(duration {duration:g} s)')
     metrics = data.get('metrics') or []
+    if not isinstance(metrics, list):
+        raise _err(path, 'metrics', f'must be a list of metrics, got {metrics!r}')
     for i, m in enumerate(metrics):
-        if not isinstance(m, dict) or 'metric' not in m:
-            raise _err(path, f'metrics[{i}]', "must be a mapping with 'metric'")
+        if not isinstance(m, dict) or not isinstance(m.get('metric'), str):
+            raise _err(path, f'metrics[{i}]', "must be a mapping with 'metric' (a name)")
     return Scenario(path, path.stem, str(data.get('description', '')), launch, duration,
                     timeout, topics, str(record.get('exclude', '')), events, tuple(metrics))

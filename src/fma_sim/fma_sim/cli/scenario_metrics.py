@@ -1,13 +1,16 @@
 """Metric functions of scenarios: ``f(bag, **options) -> dict`` (JSON-ready), pluggable.
 
-A scenario names a built-in metric (:data:`METRICS`) or any ``package.module:function`` with
-the same signature, so the experiments of other packages bring their own metrics (e.g. a
-catch success rate) without touching this module. ``bag`` is a :class:`BagData`: decoded
-messages per topic, read once and shared by all metrics. Times are sim seconds.
+A scenario names a metric by its registered name. The registry is the entry-point group
+``fma.scenario_metrics`` (:data:`ENTRY_POINT_GROUP`): every installed package declares its
+metrics in its ``setup.py``, so other packages bring their own (e.g. a catch success rate)
+without touching this module. A scenario file never names a module path: a file is data, and
+resolving an arbitrary ``module:function`` would run code the file chose. ``bag`` is a
+:class:`BagData`: decoded messages per topic, read once and shared by all metrics. Times are
+sim seconds.
 """
 from __future__ import annotations
 
-import importlib
+from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Any, Callable
 
@@ -105,24 +108,30 @@ def max_position_error(bag: BagData, vehicle: str, start: float = 0.0,
             'samples': int(mask.sum())}
 
 
-METRICS: dict[str, Callable[..., dict]] = {
-    'hover_error': hover_error, 'mocap_gaps': mocap_gaps, 'events': events,
-    'estimate_error': max_position_error,
-}
+ENTRY_POINT_GROUP = 'fma.scenario_metrics'
 
 
-def resolve(name: str) -> Callable[..., dict]:
-    """A built-in metric or ``package.module:function``; raises ValueError when unknown."""
-    if name in METRICS:
-        return METRICS[name]
-    module, sep, func = name.partition(':')
-    if not sep:
-        raise ValueError(f'unknown metric {name!r} (built-in: {", ".join(METRICS)}; or '
-                         f"'package.module:function')")
+def registered() -> list[str]:
+    """Names of the metrics installed packages declare, sorted."""
+    return sorted({ep.name for ep in entry_points(group=ENTRY_POINT_GROUP)})
+
+
+def resolve(name: object) -> Callable[..., dict]:
+    """The registered metric ``name``; raises ValueError when it is not registered."""
+    if not isinstance(name, str) or not name:
+        raise ValueError(f'metric name must be a non-empty string, got {name!r}')
+    found = [ep for ep in entry_points(group=ENTRY_POINT_GROUP) if ep.name == name]
+    if not found:
+        raise ValueError(f'unknown metric {name!r} (registered: {", ".join(registered())}; '
+                         f'a package adds one under the entry-point group {ENTRY_POINT_GROUP!r})')
     try:
-        return getattr(importlib.import_module(module), func)
-    except (ImportError, AttributeError) as exc:
-        raise ValueError(f'metric {name!r}: {exc}') from None
+        func = found[0].load()
+    except Exception as exc:         # a broken installed package, reported as one line
+        raise ValueError(f'metric {name!r} ({found[0].value}) cannot be loaded: '
+                         f'{type(exc).__name__}: {exc}') from None
+    if not callable(func):
+        raise ValueError(f'metric {name!r} ({found[0].value}) is not a function')
+    return func
 
 
 def compute(bag: Path, specs: list[dict]) -> list[dict]:

@@ -28,7 +28,8 @@ from fma_msgs_py import topics
 from fma_msgs_py.config import ConfigError, load_world
 from fma_msgs_py.conversions import (MessageError, diagnostic_array, event_to_msg, imu_to_msg,
                                      joy_to_command, rotors_to_msg, state_to_odometry, time_msg)
-from fma_msgs_py.node_process import ParameterError, declare, run_node, string_list
+from fma_msgs_py.node_process import (ParameterError, declare, run_node, runtime_parameters,
+                                      string_list)
 from fma_msgs_py.records import ArenaEvent
 from fma_sim.core.balls import BallPhase
 from fma_sim.core.ball_bodies import BallEvent
@@ -115,6 +116,7 @@ class ArenaNode(Node):
         except ValueError as exc:
             raise ParameterError(f'parameter arena.propeller_failures: {exc}') from None
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        runtime_parameters(self, (*_THROW_PARAMS, 'propeller_failures'))
         self.wall_clock = Clock(clock_type=ClockType.STEADY_TIME)
         self.started = False
         self.wall_start = time.monotonic() + self.start_delay

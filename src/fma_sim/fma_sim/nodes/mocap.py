@@ -20,7 +20,8 @@ from rclpy.node import Node
 from fma_msgs_py import topics
 from fma_msgs_py.conversions import (MessageError, event_to_msg, odometry_to_state,
                                      point_stamped, pose_stamped)
-from fma_msgs_py.node_process import ParameterError, declare, run_node, string_list
+from fma_msgs_py.node_process import (ParameterError, declare, run_node, runtime_parameters,
+                                      string_list)
 from fma_msgs_py.records import ArenaEvent
 from fma_sim.core.mocap_model import MocapModel, MocapSettings
 
@@ -73,6 +74,7 @@ class MocapNode(Node):
         self.event_pub = self.create_publisher(DiagnosticArray, topics.EVENTS.pattern,
                                                topics.qos_profile(topics.EVENTS.qos))
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        runtime_parameters(self, _FAULT_PARAMS)
         self.create_timer(0.001, self._release)
         self.get_logger().info(f'mocap: tracking {", ".join(bodies)} at {self.rate_hz:g} Hz, '
                                f'latency {settings.latency * 1e3:.1f} ms')

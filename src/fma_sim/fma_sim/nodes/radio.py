@@ -15,7 +15,8 @@ from sensor_msgs.msg import Joy
 
 from fma_msgs_py import topics
 from fma_msgs_py.conversions import MessageError, event_to_msg, joy_to_command
-from fma_msgs_py.node_process import ParameterError, declare, run_node, string_list
+from fma_msgs_py.node_process import (ParameterError, declare, run_node, runtime_parameters,
+                                      string_list)
 from fma_msgs_py.records import ArenaEvent
 from fma_sim.core.radio_link import ChannelSettings, RadioChannel
 
@@ -58,6 +59,8 @@ class RadioNode(Node):
                                        vehicle=v)
         self.event_pub = topics.create_publisher(self, topics.EVENTS)
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        runtime_parameters(self, [f'{ch}_{f}' for ch in _CHANNELS
+                                  for f in ('rate_hz', 'latency', 'loss_probability', 'down')])
         self.create_timer(0.001, self._update)
         c = self.settings['command']
         self.get_logger().info(f'radio: {", ".join(self.vehicles)}; commands {c.rate_hz:g} Hz, '

@@ -24,7 +24,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from fma_msgs_py import frames, topics
 from fma_msgs_py.conversions import MessageError, event_to_msg, odometry_to_state, time_msg
-from fma_msgs_py.node_process import ParameterError, declare, run_node, string_list
+from fma_msgs_py.node_process import (ParameterError, declare, run_node, runtime_parameters,
+                                      string_list)
 from fma_msgs_py.records import ArenaEvent
 from fma_sim.core.uwb_ranging import P6_TIMING_NOISE, RangingSettings, TwoWayRanging, load_anchors
 
@@ -106,6 +107,7 @@ class UwbNode(Node):
         self._msg.field_of_view = 2.0 * math.pi
         self._msg.min_range, self._msg.max_range = 0.0, 100.0
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        runtime_parameters(self, _FAULTS)
         self.get_logger().info(
             f'uwb: {len(self.anchors)} anchors from {anchors_file}, tags on {", ".join(self.vehicles)}, '
             f'{settings.rate_hz:g} Hz round robin, range noise {settings.range_std * 1e3:.1f} mm')
