@@ -113,7 +113,7 @@ def _joy_to_relaxed_hover(msg: Joy, buttons: list[int]) -> RadioCommand:
                            f'qw], got {len(msg.axes)} axes')
     mask = int(buttons[3])
     if not 0 < mask < 256:
-        raise MessageError(f'relaxed-hover command: lost-propeller bitmask buttons[3] = {mask} '
+        raise MessageError(f'relaxed-hover command: failed propellers bitmask buttons[3] = {mask} '
                            f'must be in 1..255')
     failed = tuple(i + 1 for i in range(8) if mask >> i & 1)
     axes = [float(a) for a in msg.axes]
@@ -187,6 +187,7 @@ def odometry_to_state(msg: Odometry, limits: va.Limits = va.LIMITS) -> BodyState
         raise MessageError(f'odometry has an invalid orientation {q.tolist()}')
     q = q / norm
     v_body = xyz(msg.twist.twist.linear)
+    _checked(va.check_bound, 'odometry body velocity', v_body, 2 * limits.max_speed, 'm/s')
     state = BodyState(stamp=seconds(msg.header.stamp), position=xyz(msg.pose.pose.position),
                       quaternion=q, velocity=rotate_xyzw(q, v_body),
                       angular_velocity=xyz(msg.twist.twist.angular),

@@ -161,3 +161,56 @@ class RefusalCounter:
 
     def values(self) -> dict[str, int]:
         return {f'refused_{k}': v for k, v in sorted(self.counts.items())}
+
+
+class StampSequence:
+    """Increasing stamps of one input that heal from any single bad stamp.
+
+    :meth:`check` returns '' for a stamp after the last accepted one by at most ``max_jump``
+    seconds, else the reason it is refused: not after the last one (a duplicate, out of order,
+    or everything after a stamp from the future), or a jump of more than ``max_jump`` (a stamp
+    from the future, a clock restart). Refused stamps are watched: once they form a sequence of
+    their own (each within ``max_jump`` of the one before) spanning ``heal_after`` seconds, the
+    input has evidently moved to that time base; the sequence restarts there, :attr:`restarted`
+    is set (the consumer re-anchors or restarts its filter) and the stamp is accepted. So one
+    bad stamp costs at most ``heal_after`` of refused data, never the input for good.
+    """
+
+    def __init__(self, max_jump: float, heal_after: float) -> None:
+        if not (max_jump > 0 and heal_after >= 0):
+            raise ValueError('StampSequence needs max_jump > 0 and heal_after >= 0')
+        self.max_jump = max_jump
+        self.heal_after = heal_after
+        self.last: float | None = None
+        self.restarted = False
+        self.restarts = 0
+        self._first_refused: float | None = None
+        self._last_refused: float | None = None
+
+    def check(self, stamp: float) -> str:
+        self.restarted = False
+        if not math.isfinite(stamp):
+            return f'stamp {stamp} is not finite'
+        last = self.last
+        if last is None or 0.0 < stamp - last <= self.max_jump:
+            self.last = stamp
+            self._first_refused = self._last_refused = None
+            return ''
+        if self._heals(stamp):
+            self.last = stamp
+            self.restarted = True
+            self.restarts += 1
+            self._first_refused = self._last_refused = None
+            return ''
+        if stamp <= last:
+            return (f'stamp {stamp:.4f} s is not after the last accepted one ({last:.4f} s)')
+        return (f'stamp {stamp:.4f} s jumps {stamp - last:.4g} s past the last accepted one '
+                f'({last:.4f} s; at most {self.max_jump:g} s)')
+
+    def _heals(self, stamp: float) -> bool:
+        prev = self._last_refused
+        if prev is None or not 0.0 < stamp - prev <= self.max_jump:
+            self._first_refused = self._last_refused = stamp
+            return self.heal_after == 0.0
+        self._last_refused = stamp
+        return stamp - self._first_refused >= self.heal_after

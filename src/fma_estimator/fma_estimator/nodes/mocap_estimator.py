@@ -4,6 +4,13 @@ The filter is :class:`fma_estimator.core.mocap_filter.MocapFilter`. Every estima
 with the capture time of the pose it used. After ``timeout`` seconds (node clock, sim time)
 without a pose the node reports ``mocap lost`` on /diagnostics (it publishes nothing while no
 poses arrive); the next pose after more than ``reset_after`` restarts the filter.
+
+Stamps are checked before the filter sees them: on sim time a pose stamped more than
+``max_stamp_future`` ahead of the node's clock or more than ``max_stamp_age`` behind it is
+refused, and the stamps must increase by at most ``max_stamp_jump`` per pose
+(:class:`fma_msgs_py.validation.StampSequence`). Should a bad stamp get in anyway (before the
+clock runs, or on the wall clock), the genuine poses after it are refused for at most
+``timeout``; then the filter restarts on them. Refusals are counted on /diagnostics.
 """
 from __future__ import annotations
 
@@ -19,6 +26,7 @@ from fma_msgs_py.conversions import (MessageError, diagnostic_array, pose_to_arr
                                      state_to_odometry)
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.records import BodyState
+from fma_msgs_py.validation import RefusalCounter, StampSequence, check_stamp
 
 _OK, _WARN, _ERROR = 0, 1, 2
 
@@ -55,7 +63,21 @@ class MocapEstimatorNode(Node):
         except ValueError as exc:
             raise ParameterError(str(exc)) from None
         self.timeout = float(declare(self, 'timeout', 0.05,
-                                     'no pose for this long (s) = mocap lost', minimum=1e-3))
+                                     'no pose for this long (s) = mocap lost', minimum=1e-3,
+                                     maximum=60.0))
+        self.max_future = float(declare(self, 'max_stamp_future', 0.5,
+                                        'poses stamped further ahead of the (sim) clock are '
+                                        'refused (s)', minimum=1e-3, maximum=60.0))
+        self.max_age = float(declare(self, 'max_stamp_age', 1.0,
+                                     'poses older than this on the (sim) clock are refused (s)',
+                                     minimum=1e-3, maximum=60.0))
+        self.stamps = StampSequence(
+            max_jump=float(declare(self, 'max_stamp_jump', 5.0,
+                                   'a pose stamped further after the last one is refused until '
+                                   'the new stamps persist for timeout (s)', minimum=1e-3,
+                                   maximum=3600.0)),
+            heal_after=self.timeout)
+        self.refused = RefusalCounter()
         try:
             pose_topic = topics.MOCAP_POSE.name(vehicle=self.vehicle)
             odom_topic = topics.ESTIMATE_ODOM.name(vehicle=self.vehicle)
@@ -83,13 +105,31 @@ class MocapEstimatorNode(Node):
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
+    def _on_sim_time(self) -> bool:
+        return bool(self.get_parameter('use_sim_time').value)
+
+    def _refuse(self, kind: str, text: str) -> None:
+        self.filter.rejected += 1
+        n = self.refused.refuse(kind)
+        self._warnings.warn(kind, f'{text} ({n} refused so far)')
+
     def _on_pose(self, msg: PoseStamped) -> None:
         try:
             stamp, position, quat = pose_to_arrays(msg)
         except MessageError as exc:
-            self.filter.rejected += 1
-            self._warnings.warn('invalid', f'ignoring mocap pose: {exc}')
+            self._refuse('invalid', f'ignoring mocap pose: {exc}')
             return
+        now = self._now()
+        problem = check_stamp(stamp, now, self.max_future, self.max_age) if self._on_sim_time() \
+            else ''
+        problem = problem or self.stamps.check(stamp)
+        if problem:
+            self._refuse('stamp', f'ignoring mocap pose: {problem}')
+            return
+        if self.stamps.restarted:
+            self.get_logger().warning(f'mocap poses continue at t={stamp:.3f} after '
+                                      f'{self.timeout:g} s of refused stamps: filter restarted')
+            self.filter.reset()
         verdict, est = self.filter.update(stamp, position, quat)
         if est is None:
             self._warnings.warn(verdict.name,
@@ -135,7 +175,8 @@ class MocapEstimatorNode(Node):
         age = '' if self.last_receipt is None else f'{now - self.last_receipt:.3f}'
         values = {'rate_hz': f'{self._rate_hz:.1f}', 'last_pose_age_s': age,
                   'accepted': self.filter.accepted, 'rejected': self.filter.rejected,
-                  'published': self.published}
+                  'published': self.published, **self.refused.values(),
+                  'stamp_restarts': self.stamps.restarts}
         self.diag_pub.publish(diagnostic_array(now, f'{self.get_name()}/{self.vehicle}',
                                                self.status, self.vehicle, level, values))
 

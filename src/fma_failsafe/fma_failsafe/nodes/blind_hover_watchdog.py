@@ -8,6 +8,16 @@ offboard commands pass through, emergency commands (P4 §4.2) replace them when 
 logic of §4.3 says so. State on ``/<v>/failsafe/state`` (10 Hz and on every transition),
 transitions on ``/fma/events`` (source ``blind_hover``). The algorithm is
 :mod:`fma_failsafe.core.blind_hover`.
+
+The IMU stamps are the onboard clock, so they are checked before they tick it: on sim time a
+sample stamped more than ``max_stamp_future`` ahead of the node's clock is refused, and
+stamps must increase by at most ``max_stamp_jump`` per sample
+(:class:`fma_msgs_py.validation.StampSequence`). Without that, one sample stamped 10^6 s
+ahead would make every later command look 10^6 s old (or new) and blind the command timeout.
+If a bad first stamp got in (before any clock), the genuine samples after it are refused for
+at most ``switching.command_timeout``; then the watchdog starts afresh on them. Offboard
+estimates stamped in the future of the onboard clock are refused too. Refusals are counted
+(``bad_inputs``, ``refused_*``) on the state topic.
 """
 from __future__ import annotations
 
@@ -28,6 +38,7 @@ from fma_msgs_py.conversions import (MessageError, command_to_joy, diagnostic_ar
                                      joy_to_command, msg_to_imu, odometry_to_state)
 from fma_msgs_py.node_process import ParameterError, declare, run_node
 from fma_msgs_py.records import ArenaEvent
+from fma_msgs_py.validation import RefusalCounter, StampSequence, check_stamp
 
 _DESCRIPTIONS = {
     'estimator.dt': 'onboard cycle (s), P4: 1.25 ms',
@@ -93,7 +104,19 @@ class BlindHoverWatchdogNode(Node):
         except ValueError as exc:
             raise ParameterError(f'parameter vehicle: {exc}') from None
         self.vehicle = vehicle
-        self.core = BlindHoverWatchdog(VehicleConstants.from_model(model), params)
+        self.max_future = float(declare(self, 'max_stamp_future', 0.5,
+                                        'IMU samples / estimates stamped further ahead of the '
+                                        '(sim) clock are refused (s)', minimum=1e-3,
+                                        maximum=60.0))
+        self.imu_stamps = StampSequence(
+            max_jump=float(declare(self, 'max_stamp_jump', 0.5,
+                                   'an IMU sample stamped further after the last one is refused '
+                                   'until the new stamps persist for switching.command_timeout '
+                                   '(s)', minimum=1e-3, maximum=3600.0)),
+            heal_after=params.switching.command_timeout)
+        self.refused = RefusalCounter()
+        self._make_core = lambda: BlindHoverWatchdog(VehicleConstants.from_model(model), params)
+        self.core = self._make_core()
         self.now = 0.0                    # onboard clock: stamp of the last IMU sample
         self.cmd_pub = self.create_publisher(Joy, names['out'],
                                              topics.qos_profile(topics.ONBOARD_COMMAND.qos))
@@ -116,8 +139,9 @@ class BlindHoverWatchdogNode(Node):
                                f'the mocap-lost flag')
 
     # --- inputs -----------------------------------------------------------------------------
-    def _bad(self, what: str, exc: Exception) -> None:
+    def _bad(self, what: str, exc: Exception | str) -> None:
         self.bad_inputs += 1
+        self.refused.refuse(what.split()[-1].lower())
         self.get_logger().warn(f'{self.vehicle}: ignoring {what}: {exc}',
                                throttle_duration_sec=1.0)
 
@@ -138,11 +162,19 @@ class BlindHoverWatchdogNode(Node):
         except MessageError as exc:
             self._bad('offboard estimate', exc)
             return
+        if s.stamp > self.now + self.max_future and self.core.last_step is not None:
+            self._bad('offboard estimate', f'stamped {s.stamp:.4f} s, {s.stamp - self.now:.3g} '
+                      f's after the onboard clock')
+            return
         self.core.on_offboard_state(s.position, s.velocity, s.quaternion, s.angular_velocity,
                                     s.stamp, self.now)
 
     def _on_rotors(self, msg: JointState) -> None:
-        self.core.on_thrusts(msg.effort)
+        effort = list(msg.effort)
+        if len(effort) > 8 or any(not abs(f) <= 1e3 for f in effort):     # also NaN
+            self._bad('rotor thrusts', f'{effort} out of range (|f| <= 1000 N, <= 8 rotors)')
+            return
+        self.core.on_thrusts(effort)
 
     def _on_imu(self, msg: Imu) -> None:
         try:
@@ -150,6 +182,18 @@ class BlindHoverWatchdogNode(Node):
         except MessageError as exc:
             self._bad('IMU sample', exc)
             return
+        problem = ''
+        if self.get_parameter('use_sim_time').value:
+            problem = check_stamp(sample.stamp, self.get_clock().now().nanoseconds * 1e-9,
+                                  self.max_future, float('inf'))
+        problem = problem or self.imu_stamps.check(sample.stamp)
+        if problem:
+            self._bad('IMU sample', problem)
+            return
+        if self.imu_stamps.restarted:
+            self.get_logger().warn(f'{self.vehicle}: IMU stamps continue at '
+                                   f'{sample.stamp:.4f} s after refused ones: watchdog restarted')
+            self.core = self._make_core()
         self.now = sample.stamp
         out = self.core.step(self.now, sample.gyro)
         if out is not None and (self.core.cycles % self.publish_every == 0 or not out.armed):
@@ -184,6 +228,7 @@ class BlindHoverWatchdogNode(Node):
         mode = self.core.mode
         level = 0 if mode is Mode.NORMAL else (2 if mode is Mode.MOTORS_OFF else 1)
         values = self.core.status() | {'bad_inputs': str(self.bad_inputs),
+                                       **{k: str(v) for k, v in self.refused.values().items()},
                                        'emergency': str(mode in EMERGENCY_MODES).lower()}
         self.state_pub.publish(diagnostic_array(self.now, f'blind_hover/{self.vehicle}', mode.value,
                                                 self.vehicle, level, values))

@@ -29,7 +29,7 @@ from fma_failsafe.core.relaxed_hover_design import RelaxedHoverPlanner, RelaxedH
 from fma_msgs_py import topics
 from fma_msgs_py.config import ConfigError, load_world
 from fma_msgs_py.conversions import (MessageError, command_to_joy, diagnostic_array, event_to_msg,
-                                     odometry_to_state)
+                                     joy_to_command, odometry_to_state)
 from fma_msgs_py.node_process import ParameterError, declare, run_node
 from fma_msgs_py.records import ArenaEvent, RadioCommand, RelaxedHoverCommand
 
@@ -125,6 +125,12 @@ class RelaxedHoverNode(Node):
 
     # --- inputs ---------------------------------------------------------------------------
     def _on_nominal(self, msg: Joy) -> None:
+        try:
+            joy_to_command(msg)          # a malformed command is not forwarded
+        except MessageError as exc:
+            self.get_logger().warning(f'ignoring nominal command: {exc}',
+                                      throttle_duration_sec=2.0)
+            return
         if not self.engaged:
             self.cmd_pub.publish(msg)
             self.forwarded += 1
@@ -145,8 +151,12 @@ class RelaxedHoverNode(Node):
             self.loop.add_estimate(state.stamp, state.position, state.velocity)
 
     def _on_reference(self, msg: Odometry) -> None:
-        p = msg.pose.pose.position
-        self.reference = (self._now(), np.array([p.x, p.y, p.z]))
+        try:
+            state = odometry_to_state(msg)
+        except MessageError as exc:
+            self.get_logger().warning(f'ignoring reference: {exc}', throttle_duration_sec=2.0)
+            return
+        self.reference = (self._now(), state.position)
 
     def _on_rotors(self, msg: JointState) -> None:
         try:
@@ -208,13 +218,20 @@ class RelaxedHoverNode(Node):
             return
         if self.target is None:
             self.target = self.estimate.position.copy()
-        accel, n_des = self.loop.command(self._now(), self.target)
         est = self.estimate
-        self.cmd_pub.publish(command_to_joy(RadioCommand(
-            stamp=est.stamp, thrust=float(accel), rates=(0.0, 0.0, 0.0),
-            relaxed_hover=RelaxedHoverCommand(
-                failed=self.sequence.flying, direction=tuple(float(v) for v in n_des),
-                attitude=tuple(float(q) for q in est.quaternion)))))
+        try:
+            accel, n_des = self.loop.command(self._now(), self.target)
+            cmd = RadioCommand(
+                stamp=est.stamp, thrust=float(accel), rates=(0.0, 0.0, 0.0),
+                relaxed_hover=RelaxedHoverCommand(
+                    failed=self.sequence.flying, direction=tuple(float(v) for v in n_des),
+                    attitude=tuple(float(q) for q in est.quaternion)))
+        except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
+            # never exit on a message: the firmware keeps the last command for this cycle
+            self.get_logger().warning(f'no relaxed-hover command this cycle: {exc}',
+                                      throttle_duration_sec=2.0)
+            return
+        self.cmd_pub.publish(command_to_joy(cmd))
 
     def _publish_state(self) -> None:
         now = self._now()

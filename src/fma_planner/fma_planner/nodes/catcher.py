@@ -40,6 +40,7 @@ from fma_msgs_py.conversions import (MessageError, diagnostic_array, event_to_ms
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.quaternion import yaw_from_quaternion_xyzw
 from fma_msgs_py.records import ArenaEvent, BodyState, InterceptionTarget
+from fma_msgs_py.validation import check_position, check_stamp_value
 from fma_planner.core.catcher import (BallEstimatorConfig, BallModel, CatcherConfig,
                                       plan_catch, predict_flight)
 from fma_planner.core.catcher.reference import candidate_paths, plan_to_trajectory
@@ -219,6 +220,12 @@ class CatcherNode(Node):
     def _on_point(self, msg: PointStamped) -> None:
         stamp = seconds(msg.header.stamp)
         p = xyz(msg.point)
+        try:
+            check_stamp_value('ball point stamp', stamp)
+            check_position('ball point', p)
+        except ValueError as exc:
+            self._warnings.warn('ball invalid', f'{self.ball_name}: ignoring point: {exc}')
+            return
         resets = self.sup.ball.resets
         problem = self.sup.add_ball_point(stamp, p, self._now())
         if self.sup.ball.resets != resets:

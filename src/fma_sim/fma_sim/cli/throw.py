@@ -67,6 +67,14 @@ def throw_settings(vehicle: str, ball: str = '', position=None, velocity=None,
         raise CliError('--seed is for a random throw; an explicit throw has no seed')
     if seed is not None and seed < 0:
         raise CliError(f'--seed must be >= 0, got {seed}')
+    from fma_sim.core.throws import check_thrower_settings
+    try:                 # the world is not known here: the default 10 m arena, no name checks
+        check_thrower_settings({k: v for k, v in (('throw_seed', seed),
+                                                  ('throw_position', position),
+                                                  ('throw_velocity', velocity))
+                                if v is not None}, None, None)
+    except ValueError as exc:
+        raise CliError(f'--{str(exc).replace("throw_", "", 1)}') from None
     settings: dict[str, Any] = {'throw_vehicle': vehicle, 'throw_ball': ball,
                                 'throw_mode': 'random' if position is None else 'explicit',
                                 'throw_seed': -1 if seed is None else int(seed)}

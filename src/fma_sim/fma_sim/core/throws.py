@@ -151,14 +151,21 @@ def plan_throw(mode: str, vehicle_position: ArrayLike, drag_per_mass: float, *,
                      seed=seed)
 
 
-def check_thrower_settings(values: dict, balls: list[str], vehicles: list[str]) -> None:
+MAX_THROW_SPEED = 30.0          # m/s per axis; a person throws at ~5-10 m/s
+MAX_SEED = 2 ** 32 - 1
+
+
+def check_thrower_settings(values: dict, balls: list[str] | None, vehicles: list[str] | None,
+                           arena_size: tuple[float, float, float] = (10.0, 10.0, 10.0)) -> None:
     """Check the arena's ``throw_*`` parameter values (any subset); raises
-    ``ValueError('<name>: <problem>')`` for the first unusable one."""
+    ``ValueError('<name>: <problem>')`` for the first unusable one. ``balls``/``vehicles``
+    None skip the name checks (``fma throw`` checks before it knows the world); an explicit
+    launch position must be inside the arena (``arena_size``: x, y centred, z from 0)."""
     for name, value in values.items():
-        if name == 'throw_ball' and value and value not in balls:
+        if name == 'throw_ball' and value and balls is not None and value not in balls:
             raise ValueError(f'throw_ball: unknown ball {value!r} (the arena has: '
                              f'{", ".join(balls) or "no balls"})')
-        if name == 'throw_vehicle' and value and value not in vehicles:
+        if name == 'throw_vehicle' and value and vehicles is not None and value not in vehicles:
             raise ValueError(f'throw_vehicle: unknown vehicle {value!r} (the arena has: '
                              f'{", ".join(vehicles)})')
         if name == 'throw_mode' and value not in THROW_MODES:
@@ -168,13 +175,22 @@ def check_thrower_settings(values: dict, balls: list[str], vehicles: list[str]) 
             if len(v) != 3 or not all(isinstance(x, (int, float)) and math.isfinite(x)
                                       for x in v):
                 raise ValueError(f'{name}: must be 3 finite numbers, got {v}')
-        if name == 'throw_seed' and (not isinstance(value, int) or value < -1):
-            raise ValueError(f'throw_seed: must be an integer >= -1, got {value!r}')
+            sx, sy, sz = arena_size
+            if name == 'throw_position' and not (abs(v[0]) <= sx / 2 and abs(v[1]) <= sy / 2
+                                                 and 0.0 <= v[2] <= sz):
+                raise ValueError(f'throw_position: {v} is outside the arena (x in '
+                                 f'[{-sx / 2:g}, {sx / 2:g}], y in [{-sy / 2:g}, {sy / 2:g}], '
+                                 f'z in [0, {sz:g}] m)')
+            if name == 'throw_velocity' and any(abs(x) > MAX_THROW_SPEED for x in v):
+                raise ValueError(f'throw_velocity: {v} exceeds {MAX_THROW_SPEED:g} m/s per axis')
+        if name == 'throw_seed' and (not isinstance(value, int) or not -1 <= value <= MAX_SEED):
+            raise ValueError(f'throw_seed: must be an integer in [-1, {MAX_SEED}], got {value!r}')
         if name in ('throw_launch_distance', 'throw_launch_height'):
             v = list(value or [])
             if (len(v) != 2 or not all(isinstance(x, (int, float)) and math.isfinite(x)
-                                       for x in v) or not 0 < v[0] <= v[1]):
-                raise ValueError(f'{name}: must be [min, max] with 0 < min <= max, got {v}')
+                                       for x in v) or not 0 < v[0] <= v[1] <= max(arena_size)):
+                raise ValueError(f'{name}: must be [min, max] with 0 < min <= max <= '
+                                 f'{max(arena_size):g} m, got {v}')
         if name == 'throw_target_radius' and not (isinstance(value, (int, float))
                                                   and 0 <= value < 5):
             raise ValueError(f'throw_target_radius: must be in [0, 5) m, got {value!r}')

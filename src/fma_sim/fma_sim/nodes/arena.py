@@ -158,7 +158,8 @@ class ArenaNode(Node):
 
     def _check_throw_settings(self, values: dict) -> None:
         """Raises ValueError('<name>: <problem>') for an unusable thrower setting."""
-        check_thrower_settings(values, self.sim.balls.names, self.sim.vehicle_names)
+        check_thrower_settings(values, self.sim.balls.names, self.sim.vehicle_names,
+                               tuple(self.world.size))
 
     def _on_throw(self, _request, response):
         """~/throw: launch a ball as the throw_* parameters say; the reply is the throw as

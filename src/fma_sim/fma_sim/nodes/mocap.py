@@ -38,10 +38,10 @@ class MocapNode(Node):
                                maximum=1000.0)
         settings = MocapSettings(
             position_std=declare(self, 'position_noise_std', 1.0e-4,
-                                 'position noise std (m)', minimum=0.0),
+                                 'position noise std (m)', minimum=0.0, maximum=1.0),
             attitude_std=math.radians(declare(self, 'attitude_noise_std_deg', 0.1,
                                               'attitude noise std per axis (deg)',
-                                              minimum=0.0)),
+                                              minimum=0.0, maximum=90.0)),
             latency=declare(self, 'latency', 0.005, 'capture-to-publication latency (s)',
                             minimum=0.0, maximum=1.0),
             dropout_probability=declare(self, 'dropout_probability', 0.0,

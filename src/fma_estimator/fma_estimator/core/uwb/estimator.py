@@ -35,6 +35,9 @@ from fma_estimator.core.uwb.process_model import UwbProcess, VehicleParams
 Array = NDArray[np.float64]
 
 
+
+MAX_ROTOR_SPEED = 1e4      # rad/s; a hummingbird's rotors turn at ~1e3
+
 @dataclass
 class EstimatorSettings:
     """Noise, gating and robustness parameters (P6 §6.1 values as defaults)."""
@@ -115,7 +118,7 @@ class UwbEstimator:
         self.counters: dict[str, int] = {k: 0 for k in (
             'imu', 'imu_rejected', 'imu_gaps', 'rotors_rejected', 'ranges', 'range_accepted',
             'range_gated', 'range_nan', 'range_negative', 'range_unknown_anchor', 'range_stale',
-            'range_before_start', 'accel_updates', 'thrust_from_accelerometer')}
+            'range_future', 'range_before_start', 'accel_updates', 'thrust_from_accelerometer')}
         self.gated_by_anchor: dict[int, int] = {}
         self.last_gap = 0.0
         self.last_nis = float('nan')
@@ -134,6 +137,14 @@ class UwbEstimator:
         if w.size == 0 or not np.all(np.isfinite(w)) or not math.isfinite(t):
             self.counters['rotors_rejected'] += 1
             return f'rotor speeds not finite or empty: {w.tolist()}'
+        if np.any(np.abs(w) > MAX_ROTOR_SPEED):
+            self.counters['rotors_rejected'] += 1
+            return f'rotor speeds {w.tolist()} out of range (|speed| <= {MAX_ROTOR_SPEED:g} rad/s)'
+        if self.ekf is not None and t - self.time > self.s.rotor_timeout:
+            # from the future of the IMU clock: it would pin the thrust for good
+            self.counters['rotors_rejected'] += 1
+            return (f'rotor speeds stamped {t:.4f} s, {t - self.time:.3g} s after the last IMU '
+                    f'sample: refused')
         v = self.s.vehicle
         self.thrust = v.thrust_coefficient * float(w @ w) / v.mass
         self.theta_sum = float(np.abs(w).sum())
@@ -187,6 +198,13 @@ class UwbEstimator:
             self._accelerometer(a, c)
         return problem
 
+    def retime(self, t: float) -> None:
+        """Continue from the state as it is with the IMU clock at ``t`` (no prediction over
+        the jump): after a run of stamps on a new time base (see the node)."""
+        if self.ekf is not None and math.isfinite(t):
+            self.time = t
+            self.rotor_time = -math.inf
+
     def _accelerometer(self, a: tuple[float, float, float], c: float) -> None:
         """(6.18) per axis, skipped where the drag gain is zero (no information)."""
         v = self.s.vehicle
@@ -220,6 +238,10 @@ class UwbEstimator:
         if self.time - t > self.s.max_range_age:
             self.counters['range_stale'] += 1
             return f'range from anchor {anchor_id} rejected: {self.time - t:.3f} s old'
+        if t - self.time > self.s.max_range_age:
+            self.counters['range_future'] += 1
+            return (f'range from anchor {anchor_id} rejected: stamped {t - self.time:.3g} s '
+                    f'after the last IMU sample')
         var = self.s.range_variance if self.s.range_variance > 0.0 else variance
         if not (math.isfinite(var) and var > 0.0):
             self.counters['range_nan'] += 1
