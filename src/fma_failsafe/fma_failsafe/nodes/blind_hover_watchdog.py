@@ -109,7 +109,7 @@ class BlindHoverWatchdogNode(Node):
                                         '(sim) clock are refused (s)', minimum=1e-3,
                                         maximum=60.0))
         self.imu_stamps = StampSequence(
-            max_jump=float(declare(self, 'max_stamp_jump', 0.5,
+            max_jump=float(declare(self, 'max_stamp_jump', 5.0,
                                    'an IMU sample stamped further after the last one is refused '
                                    'until the new stamps persist for switching.command_timeout '
                                    '(s)', minimum=1e-3, maximum=3600.0)),

@@ -7,10 +7,25 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
+from pathlib import Path
 
 from fma_msgs_py.config import ConfigError
 from fma_sim.cli.errors import EXIT_USAGE, CliError
+
+# loopback-only UDP + shared memory, fast discovery (docs/hardening.md, "Sockets")
+LOOPBACK_PROFILE = Path(__file__).resolve().parents[4] / 'config' / 'fastdds_test_profile.xml'
+
+
+def keep_dds_on_loopback(env: dict = os.environ) -> None:
+    """With LOCALHOST discovery and no profile of the user's, every node ``fma`` starts uses
+    the project's loopback profile (the DDS sockets then bind 127.0.0.1 only)."""
+    if (env.get('ROS_AUTOMATIC_DISCOVERY_RANGE', '') == 'LOCALHOST'
+            and 'FASTRTPS_DEFAULT_PROFILES_FILE' not in env
+            and 'FASTDDS_DEFAULT_PROFILES_FILE' not in env and LOOPBACK_PROFILE.is_file()):
+        env['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(LOOPBACK_PROFILE)
+
 
 SUBCOMMANDS = ('launch', 'nodes', 'demo', 'summary', 'inject', 'record', 'replay', 'bag', 'scenario', 'experiment',
                'throw')
@@ -32,6 +47,7 @@ def main(argv: list[str] | None = None) -> int:
     if not hasattr(args, 'func'):
         parser.print_help(sys.stderr)
         return EXIT_USAGE
+    keep_dds_on_loopback()
     try:
         return int(args.func(args) or 0)
     except (CliError, ConfigError) as exc:
