@@ -58,6 +58,15 @@ class Recovery:
         return text + ', plus whatever arrived after that checkpoint (< 1 s of recording)'
 
 
+def _one_line(exc: Exception) -> str:
+    """A YAML/decoding error as one line: where and what (no parser dump)."""
+    mark = getattr(exc, 'problem_mark', None)
+    problem = getattr(exc, 'problem', None) or str(exc).splitlines()[0]
+    if mark is not None:
+        return f'line {mark.line + 1}, column {mark.column + 1}: {problem}'
+    return problem
+
+
 def read_metadata(path: Path) -> dict[str, Any] | None:
     """The ``rosbag2_bagfile_information`` section, None when there is no metadata.yaml."""
     meta = path / 'metadata.yaml'
@@ -66,7 +75,7 @@ def read_metadata(path: Path) -> dict[str, Any] | None:
     try:
         data = yaml.safe_load(meta.read_text())
     except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise BagError(f'{meta}: unreadable metadata: {exc}') from None
+        raise BagError(f'{meta}: unreadable metadata: {_one_line(exc)}') from None
     info = data.get('rosbag2_bagfile_information') if isinstance(data, dict) else None
     if not isinstance(info, dict):
         raise BagError(f'{meta}: no rosbag2_bagfile_information section')

@@ -4,18 +4,22 @@ holds, tables, plots and the Foxglove 3D scene.
 `info` prints what `ros2 bag info` does (files, size, duration, message count, topics with
 type, count and QoS); an unfinished bag (recorder killed) is scanned and the report says how
 many messages were recovered and lost. `export` writes one CSV per standard topic and/or one
-PNG per vehicle (position truth vs mocap vs estimate, commands, failsafe state, events).
+PNG per vehicle (position truth vs mocap vs estimate, commands, failsafe state, events); of an
+unfinished bag it exports what was recovered, says what was recovered and lost, and exits 1.
 """
 from __future__ import annotations
 
 import argparse
 import re
+import sys
 from datetime import datetime, timezone
 from pathlib import Path
 
 from fma_sim.bag.reader import BagError, BagInfo, bag_info, read_messages
 from fma_sim.cli import bag_export as bx
 from fma_sim.cli.errors import CliError
+
+EXIT_DAMAGED = 1      # export of a damaged (unfinished) bag: partial, see the error line
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -127,4 +131,8 @@ def run_export(args: argparse.Namespace) -> int:
             png = out / f'{v}.png'
             bx.plot_vehicle(png, v, tables)
             print(f'plot: {png}')
+    if info.recovery is not None:         # the export is partial: say so and fail
+        print(f'error: damaged bag, exported what was recovered: {info.recovery.describe()}',
+              file=sys.stderr)
+        return EXIT_DAMAGED
     return 0

@@ -27,6 +27,26 @@ def keep_dds_on_loopback(env: dict = os.environ) -> None:
         env['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(LOOPBACK_PROFILE)
 
 
+# number options that are amounts of time or rates: finite and >= 0 (each command checks its
+# own stricter ranges); every other float option must at least be finite
+NON_NEGATIVE = ('duration', 'timeout', 'wait', 'start_in', 'rate', 'rate_hz', 'clock_rate',
+                'flush_period', 'max_bag_duration', 'wait_for_subscribers', 'start_offset',
+                'probability', 'spacing')
+
+
+def check_numbers(args: argparse.Namespace) -> None:
+    """Refuse NaN, +-Inf and negative times in the options before any node is contacted."""
+    import math
+    for name, value in vars(args).items():
+        values = value if isinstance(value, (list, tuple)) else [value]
+        for v in values:
+            if isinstance(v, float) and not math.isfinite(v):
+                raise CliError(f'--{name.replace("_", "-")} must be a finite number, got {v}')
+            if isinstance(v, (int, float)) and not isinstance(v, bool) and name in NON_NEGATIVE \
+                    and v < 0:
+                raise CliError(f'--{name.replace("_", "-")} must be >= 0, got {v:g}')
+
+
 SUBCOMMANDS = ('launch', 'nodes', 'demo', 'summary', 'inject', 'record', 'replay', 'bag', 'scenario', 'experiment',
                'throw')
 
@@ -49,6 +69,7 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_USAGE
     keep_dds_on_loopback()
     try:
+        check_numbers(args)
         return int(args.func(args) or 0)
     except (CliError, ConfigError) as exc:
         print(f'error: {exc}', file=sys.stderr)
