@@ -127,6 +127,6 @@ def test_nan_command_and_unknown_occluded_body_do_not_crash(repo_root):
         probe.close()
         arena_out, mocap_out = _stop(arena), _stop(mocap)
     assert arena.returncode == 0 and mocap.returncode == 0
-    assert 'ignoring command: command thrust/rates has a non-finite value' in arena_out
+    assert 'ignoring command: command thrust has a non-finite value' in arena_out
     assert 'ignoring command: command needs axes [thrust, p, q, r], got 1 axes' in arena_out
     assert 'Traceback' not in arena_out + mocap_out
