@@ -15,8 +15,9 @@ velocity                  |v| <= 30 m/s per axis (a thrown ball, a falling vehic
 angular velocity / rates  |w| <= 100 rad/s per axis (a spinning relaxed-hover vehicle: ~20)
 acceleration (IMU)        |a| <= 200 m/s^2 per axis (a 16 g accelerometer, with headroom)
 collective thrust         [0, 100] m/s^2 mass-normalised (a hummingbird: c_max ~ 25)
-stamp                     [0, 1e7] s of sim time; against the node's clock see
-                          :func:`check_stamp` (future <= ``max_future``, age <= ``max_age``)
+stamp                     [0, 2^31) s (sim or wall time; ROS stamps have int32 seconds);
+                          against the node's clock see :func:`check_stamp`
+                          (future <= ``max_future``, age <= ``max_age``)
 time from start           [0, 3600] s (a trajectory point, an interception target)
 yaw                       |yaw| <= 1000 rad
 ========================  =================================================================
@@ -43,7 +44,7 @@ class Limits:
     max_angular_rate: float = 100.0
     max_acceleration: float = 200.0
     max_thrust: float = 100.0
-    max_stamp: float = 1e7
+    max_stamp: float = 2.0 ** 31
     max_time_from_start: float = 3600.0
     max_yaw: float = 1000.0
 

@@ -33,7 +33,7 @@ from fma_msgs_py.conversions import (MessageError, command_to_joy, diagnostic_ar
                                      state_to_odometry)
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.quaternion import yaw_quaternion_xyzw
-from fma_msgs_py.records import ArenaEvent, BodyState, RadioCommand
+from fma_msgs_py.records import ArenaEvent, BodyState, RadioCommand, Trajectory, TrajectoryPoint
 from fma_msgs_py.validation import RefusalCounter
 from fma_planner.core.flight_manager import Command, FlightManager, FlightParams, Mode
 from fma_planner.core.reference_shaper import ShaperLimits
@@ -132,6 +132,9 @@ class ControllerNode(Node):
             topics.COMMAND.name(vehicle=self.vehicle)          # validates the vehicle name
         except ValueError as exc:
             raise ParameterError(f'parameter vehicle: {exc}') from None
+        # load the P1 test kernels now: the first trajectory must not stall the command loop
+        self.envelope.check_trajectory(Trajectory(start=0.0, points=(
+            TrajectoryPoint(0.0, (0.0, 0.0, 1.0)), TrajectoryPoint(0.5, (0.1, 0.0, 1.0)))))
         self.manager = FlightManager(gains, limits, params)
         v = self.vehicle
         self.cmd_pub = topics.create_publisher(self, topics.COMMAND, vehicle=v)
@@ -198,7 +201,10 @@ class ControllerNode(Node):
         except MessageError as exc:
             self._refuse('trajectory', f'ignoring trajectory: {exc}')
             return
-        problem = self.envelope.check_trajectory(traj)
+        try:
+            problem = self.envelope.check_trajectory(traj)
+        except (ValueError, ArithmeticError) as exc:
+            problem = f'trajectory cannot be checked ({exc}): refused'
         if problem:
             self._refuse('trajectory', problem)
             return
