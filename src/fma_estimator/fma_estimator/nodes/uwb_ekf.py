@@ -157,11 +157,11 @@ class UwbEkfNode(Node):
     def _on_rotors(self, msg: JointState) -> None:
         self._report('rotors', self.est.rotors(seconds(msg.header.stamp), list(msg.velocity)))
 
-    def _stamp_problem(self, t: float) -> str:
+    def _stamp_problem(self, t: float, max_age: float | None = None) -> str:
         if not self.get_parameter('use_sim_time').value:
             return ''
         now = self.get_clock().now().nanoseconds * 1e-9
-        return check_stamp(t, now, self.max_future, self.max_age)
+        return check_stamp(t, now, self.max_future, self.max_age if max_age is None else max_age)
 
     def _on_imu(self, msg: Imu) -> None:
         try:
@@ -187,10 +187,10 @@ class UwbEkfNode(Node):
             self._publish()
 
     def _on_range(self, msg: Range) -> None:
-        problem = self._stamp_problem(seconds(msg.header.stamp))
-        if problem:
+        problem = self._stamp_problem(seconds(msg.header.stamp), max_age=math.inf)
+        if problem:                       # from the future of the clock (old ones: max_range_age)
             self.est.counters['ranges'] += 1
-            self.est.counters['range_future' if 'future' in problem else 'range_stale'] += 1
+            self.est.counters['range_future'] += 1
             self._report('range', f'range rejected: {problem}')
             return
         ident = anchor_id_of(msg.header.frame_id)

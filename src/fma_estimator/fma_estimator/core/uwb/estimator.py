@@ -140,11 +140,6 @@ class UwbEstimator:
         if np.any(np.abs(w) > MAX_ROTOR_SPEED):
             self.counters['rotors_rejected'] += 1
             return f'rotor speeds {w.tolist()} out of range (|speed| <= {MAX_ROTOR_SPEED:g} rad/s)'
-        if self.ekf is not None and t - self.time > self.s.rotor_timeout:
-            # from the future of the IMU clock: it would pin the thrust for good
-            self.counters['rotors_rejected'] += 1
-            return (f'rotor speeds stamped {t:.4f} s, {t - self.time:.3g} s after the last IMU '
-                    f'sample: refused')
         v = self.s.vehicle
         self.thrust = v.thrust_coefficient * float(w @ w) / v.mass
         self.theta_sum = float(np.abs(w).sum())
@@ -238,10 +233,6 @@ class UwbEstimator:
         if self.time - t > self.s.max_range_age:
             self.counters['range_stale'] += 1
             return f'range from anchor {anchor_id} rejected: {self.time - t:.3f} s old'
-        if t - self.time > self.s.max_range_age:
-            self.counters['range_future'] += 1
-            return (f'range from anchor {anchor_id} rejected: stamped {t - self.time:.3g} s '
-                    f'after the last IMU sample')
         var = self.s.range_variance if self.s.range_variance > 0.0 else variance
         if not (math.isfinite(var) and var > 0.0):
             self.counters['range_nan'] += 1
