@@ -120,8 +120,9 @@ class MocapEstimatorNode(Node):
             self._refuse('invalid', f'ignoring mocap pose: {exc}')
             return
         now = self._now()
-        problem = check_stamp(stamp, now, self.max_future, self.max_age) if self._on_sim_time() \
-            else ''
+        # the window needs a running sim clock (0 = no /clock yet: the sequence check heals)
+        problem = check_stamp(stamp, now, self.max_future, self.max_age) \
+            if self._on_sim_time() and now > 0.0 else ''
         problem = problem or self.stamps.check(stamp)
         if problem:
             self._refuse('stamp', f'ignoring mocap pose: {problem}')

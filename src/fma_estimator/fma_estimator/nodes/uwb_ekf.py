@@ -161,6 +161,8 @@ class UwbEkfNode(Node):
         if not self.get_parameter('use_sim_time').value:
             return ''
         now = self.get_clock().now().nanoseconds * 1e-9
+        if now <= 0.0:                   # no /clock yet: nothing to compare with
+            return ''
         return check_stamp(t, now, self.max_future, self.max_age if max_age is None else max_age)
 
     def _on_imu(self, msg: Imu) -> None:

@@ -183,9 +183,9 @@ class BlindHoverWatchdogNode(Node):
             self._bad('IMU sample', exc)
             return
         problem = ''
-        if self.get_parameter('use_sim_time').value:
-            problem = check_stamp(sample.stamp, self.get_clock().now().nanoseconds * 1e-9,
-                                  self.max_future, float('inf'))
+        clock = self.get_clock().now().nanoseconds * 1e-9
+        if self.get_parameter('use_sim_time').value and clock > 0.0:
+            problem = check_stamp(sample.stamp, clock, self.max_future, float('inf'))
         problem = problem or self.imu_stamps.check(sample.stamp)
         if problem:
             self._bad('IMU sample', problem)
