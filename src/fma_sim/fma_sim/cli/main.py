@@ -7,10 +7,46 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
+from pathlib import Path
 
 from fma_msgs_py.config import ConfigError
 from fma_sim.cli.errors import EXIT_USAGE, CliError
+
+# loopback-only UDP + shared memory, fast discovery (docs/hardening.md, "Sockets")
+LOOPBACK_PROFILE = Path(__file__).resolve().parents[4] / 'config' / 'fastdds_test_profile.xml'
+
+
+def keep_dds_on_loopback(env: dict = os.environ) -> None:
+    """With LOCALHOST discovery and no profile of the user's, every node ``fma`` starts uses
+    the project's loopback profile (the DDS sockets then bind 127.0.0.1 only)."""
+    if (env.get('ROS_AUTOMATIC_DISCOVERY_RANGE', '') == 'LOCALHOST'
+            and 'FASTRTPS_DEFAULT_PROFILES_FILE' not in env
+            and 'FASTDDS_DEFAULT_PROFILES_FILE' not in env and LOOPBACK_PROFILE.is_file()):
+        env['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(LOOPBACK_PROFILE)
+
+
+# number options that are amounts of time or rates: finite and >= 0; every other float option
+# must at least be finite. --duration and --probability are left to their commands, which check
+# the stricter ranges (> 0; [0, 1]) before any node is contacted and say so.
+NON_NEGATIVE = ('timeout', 'wait', 'start_in', 'rate', 'rate_hz', 'clock_rate',
+                'flush_period', 'max_bag_duration', 'wait_for_subscribers', 'start_offset',
+                'spacing')
+
+
+def check_numbers(args: argparse.Namespace) -> None:
+    """Refuse NaN, +-Inf and negative times in the options before any node is contacted."""
+    import math
+    for name, value in vars(args).items():
+        values = value if isinstance(value, (list, tuple)) else [value]
+        for v in values:
+            if isinstance(v, float) and not math.isfinite(v):
+                raise CliError(f'--{name.replace("_", "-")} must be a finite number, got {v}')
+            if isinstance(v, (int, float)) and not isinstance(v, bool) and name in NON_NEGATIVE \
+                    and v < 0:
+                raise CliError(f'--{name.replace("_", "-")} must be >= 0, got {v:g}')
+
 
 SUBCOMMANDS = ('launch', 'nodes', 'demo', 'summary', 'inject', 'record', 'replay', 'bag', 'scenario', 'experiment',
                'throw')
@@ -32,7 +68,9 @@ def main(argv: list[str] | None = None) -> int:
     if not hasattr(args, 'func'):
         parser.print_help(sys.stderr)
         return EXIT_USAGE
+    keep_dds_on_loopback()
     try:
+        check_numbers(args)
         return int(args.func(args) or 0)
     except (CliError, ConfigError) as exc:
         print(f'error: {exc}', file=sys.stderr)
