@@ -33,6 +33,8 @@ def keep_dds_on_loopback(env: dict = os.environ) -> None:
 NON_NEGATIVE = ('timeout', 'wait', 'start_in', 'rate', 'rate_hz', 'clock_rate',
                 'flush_period', 'max_bag_duration', 'wait_for_subscribers', 'start_offset',
                 'spacing')
+# what these must be, as their commands say it (they check the rest of the range themselves)
+SELF_CHECKED = {'duration': '> 0 (finite seconds)', 'probability': 'a number in [0, 1]'}
 
 
 def check_numbers(args: argparse.Namespace) -> None:
@@ -42,7 +44,8 @@ def check_numbers(args: argparse.Namespace) -> None:
         values = value if isinstance(value, (list, tuple)) else [value]
         for v in values:
             if isinstance(v, float) and not math.isfinite(v):
-                raise CliError(f'--{name.replace("_", "-")} must be a finite number, got {v}')
+                raise CliError(f'--{name.replace("_", "-")} must be '
+                               f'{SELF_CHECKED.get(name, "a finite number")}, got {v}')
             if isinstance(v, (int, float)) and not isinstance(v, bool) and name in NON_NEGATIVE \
                     and v < 0:
                 raise CliError(f'--{name.replace("_", "-")} must be >= 0, got {v:g}')
