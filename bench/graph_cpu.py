@@ -11,7 +11,8 @@ Graphs (``--graphs``, default all):
 
 * ``hover``: arena, mocap, radio, mocap_estimator, controller; a setpoint 1 m up, hovering;
 * ``idle``: the same graph with nothing to do (no setpoint: the controller stays disarmed);
-  ``idle_node_percent`` = the controller's CPU in percent of one core at 1x;
+  ``idle_controller_percent_of_core`` = its CPU from 5 s after start-up on, in percent of
+  one core at 1x;
 * ``mission_idle``: the hover graph with a mission that takes off, hovers 1 s and stays (no
   waypoints left, no landing); the mission's CPU is measured after its ``mission/done``;
 * ``demo``: the demo graph (hover graph + mission: take-off, waypoints, landing) + recorder;
@@ -55,11 +56,12 @@ class Graph:
     world: str | None = None
     args: list[str] = field(default_factory=list)
     idle_after_event: str | None = None   # also measure CPU after this event (idle window)
+    idle_after_s: float | None = None     # ... or this many wall seconds after start-up
 
 
 GRAPHS: dict[str, Graph] = {
     'hover': Graph('config/launch/hover.yaml', setpoint=True),
-    'idle': Graph('config/launch/hover.yaml'),
+    'idle': Graph('config/launch/hover.yaml', idle_after_s=5.0),
     'mission_idle': Graph('bench/launch/mission_idle.yaml', idle_after_event='mission/done'),
     'demo': Graph('config/launch/demo.yaml', record=True),
     'catch': Graph('config/launch/catch.yaml', setpoint=True, record=True, throws=True),
@@ -190,7 +192,13 @@ def run_graph(name: str, graph: Graph, duration: float, domain: int, compose: bo
     proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
     lines: list[str] = []
-    reader = threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True)
+    stamped: list[tuple[float, str]] = []
+
+    def read() -> None:
+        for ln in proc.stdout:
+            lines.append(ln)
+            stamped.append((time.monotonic(), ln))
+    reader = threading.Thread(target=read, daemon=True)
     reader.start()
     idle_start: tuple[float, dict[str, float]] | None = None
     last: tuple[float, dict[str, float]] = (time.monotonic(), {})
@@ -212,7 +220,10 @@ def run_graph(name: str, graph: Graph, duration: float, domain: int, compose: bo
         if idle_start is None:
             if snap:
                 last = (now, snap)
-            if graph.idle_after_event and driver.seen(graph.idle_after_event):
+            ready_at = next((t for t, ln in stamped if 'ready in' in ln), None)
+            if (graph.idle_after_event and driver.seen(graph.idle_after_event)) or (
+                    graph.idle_after_s is not None and ready_at is not None
+                    and now - ready_at >= graph.idle_after_s):
                 idle_start = (now, snap)
         elif set(idle_start[1]) <= set(snap):      # every node still running: window goes on
             last = (now, snap)
@@ -236,7 +247,8 @@ def run_graph(name: str, graph: Graph, duration: float, domain: int, compose: bo
         sim = (tb - ta) * rtf
         if sim > 2.0:
             result['idle_window'] = {
-                'after': graph.idle_after_event, 'sim_s': round(sim, 2),
+                'after': graph.idle_after_event or f'{graph.idle_after_s:g} s after start-up',
+                'sim_s': round(sim, 2),
                 'cpu_per_sim_s': {k: round((b[k] - a.get(k, 0.0)) / sim, 4) for k in b}}
     slow = [ln.strip() for ln in lines if 'WARNING: the graph ran below real time' in ln]
     if slow:
@@ -286,11 +298,12 @@ def main() -> int:
     out = {'bench': 'graph_cpu', 'duration_sim_s': args.duration, 'composed': args.compose,
            'cores': psutil.cpu_count(), 'load_average_1min_at_end': round(os.getloadavg()[0], 2),
            'graphs': results}
-    idle = next((r for r in results if r['graph'] == 'idle' and 'cpu_per_sim_s' in r), None)
+    idle = next((r for r in results if r['graph'] == 'idle' and r.get('idle_window')), None)
     if idle:
         out['idle_controller_percent_of_core'] = round(
-            100 * idle['cpu_per_sim_s'].get('controller', float('nan')), 2)
-    mission = next((r for r in results if r.get('idle_window')), None)
+            100 * idle['idle_window']['cpu_per_sim_s'].get('controller', float('nan')), 2)
+    mission = next((r for r in results if r['graph'] == 'mission_idle' and r.get('idle_window')),
+                   None)
     if mission:
         out['idle_mission_percent_of_core'] = round(
             100 * mission['idle_window']['cpu_per_sim_s'].get('mission', float('nan')), 2)

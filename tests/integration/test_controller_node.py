@@ -178,3 +178,42 @@ def test_estimator_and_controller_nodes(repo_root):
         assert code == 0, n.output()
         assert 'Traceback' not in n.output(), n.output()
     assert 'ignoring setpoint' in nodes[1].output()
+
+
+def test_idle_controller_sleeps_and_wakes_on_arm(repo_root):
+    """Motors off with nothing to fly for sleep_when_idle: no commands, no /clock, no
+    estimate (the idle figure of bench/graph_cpu.py); ~/arm wakes it and it arms on the next
+    fresh estimate."""
+    probe = Probe('controller_sleep_test')
+    nodes: list[NodeProcess] = []
+    poses = None
+    try:
+        cmd = probe.record(topics.COMMAND, vehicle='cf1')
+        diag = probe.record(topics.DIAGNOSTICS)
+        nodes.append(NodeProcess('fma_estimator', 'mocap_estimator', 'vehicle:=cf1'))
+        nodes.append(NodeProcess('fma_planner', 'controller', 'vehicle:=cf1',
+                                 'sleep_when_idle:=0.5'))
+        poses = PosePublisher(probe)
+
+        def asleep() -> bool:
+            return any(kv.key == 'asleep' and kv.value == 'true' for m in probe.messages(diag)
+                       for s in m.status if s.name.startswith('controller') for kv in s.values)
+        probe.wait_for(asleep, 20, 'the controller asleep on /diagnostics')
+        time.sleep(0.2)
+        n = len(probe.messages(cmd))
+        time.sleep(0.6)
+        assert len(probe.messages(cmd)) == n                  # asleep: no commands at all
+        reply = probe.call(SetBool, '/controller/arm', SetBool.Request(data=True))
+        assert reply.success and 'next fresh estimate' in reply.message, reply.message
+        probe.wait_for(lambda: len(probe.messages(cmd)) > n and _commands(probe, cmd)[-1].armed,
+                       5, 'armed commands after waking')
+        assert probe.call(SetBool, '/controller/arm', SetBool.Request(data=False)).success
+    finally:
+        if poses is not None:
+            poses.close()
+        codes = [n.stop() for n in nodes]
+        probe.close()
+    for n, code in zip(nodes, codes):
+        assert code == 0, n.output()
+        assert 'Traceback' not in n.output(), n.output()
+    assert 'asleep until a setpoint' in nodes[1].output() and 'awake' in nodes[1].output()

@@ -401,3 +401,21 @@ def test_trajectory_arms_and_is_tracked_then_setpoint_takes_over():
     f.fm.set_setpoint(f.t, [2.0, 0.5, 1.0], 0.0)
     f.run(3.0)
     np.testing.assert_allclose(f.veh.p, [2.0, 0.5, 1.0], atol=0.01)
+
+
+def test_flight_manager_idle_state_and_arming_after_sleep():
+    """What the controller node sleeps on (nothing to do) and how it arms after waking."""
+    from fma_planner.core.flight_manager import FlightManager, Mode
+
+    fm = FlightManager()
+    assert fm.has_nothing_to_do
+    ok, text = fm.request_arm(0.0)                 # no estimate yet: waits for one
+    assert ok and 'next fresh estimate' in text and fm.mode is Mode.IDLE
+    assert not fm.has_nothing_to_do
+    fm.set_estimate(0.01, [0.0, 0.0, 0.02], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0])
+    fm.step(0.02)
+    assert fm.mode is Mode.FLYING
+    fm.arm(0.03, False)
+    assert fm.has_nothing_to_do
+    fm.forget_estimate()
+    assert fm.estimate is None and not fm.arm(0.04, True)[0]    # arm refuses without one

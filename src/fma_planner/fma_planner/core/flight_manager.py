@@ -143,6 +143,12 @@ class FlightManager:
             return 'trajectory while LANDING: ignored'
         return None
 
+    @property
+    def has_nothing_to_do(self) -> bool:
+        """Motors off and no setpoint, trajectory or arm request waiting: the controller could
+        sleep until one comes."""
+        return self.mode is Mode.IDLE and self._pending is None
+
     def arm(self, t: float, on: bool) -> tuple[bool, str]:
         """``~/arm``: True arms and holds the current position; False = motors off now."""
         if not on:
@@ -157,6 +163,20 @@ class FlightManager:
         self._pending = ('hold', None)
         self._try_arm(t)
         return True, 'armed, holding position'
+
+    def forget_estimate(self) -> None:
+        """Drop the estimate (a controller going to sleep: it would be stale on waking)."""
+        self.estimate = None
+
+    def request_arm(self, t: float) -> tuple[bool, str]:
+        """Arm and hold position as soon as a fresh estimate arrives (:meth:`arm` refuses
+        without one; a controller that slept through the estimates has none yet)."""
+        if self.mode is not Mode.IDLE:
+            return True, f'already armed ({self.mode.value})'
+        self._pending = ('hold', None)
+        self._try_arm(t)
+        return True, ('armed, holding position' if self.mode is not Mode.IDLE
+                      else 'arming on the next fresh estimate')
 
     def land(self, t: float) -> tuple[bool, str]:
         """``~/land``: descend from the current x-y."""

@@ -35,6 +35,7 @@ from fma_msgs_py.namespaces import declare_vehicle
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.quaternion import yaw_quaternion_xyzw
 from fma_msgs_py.records import ArenaEvent, BodyState, RadioCommand, Trajectory, TrajectoryPoint
+from fma_msgs_py.sim_clock import pause_clock, resume_clock
 from fma_msgs_py.validation import RefusalCounter
 from fma_planner.core.flight_manager import Command, FlightManager, FlightParams, Mode
 from fma_planner.core.reference_shaper import ShaperLimits
@@ -146,8 +147,15 @@ class ControllerNode(Node):
                          'state estimate to fly on: mocap (/<v>/estimate/odom) or uwb (/<v>/uwb/odom, P6)')
         if source not in ('mocap', 'uwb'):
             raise ParameterError(f"parameter estimate_source: {source!r} is not 'mocap' or 'uwb'")
-        topics.create_subscription(self, topics.UWB_ESTIMATE if source == 'uwb' else topics.ESTIMATE_ODOM,
-                                   self._on_estimate, vehicle=v)
+        self._estimate_spec = topics.UWB_ESTIMATE if source == 'uwb' else topics.ESTIMATE_ODOM
+        self._estimate_sub = topics.create_subscription(self, self._estimate_spec,
+                                                        self._on_estimate, vehicle=v)
+        self.sleep_when_idle = float(declare(
+            self, 'sleep_when_idle', 1.0, 'sim seconds with motors off and nothing to fly after '
+            'which the node sleeps (no commands, no /clock, no estimate: ~0 CPU) until '
+            'a setpoint, trajectory or ~/arm; 0 = never', minimum=0.0, maximum=3600.0))
+        self.asleep = False
+        self._idle_since: float | None = None
         topics.create_subscription(self, topics.SETPOINT, self._on_setpoint, vehicle=v)
         topics.create_subscription(self, topics.TRAJECTORY, self._on_trajectory, vehicle=v)
         self.create_service(Trigger, '~/land', self._on_land)
@@ -157,7 +165,7 @@ class ControllerNode(Node):
         self._last_diag = -math.inf
         self._last_cmd: Command | None = None
         self._reported_lost = False
-        self.create_timer(1.0 / rate_hz, self._tick)
+        self._timer = self.create_timer(1.0 / rate_hz, self._tick)
         self.get_logger().info(f'controlling {self.vehicle} at {rate_hz:g} Hz '
                                f'(auto_arm={params.auto_arm})')
 
@@ -181,7 +189,42 @@ class ControllerNode(Node):
         if problem:
             self._refuse('estimate', problem)
 
+    # --- sleeping while there is nothing to do ----------------------------------------------
+    def _maybe_sleep(self, now: float) -> None:
+        if not self.sleep_when_idle or not self.manager.has_nothing_to_do:
+            self._idle_since = None
+            return
+        if self._idle_since is None or now < self._idle_since:
+            self._idle_since = now
+        if now - self._idle_since < self.sleep_when_idle:
+            return
+        self.asleep = True
+        self.destroy_subscription(self._estimate_sub)
+        self.manager.forget_estimate()           # it would be stale when the node wakes
+        self._timer.cancel()
+        pause_clock(self)
+        self._publish_diagnostics(now)           # says asleep: no more until it wakes
+        self.get_logger().info(f'idle for {self.sleep_when_idle:g} s: asleep until a setpoint, '
+                               f'trajectory or ~/arm')
+
+    def _wake(self) -> bool:
+        """Before an input that may arm: clock, estimate and the command loop back. The
+        setpoint or trajectory then waits, as after start-up, for a fresh estimate to arm (an
+        estimate that arrives before the first new /clock counts as old and is replaced
+        within 5 ms). True if the node was asleep."""
+        if not self.asleep:
+            return False
+        self.asleep = False
+        resume_clock(self)
+        self._estimate_sub = topics.create_subscription(self, self._estimate_spec,
+                                                        self._on_estimate, vehicle=self.vehicle)
+        self._idle_since = None
+        self._timer.reset()
+        self.get_logger().info('awake')
+        return True
+
     def _on_setpoint(self, msg: PoseStamped) -> None:
+        self._wake()
         try:
             position, yaw = setpoint_to_arrays(msg)
         except MessageError as exc:
@@ -197,6 +240,7 @@ class ControllerNode(Node):
         self._publish_mode_events()
 
     def _on_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
+        self._wake()
         try:
             traj = msg_to_trajectory(msg)
         except MessageError as exc:
@@ -221,7 +265,11 @@ class ControllerNode(Node):
         return resp
 
     def _on_arm(self, req: SetBool.Request, resp: SetBool.Response) -> SetBool.Response:
-        resp.success, resp.message = self.manager.arm(self._now(), bool(req.data))
+        if req.data and self._wake():
+            # asleep, the node kept no estimate: arm on the first fresh one (ms away)
+            resp.success, resp.message = self.manager.request_arm(self._now())
+        else:
+            resp.success, resp.message = self.manager.arm(self._now(), bool(req.data))
         self.get_logger().info(f'arm({req.data}) requested: {resp.message}')
         self._publish_mode_events()
         return resp
@@ -271,6 +319,7 @@ class ControllerNode(Node):
         changed = self._publish_mode_events()
         if changed or now - self._last_diag >= 1.0 or now < self._last_diag:
             self._publish_diagnostics(now)
+        self._maybe_sleep(now)
 
     def _publish_mode_events(self) -> bool:
         changes = self.manager.mode_changes
@@ -293,7 +342,8 @@ class ControllerNode(Node):
         lost = self.manager.mocap_lost
         values = [KeyValue(key='mode', value=mode.value),
                   KeyValue(key='mocap_lost', value=str(lost).lower()),
-                  KeyValue(key='reference_source', value=self.manager.reference.source)]
+                  KeyValue(key='reference_source', value=self.manager.reference.source),
+                  KeyValue(key='asleep', value=str(self.asleep).lower())]
         est = self.manager.estimate
         values.append(KeyValue(key='estimate_age_s',
                                value='' if est is None else f'{now - est.time:.3f}'))
