@@ -46,6 +46,10 @@ DOCUMENTED = {
     ('arena', 'propeller_failures', ('',)): "[''] = none lost (as in parameter files)",
     ('mocap', 'occluded', ()): '[] = nobody hidden',
     ('mocap', 'occluded', ('',)): "[''] = nobody hidden",
+    ('mocap', 'dropout_bodies', ()): '[] = no body has a dropout probability of its own',
+    ('mocap', 'dropout_bodies', ('',)): "[''] = no body has a dropout probability of its own",
+    **{('radio', f'{ch}_{kind}_vehicles', empty): f'{empty} = no vehicle has its own {ch} {kind}'
+       for ch in ('command', 'data') for kind in ('down', 'loss') for empty in ((), ('',))},
     ('uwb', 'anchor_dropout', ()): '[] = no anchor loses exchanges',
     ('uwb', 'anchor_dropout', ('',)): "[''] = no anchor loses exchanges",
 }

@@ -18,6 +18,7 @@ replaced by the level blind-hover command with ``mocap_lost`` set and counted
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 from diagnostic_msgs.msg import KeyValue
@@ -32,7 +33,8 @@ from fma_msgs_py.conversions import (MessageError, command_to_joy, diagnostic_ar
                                      msg_to_trajectory, odometry_to_state, setpoint_to_arrays,
                                      state_to_odometry)
 from fma_msgs_py.namespaces import declare_vehicle
-from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
+from fma_msgs_py.node_process import (ParameterError, WarningThrottle, declare, run_node,
+                                      runtime_parameters)
 from fma_msgs_py.quaternion import yaw_quaternion_xyzw
 from fma_msgs_py.records import ArenaEvent, BodyState, RadioCommand, Trajectory, TrajectoryPoint
 from fma_msgs_py.sim_clock import pause_clock, resume_clock
@@ -156,6 +158,10 @@ class ControllerNode(Node):
             'a setpoint, trajectory or ~/arm; 0 = never', minimum=0.0, maximum=3600.0))
         self.asleep = False
         self._idle_since: float | None = None
+        # applied while running (`ros2 param set /<v>/controller land_speed 0.3`); the declared
+        # ranges are checked by rclpy, the post-set callback applies them
+        runtime_parameters(self, ('land_speed', 'sleep_when_idle'))
+        self.add_post_set_parameters_callback(self._apply_parameters)
         topics.create_subscription(self, topics.SETPOINT, self._on_setpoint, vehicle=v)
         topics.create_subscription(self, topics.TRAJECTORY, self._on_trajectory, vehicle=v)
         self.create_service(Trigger, '~/land', self._on_land)
@@ -188,6 +194,16 @@ class ControllerNode(Node):
                                             state.quaternion, stamp=state.stamp)
         if problem:
             self._refuse('estimate', problem)
+
+    def _apply_parameters(self, params) -> None:
+        for p in params:
+            if p.name == 'land_speed':
+                self.manager.params = replace(self.manager.params, land_speed=float(p.value))
+            elif p.name == 'sleep_when_idle':
+                self.sleep_when_idle = float(p.value)
+            else:
+                continue
+            self.get_logger().info(f'{p.name} = {p.value:g}')
 
     # --- sleeping while there is nothing to do ----------------------------------------------
     def _maybe_sleep(self, now: float) -> None:

@@ -76,7 +76,8 @@ class RadioNode(Node):
         self.event_pub = topics.create_publisher(self, topics.EVENTS)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         runtime_parameters(self, [f'{ch}_{f}' for ch in _CHANNELS
-                                  for f in ('rate_hz', 'latency', 'loss_probability', 'down')])
+                                  for f in ('rate_hz', 'latency', 'loss_probability', 'down',
+                                            'down_vehicles', 'loss_vehicles')])
         self.create_timer(0.001, self._update)
         c = self.settings['command']
         self.get_logger().info(f'radio: {", ".join(self.vehicles)}; commands {c.rate_hz:g} Hz, '
