@@ -103,7 +103,8 @@ class ControllerNode(Node):
                 auto_arm=declare(self, 'auto_arm', f.auto_arm,
                                  'the first setpoint/trajectory arms and takes off'),
                 land_speed=declare(self, 'land_speed', f.land_speed,
-                                   'descent speed when landing (m/s)', minimum=0.01),
+                                   'descent speed when landing (m/s)', minimum=0.01,
+                                   maximum=5.0),
                 touchdown_height=declare(self, 'touchdown_height', f.touchdown_height,
                                          'below this height and nearly still = landed (m)',
                                          minimum=0.0, maximum=1.0))
