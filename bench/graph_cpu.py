@@ -18,8 +18,9 @@ Graphs (``--graphs``, default all):
 * ``demo``: the demo graph (hover graph + mission: take-off, waypoints, landing) + recorder;
 * ``catch``: the catch graph + recorder, the vehicle hovering, a throw every 4 s (wall);
 * ``uwb``: the UWB hover graph (arena, radio, uwb, uwb_ekf, controller) + recorder, hovering;
-* ``fleet1/2/4/8/16``: ``config/launch/fleet.yaml`` on ``config/worlds/fleetN.yaml``: arena,
-  mocap, radio + mocap_estimator, controller and mission per vehicle.
+* ``fleet1/2/4/8/16``: ``config/launch/fleet.yaml`` on ``config/worlds/fleetN.yaml`` (one
+  vehicle: ``single.yaml``): arena, mocap, radio + mocap_estimator, controller and mission per
+  vehicle (each flies its own square).
 
 Prints one JSON object (per graph: nodes, total, real-time factor; for the fleet the slope of
 CPU per added vehicle) and a progress line per graph on stderr. Run it on a machine that is
@@ -66,8 +67,8 @@ GRAPHS: dict[str, Graph] = {
     'demo': Graph('config/launch/demo.yaml', record=True),
     'catch': Graph('config/launch/catch.yaml', setpoint=True, record=True, throws=True),
     'uwb': Graph('config/launch/uwb_hover.yaml', setpoint=True, record=True),
-    **{f'fleet{n}': Graph('config/launch/fleet.yaml', world=f'config/worlds/fleet{n}.yaml')
-       for n in FLEET_SIZES},
+    **{f'fleet{n}': Graph('config/launch/fleet.yaml', world=f'config/worlds/fleet{n}.yaml'
+                          if n > 1 else 'config/worlds/single.yaml') for n in FLEET_SIZES},
 }
 
 

@@ -25,6 +25,7 @@ from diagnostic_msgs.msg import KeyValue
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
 from std_srvs.srv import SetBool, Trigger
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
@@ -151,8 +152,11 @@ class ControllerNode(Node):
         if source not in ('mocap', 'uwb'):
             raise ParameterError(f"parameter estimate_source: {source!r} is not 'mocap' or 'uwb'")
         self._estimate_spec = topics.UWB_ESTIMATE if source == 'uwb' else topics.ESTIMATE_ODOM
+        # raw: a 50 Hz loop needs the newest of the 200 Hz estimates; each is only kept (bytes
+        # and receive time) and decoded at the next tick (newest first, until one is valid)
+        self._estimates: list[tuple[bytes, float]] = []
         self._estimate_sub = topics.create_subscription(self, self._estimate_spec,
-                                                        self._on_estimate, vehicle=v)
+                                                        self._keep_estimate, raw=True, vehicle=v)
         self.sleep_when_idle = float(declare(
             self, 'sleep_when_idle', 1.0, 'sim seconds with motors off and nothing to fly after '
             'which the node sleeps (no commands, no /clock, no estimate: ~0 CPU) until '
@@ -185,16 +189,33 @@ class ControllerNode(Node):
         self._warnings.warn(source, f'{text} ({n} {source} refused so far)')
 
     # --- inputs ---------------------------------------------------------------------------
-    def _on_estimate(self, msg: Odometry) -> None:
+    def _keep_estimate(self, data: bytes) -> None:
+        self._estimates.append((data, self._now()))
+        if len(self._estimates) > 16:
+            del self._estimates[:-16]
+
+    def _take_estimates(self) -> None:
+        """Give the manager the newest valid estimate received since the last tick: decoded
+        newest first until one is valid (those refused on the way are counted; estimates older
+        than the newest valid one are never looked at, as the manager would replace them)."""
+        batch, self._estimates = self._estimates, []
+        for data, received in reversed(batch):
+            if self._on_estimate(deserialize_message(data, Odometry), received):
+                return
+
+    def _on_estimate(self, msg: Odometry, received: float | None = None) -> bool:
         try:
             state = odometry_to_state(msg)
         except MessageError as exc:
             self._refuse('estimate', f'ignoring estimate: {exc}')
-            return
-        problem = self.manager.set_estimate(self._now(), state.position, state.velocity,
+            return False
+        problem = self.manager.set_estimate(self._now() if received is None else received,
+                                            state.position, state.velocity,
                                             state.quaternion, stamp=state.stamp)
         if problem:
             self._refuse('estimate', problem)
+            return False
+        return True
 
     def _apply_parameters(self, params) -> None:
         for p in params:
@@ -218,6 +239,7 @@ class ControllerNode(Node):
         self.asleep = True
         self.destroy_subscription(self._estimate_sub)
         self.manager.forget_estimate()           # it would be stale when the node wakes
+        self._estimates.clear()
         self._timer.cancel()
         pause_clock(self)
         self._publish_diagnostics(now)           # says asleep: no more until it wakes
@@ -234,7 +256,8 @@ class ControllerNode(Node):
         self.asleep = False
         resume_clock(self)
         self._estimate_sub = topics.create_subscription(self, self._estimate_spec,
-                                                        self._on_estimate, vehicle=self.vehicle)
+                                                        self._keep_estimate, raw=True,
+                                                        vehicle=self.vehicle)
         self._idle_since = None
         self._timer.reset()
         self.get_logger().info('awake')
@@ -309,6 +332,7 @@ class ControllerNode(Node):
                                  armed=cmd.armed, mocap_lost=cmd.mocap_lost)
 
     def _tick(self) -> None:
+        self._take_estimates()
         now = self._now()
         try:
             cmd = self.manager.step(now)
