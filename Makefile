@@ -4,6 +4,7 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.fma-installed
+RAY_STAMP := $(VENV)/.fma-ray-installed
 PKGS := $(wildcard src/*/setup.py)
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export PYTHONUNBUFFERED := 1
@@ -23,7 +24,12 @@ $(STAMP): requirements.txt constraints.txt $(PKGS) tools/ament_prefix.py tools/w
 
 venv: $(STAMP)  ## create/update the virtualenv (ROS 2 Jazzy wheels, MuJoCo, ...)
 
-test: $(STAMP)  ## run the whole test suite: unit tests on 2 workers, then the node graphs alone
+# the optional Ray extra (campaigns on a cluster); the tests need it for their small Ray test
+$(RAY_STAMP): $(STAMP) requirements-ray.txt
+	$(PY) -m pip install -q -c constraints.txt -r requirements-ray.txt
+	@touch $(RAY_STAMP)
+
+test: $(STAMP) $(RAY_STAMP)  ## run the whole test suite: unit tests on 2 workers, then the node graphs alone
 	-$(VENV)/bin/fastdds shm clean >/dev/null 2>&1
 	$(VENV)/bin/pytest -n 2 tests/unit
 	$(VENV)/bin/pytest -n 0 tests/integration

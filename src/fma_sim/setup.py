@@ -11,6 +11,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
     ],
     install_requires=['setuptools'],
+    extras_require={'ray': ['ray==2.60.0']},      # campaigns on a Ray cluster (--ray)
     zip_safe=True,
     maintainer='fma maintainers',
     maintainer_email='fma@example.org',
