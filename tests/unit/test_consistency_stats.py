@@ -66,7 +66,9 @@ def test_cli_filters_writes_json_and_png(tmp_path):
     data = json.loads(out.stdout)
     assert set(data['filters']) == {'ekf_first_order', 'mekf'}
     assert data['filters']['mekf']['nees']['runs'] == 2
-    assert png.stat().st_size > 10_000 and 'monte carlo runs: 2/2' in out.stderr
+    assert png.stat().st_size > 10_000 and 'monte carlo runs' not in out.stderr   # no tty: quiet
+    rows = png.with_suffix('.results.jsonl').read_text().splitlines()
+    assert len(rows) == 1 + 2                                    # campaign header + one per run
     bad = subprocess.run([sys.executable, '-m', 'fma_estimator.consistency', 'filters', '--runs', '1'],
                          capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and '--runs must be at least 2' in bad.stderr

@@ -28,7 +28,8 @@ from fma_estimator.core.attitude.reset import UnscentedResetSettings
 from fma_estimator.core.attitude.sigma_points import SQUARE_ROOTS
 from fma_estimator.core.attitude.consistency_stats import summarize
 from fma_estimator.core.attitude.spinning_body import SpinningScenario
-from fma_estimator.core.attitude.spinning_monte_carlo import FILTERS, run_monte_carlo
+from fma_estimator.core.attitude.spinning_monte_carlo import FILTERS
+from fma_estimator.experiments import attitude_campaigns as campaigns
 
 
 class Progress:
@@ -102,15 +103,11 @@ def cmd_reset_example(args: argparse.Namespace) -> dict:
 
 
 def cmd_reset_ensemble(args: argparse.Namespace) -> dict:
-    rng = np.random.default_rng(args.seed)
     out: dict = {'method': args.method, 'particles': args.particles, 'square_root': args.square_root,
                  'ensembles': []}
     plt = _figure()
     fig, axes = plt.subplots(1, 3, figsize=(14, 4))
-    for i, rho in enumerate(args.rho):
-        e = rv.ensemble_errors(rho, args.instances, rng, n_particles=args.particles, method=args.method,
-                               nodes_per_axis=args.nodes, settings=UnscentedResetSettings(square_root=args.square_root),
-                               progress=Progress(f'ensemble rho={rho:g}', args.quiet))
+    for i, (rho, e) in enumerate(zip(args.rho, campaigns.reset_ensembles(args))):
         out['ensembles'].append(e.summary())
         colour = f'C{i}'
         for ax, mode, style in ((axes[0], 'first_order', '-'), (axes[0], 'none', ':'),
@@ -136,8 +133,7 @@ def cmd_reset_ensemble(args: argparse.Namespace) -> dict:
 
 def cmd_filters(args: argparse.Namespace) -> dict:
     sc = SpinningScenario(dt=args.dt, steps=args.steps)
-    res = run_monte_carlo(args.filters, sc, args.runs, seed=args.seed,
-                          progress=Progress('monte carlo runs', args.quiet))
+    res = campaigns.nees_runs(args)
     scenario = {'dt': sc.dt, 'steps': sc.steps, 'rate_mean': sc.rate_mean, 'sigmas': list(sc.sigmas),
                 'attitude_sd0': sc.attitude_sd0, 'rate_sd0': sc.rate_sd0}
     out: dict = {'scenario': scenario, 'runs': args.runs, 'skip': args.skip, 'filters': {}}
@@ -171,6 +167,30 @@ def _save(fig, path: str | None, out: dict) -> None:
         out['png'] = str(path)
 
 
+def add_reset_ensemble_arguments(n: argparse.ArgumentParser) -> None:
+    n.add_argument('--rho', type=float, nargs='+', default=[1.0, 5.0, 10.0], help='magnitudes in degrees')
+    n.add_argument('--instances', type=int, default=2000, help='instances per ensemble (paper: 1e4)')
+    n.add_argument('--particles', type=int, default=1_000_000, help='particles per instance (paper: 1e6)')
+    n.add_argument('--method', choices=('wishart', 'particles'), default='wishart',
+                   help='draw the sample statistics (wishart, fast) or every particle')
+    n.add_argument('--square-root', choices=SQUARE_ROOTS, default=UnscentedResetSettings().square_root,
+                   help='sqrt(n Sigma) of the unscented reset sigma points (5.58)')
+    n.add_argument('--nodes', type=int, default=8, help='Gauss-Hermite nodes per axis for the exact truth')
+    n.add_argument('--chunk', type=int, default=200, help='instances per trial of the campaign (default 200)')
+    n.add_argument('--png', default='out/consistency-reset-ensemble.png', help='plot file ("" = none)')
+    campaigns.add_arguments(n)
+
+
+def add_filters_arguments(f: argparse.ArgumentParser) -> None:
+    f.add_argument('--runs', type=int, default=50, help='Monte Carlo runs (default 50)')
+    f.add_argument('--steps', type=int, default=150, help='time steps per run (default 150)')
+    f.add_argument('--dt', type=float, default=0.02, help='time step in s (default 0.02)')
+    f.add_argument('--skip', type=int, default=10, help='initial steps left out of the averages')
+    f.add_argument('--filters', nargs='+', default=list(FILTERS), choices=FILTERS, help='filters to run')
+    f.add_argument('--png', default='out/consistency-filters.png', help='plot file ("" = none)')
+    campaigns.add_arguments(f)
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog='python -m fma_estimator.consistency', description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -182,38 +202,38 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument('--samples', type=int, default=100_000_000, help='Monte Carlo samples (default 1e8)')
     e.add_argument('--png', default='out/consistency-reset-example.png', help='plot file ("" = none)')
     n = sub.add_parser('reset-ensemble', parents=[common], help='the ensembles of Fig. 5.1 / 5.2')
-    n.add_argument('--rho', type=float, nargs='+', default=[1.0, 5.0, 10.0], help='magnitudes in degrees')
-    n.add_argument('--instances', type=int, default=2000, help='instances per ensemble (paper: 1e4)')
-    n.add_argument('--particles', type=int, default=1_000_000, help='particles per instance (paper: 1e6)')
-    n.add_argument('--method', choices=('wishart', 'particles'), default='wishart',
-                   help='draw the sample statistics (wishart, fast) or every particle')
-    n.add_argument('--square-root', choices=SQUARE_ROOTS, default=UnscentedResetSettings().square_root,
-                   help='sqrt(n Sigma) of the unscented reset sigma points (5.58)')
-    n.add_argument('--nodes', type=int, default=8, help='Gauss-Hermite nodes per axis for the exact truth')
-    n.add_argument('--png', default='out/consistency-reset-ensemble.png', help='plot file ("" = none)')
+    add_reset_ensemble_arguments(n)
     f = sub.add_parser('filters', parents=[common], help='NEES/NIS Monte Carlo on a spinning body')
-    f.add_argument('--runs', type=int, default=50, help='Monte Carlo runs (default 50)')
-    f.add_argument('--steps', type=int, default=150, help='time steps per run (default 150)')
-    f.add_argument('--dt', type=float, default=0.02, help='time step in s (default 0.02)')
-    f.add_argument('--skip', type=int, default=10, help='initial steps left out of the averages')
-    f.add_argument('--filters', nargs='+', default=list(FILTERS), choices=FILTERS, help='filters to run')
-    f.add_argument('--png', default='out/consistency-filters.png', help='plot file ("" = none)')
+    add_filters_arguments(f)
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    return main_with(args.command, args)
+
+
+def main_with(command: str, args: argparse.Namespace) -> int:
+    """Check ``args`` of ``command``, run it, print its JSON (one-line errors, exit 2)."""
+    from fma_sim.campaign import CampaignError
     for name in ('samples', 'instances', 'particles', 'runs', 'steps'):
         value = getattr(args, name, None)
         if value is not None and value < 2:
             print(f'error: --{name} must be at least 2', file=sys.stderr)
             return 2
-    if args.command == 'filters' and not 0 <= args.skip < args.steps:
+    if getattr(args, 'chunk', 1) < 1 or getattr(args, 'workers', 1) < 1:
+        print('error: --chunk and --workers must be at least 1', file=sys.stderr)
+        return 2
+    if command == 'filters' and not 0 <= args.skip < args.steps:
         print('error: --skip must be smaller than --steps', file=sys.stderr)
         return 2
     handler = {'reset-example': cmd_reset_example, 'reset-ensemble': cmd_reset_ensemble,
-               'filters': cmd_filters}[args.command]
-    print(json.dumps(handler(args), indent=1))
+               'filters': cmd_filters}[command]
+    try:
+        print(json.dumps(handler(args), indent=1))
+    except CampaignError as exc:
+        print(f'error: {exc}', file=sys.stderr)
+        return 2
     return 0
 
 

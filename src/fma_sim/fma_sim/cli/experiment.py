@@ -9,6 +9,7 @@ import argparse
 import importlib
 
 EXPERIMENTS = {
+    'attitude-nees': 'fma_estimator.experiments.attitude_campaigns',   # + reset-ensemble
     'blind-hover': 'fma_failsafe.experiments.blind_hover',
     'catch': 'fma_planner.experiments.catch',
     'mpc-completeness': 'fma_planner.experiments.mpc_completeness',
@@ -22,6 +23,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                               description='Run an experiment that reproduces a result of the '
                               "thesis. 'fma experiment <name> --help' lists its options.")
     sub = p.add_subparsers(title='experiments', metavar='<name>')
-    for module in EXPERIMENTS.values():
+    for module in dict.fromkeys(EXPERIMENTS.values()):
         importlib.import_module(module).register(sub)
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])

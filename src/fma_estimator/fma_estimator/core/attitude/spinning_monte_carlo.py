@@ -43,33 +43,49 @@ class MonteCarloResult:
     nis: Array
 
 
-def run_monte_carlo(names: list[str], sc: SpinningScenario, n_runs: int, seed: int = 0,
-                    progress: Callable[[int, int], None] | None = None) -> dict[str, MonteCarloResult]:
-    """Run every filter in ``names`` on the same ``n_runs`` truth trajectories."""
+def run_once(names: list[str], sc: SpinningScenario, rng: np.random.Generator
+             ) -> dict[str, tuple[Array, Array]]:
+    """One truth trajectory drawn from ``rng``, every filter in ``names`` on it: NEES
+    ``(steps,)`` and NIS ``(steps * directions,)`` per filter."""
     process = SpinningBodyProcess(sc.rate_noise_sd ** 2)
     meas = [DirectionMeasurement(u, s) for u, s in zip(sc.directions, sc.sigmas)]
     P0 = initial_covariance(sc)
     n_updates = len(range(0, sc.steps, sc.measure_every)) * len(meas)
-    out = {n: MonteCarloResult(n, np.empty((n_runs, sc.steps)), np.full((n_runs, n_updates), np.nan))
-           for n in names}
+    truth, omega0, R0 = simulate_truth(sc, rng)
+    x0 = np.concatenate([omega0, np.zeros(3)])
+    out = {}
+    for name in names:
+        nees_row, nis_row = np.empty(sc.steps), np.full(n_updates, np.nan)
+        f = make_filter(name, x0, P0, R0)
+        j = 0
+        for k in range(1, sc.steps + 1):
+            if name == 'mekf':
+                f.predict(sc.dt, process.q)
+            else:
+                f.predict(process, sc.dt)
+            if (k - 1) % sc.measure_every == 0:
+                for m, z in zip(meas, truth.z[k - 1]):
+                    f.update(m, z)
+                    nis_row[j] = f.last_nis
+                    j += 1
+            nees_row[k - 1] = nees(estimation_error(f, truth.omega[k], truth.R[k]), f.P)
+        out[name] = (nees_row, nis_row)
+    return out
+
+
+def run_monte_carlo(names: list[str], sc: SpinningScenario, n_runs: int, seed: int = 0,
+                    progress: Callable[[int, int], None] | None = None) -> dict[str, MonteCarloResult]:
+    """Run every filter in ``names`` on the same ``n_runs`` truth trajectories (one generator)."""
     rng = np.random.default_rng(seed)
+    runs = []
     for r in range(n_runs):
-        truth, omega0, R0 = simulate_truth(sc, rng)
-        x0 = np.concatenate([omega0, np.zeros(3)])
-        for name in names:
-            f = make_filter(name, x0, P0, R0)
-            j = 0
-            for k in range(1, sc.steps + 1):
-                if name == 'mekf':
-                    f.predict(sc.dt, process.q)
-                else:
-                    f.predict(process, sc.dt)
-                if (k - 1) % sc.measure_every == 0:
-                    for m, z in zip(meas, truth.z[k - 1]):
-                        f.update(m, z)
-                        out[name].nis[r, j] = f.last_nis
-                        j += 1
-                out[name].nees[r, k - 1] = nees(estimation_error(f, truth.omega[k], truth.R[k]), f.P)
+        runs.append(run_once(names, sc, rng))
         if progress is not None:
             progress(r + 1, n_runs)
-    return out
+    return collect(names, runs)
+
+
+def collect(names: list[str], runs: list[dict[str, tuple]]) -> dict[str, MonteCarloResult]:
+    """Stack per-run rows (:func:`run_once`) into one result per filter."""
+    return {n: MonteCarloResult(n, np.array([r[n][0] for r in runs], dtype=float),
+                                np.array([r[n][1] for r in runs], dtype=float)) for n in names}
