@@ -25,6 +25,7 @@ from fma_planner.core.interception_mpc import PiqpBackend, QuadprogBackend, cond
 from fma_planner.core.interception_mpc.problem_sets import (PAPER_AXIS_LIMITS, PAPER_DT,
                                                             completeness_grid,
                                                             primitive_box_feasible, sweep)
+from fma_sim.campaign import CampaignError, add_campaign_arguments, options_from_args
 
 THESIS = {'end_states': 10000, 'feasible': 5278, 'found_fraction': 0.850}
 STEPS = 50
@@ -60,22 +61,36 @@ def primitive_input_feasible(ends: NDArray[np.float64]) -> NDArray[np.bool_]:
     return codes == InputFeasibility.FEASIBLE
 
 
-def run_experiment(out_dir: str | Path, side: int = 100, progress=print) -> dict:
+def end_states_trial(trial) -> dict:
+    """Campaign trial: end states ``[start, stop)`` of the ``side`` x ``side`` grid, each
+    checked by quadprog, the LP, PIQP and the two primitive tests."""
+    p = trial.params
+    ends = completeness_grid(p['side'])[p['start']:p['stop']]
+    n = np.full(len(ends), STEPS)
+    truth = sweep(QuadprogBackend(), n, ends)
+    found = sweep(PiqpBackend(fallback=False), n, ends)
+    return {'feasible': truth.solved.tolist(), 'lp': lp_feasible(ends).tolist(),
+            'found': found.solved.tolist(), 'found_status': [x.value for x in found.status],
+            'primitive_box': primitive_box_feasible(ends, 1.0).tolist(),
+            'primitive_p1': primitive_input_feasible(ends).tolist(),
+            'timing': {'piqp_s': found.seconds.tolist()}}
+
+
+def run_experiment(out_dir: str | Path, side: int = 100, options=None, chunk: int = 500) -> dict:
+    from fma_sim.campaign import CampaignOptions, make_trials, run_campaign
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     ends = completeness_grid(side)
-    n = np.full(len(ends), STEPS)
     t0 = time.monotonic()
-    progress(f'{len(ends)} end states, N = {STEPS}: quadprog (ground truth) ...')
-    truth = sweep(QuadprogBackend(), n, ends)
-    progress('  LP cross-check (HiGHS) ...')
-    lp = lp_feasible(ends)
-    progress('  PIQP (the MPC solver, no fallback) ...')
-    found = sweep(PiqpBackend(fallback=False), n, ends)
-    prim_box = primitive_box_feasible(ends, 1.0)
-    prim_p1 = primitive_input_feasible(ends)
-    feas = truth.solved
-    got = found.solved
+    trials = make_trials(0, [{'side': side, 'start': a, 'stop': min(a + chunk, len(ends))}
+                             for a in range(0, len(ends), chunk)])
+    rows = run_campaign('mpc completeness', trials, end_states_trial,
+                        out / 'mpc_completeness.results.jsonl', options or CampaignOptions(),
+                        {'side': side, 'chunk': chunk})
+    col = lambda key: np.array([v for r in rows for v in r['result'][key]])   # noqa: E731
+    feas, lp, got = col('feasible'), col('lp'), col('found')
+    prim_box, prim_p1, status = col('primitive_box'), col('primitive_p1'), col('found_status')
+    seconds = np.array([v for r in rows for v in r['result']['timing']['piqp_s']])
     result = {
         'problem': 'P2 3.3: rest -> (x_f in [0,3.5], v_f in [0,5], a_f=0), T=1 s, N=50, '
                    '|a|<=7, |j|<=70',
@@ -87,15 +102,15 @@ def run_experiment(out_dir: str | Path, side: int = 100, progress=print) -> dict
         'found_piqp': int(np.sum(got & feas)),
         'found_fraction': round(float(np.sum(got & feas) / max(feas.sum(), 1)), 4),
         'piqp_false_positive': int(np.sum(got & ~feas)),
-        'piqp_outcomes_on_feasible': {s: int(np.sum(np.array([x.value for x in found.status])[feas]
-                                                     == s)) for s in ('solved', 'infeasible', 'failed')},
-        'piqp_mean_ms': round(float(1e3 * found.seconds.mean()), 4),
-        'piqp_max_ms': round(float(1e3 * found.seconds.max()), 4),
+        'piqp_outcomes_on_feasible': {s: int(np.sum(status[feas] == s))
+                                      for s in ('solved', 'infeasible', 'failed')},
         'p1_primitive_same_limits': int(prim_box.sum()),
         'p1_primitive_same_limits_fraction_of_feasible': round(float(prim_box.sum() / max(feas.sum(), 1)), 4),
         'p1_primitive_input_test': int(prim_p1.sum()),
         'p1_primitive_outside_mpc_set': int(np.sum(prim_box & ~feas)),
-        'wall_s': round(time.monotonic() - t0, 1),
+        'timing': {'piqp_mean_ms': round(float(1e3 * seconds.mean()), 4),
+                   'piqp_max_ms': round(float(1e3 * seconds.max()), 4),
+                   'wall_s': round(time.monotonic() - t0, 1)},
     }
     (out / 'mpc_completeness.json').write_text(json.dumps(result, indent=1))
     _plot(out / 'mpc_completeness.png', ends, side, feas, got, prim_box, prim_p1, result)
@@ -155,14 +170,21 @@ def register(subparsers) -> None:
                    help='output directory (default: out/mpc_completeness)')
     p.add_argument('--side', type=int, default=100,
                    help='grid points per axis (default: 100 -> 10 000 end states)')
+    p.add_argument('--chunk', type=int, default=500,
+                   help='end states per trial of the campaign (default 500)')
+    add_campaign_arguments(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.side < 2:
-        print(f'error: --side must be >= 2, got {args.side}')
+    if args.side < 2 or args.chunk < 1:
+        print(f'error: --side must be >= 2 and --chunk >= 1, got {args.side}, {args.chunk}')
         return 2
-    r = run_experiment(args.out, args.side, progress=lambda line: print(line, flush=True))
+    try:
+        r = run_experiment(args.out, args.side, options_from_args(args), args.chunk)
+    except (CampaignError, ValueError) as exc:
+        print(f'error: {exc}')
+        return 2
     print(f"feasible {r['feasible_quadprog']} of {r['end_states']} (LP agrees on "
           f"{r['quadprog_lp_agree']}; thesis 5 278 of 10 000); PIQP found {r['found_piqp']} = "
           f"{100 * r['found_fraction']:.2f} % (thesis 85.0 %, goal >= 99 %); P1 primitive "
