@@ -62,6 +62,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         '~25 s per run)')
     p.add_argument('--output', default='out/blind_hover', help='output prefix (.json, .png)')
     p.add_argument('--no-png', action='store_true', help='skip the plot')
+    from fma_sim.campaign import add_campaign_arguments
+    add_campaign_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -95,27 +97,49 @@ def _print_table(title: str, rows: list[dict]) -> None:
               f'{ke:>6}  {", ".join(r["ended_by"])}')
 
 
-def _sweep(args, params: BlindHoverParams, label: str) -> tuple[list[dict], list[dict]]:
+def speed_run(trial) -> dict:
+    """Campaign trial: one run of P4 §5.1 at ``v0`` with the experiment's ``seed``; the trace
+    only for the first ten seeds (the plot's)."""
     from fma_failsafe.experiments.blind_hover_scenarios import speed_trial
+    p = trial.params
+    params = load_params(p['params_file'], p['set'])
+    params = replace(params, estimator=replace(params.estimator, delay_source=p['delay_source']))
+    r = speed_trial(p['world'], p['v0'], p['seed'], params, height=p['height'])
+    trace = r.pop('trace')
+    return r | ({'trace': trace} if p['seed'] < 10 else {})
+
+
+def _sweep(args, params: BlindHoverParams, label: str) -> tuple[list[dict], list[dict]]:
+    from fma_sim.campaign import make_trials, options_from_args, run_campaign
+    specs = [{'v0': v0, 'seed': seed, 'world': str(Path(args.world).resolve()),
+              'params_file': str(Path(args.params).resolve()), 'set': list(args.set),
+              'height': args.height, 'delay_source': params.estimator.delay_source}
+             for v0 in args.speeds for seed in range(args.runs)]
+    path = Path(args.output).with_name(f'{Path(args.output).name}.{label}.results.jsonl')
+    rows = run_campaign(f'blind hover [{label}]', make_trials(0, specs), speed_run, path,
+                        options_from_args(args), {'label': label})
     results, traces = [], []
-    total = len(args.speeds) * args.runs
-    start = time.monotonic()
-    for i, v0 in enumerate(args.speeds):
-        for seed in range(args.runs):
-            r = speed_trial(args.world, v0, seed, params, height=args.height)
-            trace = r.pop('trace')
-            if seed < 10:
-                traces.append({'v0': v0, 'seed': seed, 'trace': trace,
-                               'emergency_start': r['emergency_start']})
-            results.append(r)
-            n = i * args.runs + seed + 1
-            print(f'[{label}] {n}/{total} v0={v0:g} seed={seed}: after 2 s '
-                  f'{r.get("end_speed") or float("nan"):.3f} m/s ({r.get("ended_by")}), '
-                  f'{time.monotonic() - start:.0f} s', file=sys.stderr, flush=True)
+    for row in rows:
+        r = dict(row['result'])
+        trace = r.pop('trace', None)
+        if trace is not None:
+            traces.append({'v0': r['v0'], 'seed': row['params']['seed'],
+                           'trace': {k: np.asarray(v) for k, v in trace.items()},
+                           'emergency_start': r['emergency_start']})
+        results.append(r)
     return results, traces
 
 
 def run(args: argparse.Namespace) -> int:
+    from fma_sim.campaign import CampaignError
+    try:
+        return _run(args)
+    except (CampaignError, ValueError) as exc:
+        print(f'error: {exc}')
+        return 2
+
+
+def _run(args: argparse.Namespace) -> int:
     from fma_failsafe.experiments.blind_hover_scenarios import command_loss_trial, recovery_trial
     if args.runs < 1 or not args.speeds:
         raise SystemExit('error: --runs must be >= 1 and --speeds non-empty')

@@ -57,6 +57,16 @@ def read_results(path: Path, expected_header: dict) -> dict[int, dict]:
     return done
 
 
+def _plain(value):
+    """numpy scalars and arrays as JSON numbers and lists (trial results may hold them)."""
+    import numpy as np
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f'a trial result holds a {type(value).__name__}, not JSON')
+
+
 class ResultsWriter:
     """Appends trial rows; rewrites the file (header + kept rows) when opened."""
 
@@ -72,7 +82,7 @@ class ResultsWriter:
 
     def append(self, trial: Trial, result: dict) -> dict:
         """Write one finished trial; returns the row as it reads back (JSON round trip)."""
-        line = json.dumps({**trial.as_dict(), 'result': result})
+        line = json.dumps({**trial.as_dict(), 'result': result}, default=_plain)
         self.file.write(line + '\n')
         self.file.flush()
         os.fsync(self.file.fileno())
