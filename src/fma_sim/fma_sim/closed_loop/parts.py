@@ -3,7 +3,9 @@ same ROS parameters the nodes read (see :mod:`.parameters`): mocap model, comman
 filter (``mocap_estimator``), flight manager (``controller``)."""
 from __future__ import annotations
 
+import copy
 import dataclasses
+import functools
 import math
 from pathlib import Path
 
@@ -86,17 +88,24 @@ def hover_rotor_speeds(sim: ArenaSimulation, vehicle: str) -> np.ndarray:
     return Propulsion(model).speed_for_thrust(np.full(model.num_propellers, weight), 0.0)
 
 
+@functools.lru_cache(maxsize=8)
+def _launch_config(launch_file: str, workdir: str) -> tuple[dict, object]:
+    """Parameters and world of a launch file, read once per process (trials reuse them)."""
+    params = launch_parameters(launch_file)
+    world_file = Path(params.get('arena', {}).get('world_file', 'config/worlds/single.yaml'))
+    return params, load_world(world_file if world_file.is_absolute() else Path(workdir) / world_file)
+
+
 def harness_from_launch(launch_file: str | Path, seed: int, vehicle: str = 'cf1',
                         workdir: str | Path | None = None
                         ) -> tuple[ClosedLoopHarness, dict[str, dict]]:
     """The arena, mocap, radio, mocap_estimator and controller of ``launch_file`` in one
     process; the simulation, mocap and radio noise drawn from ``seed``. Returns the harness
     and every node's parameters (for the parts a caller adds, e.g. the catcher)."""
-    params = launch_parameters(launch_file)
-    base = Path.cwd() if workdir is None else Path(workdir)
-    arena, mocap = params.get('arena', {}), params.get('mocap', {})
-    world_file = Path(arena.get('world_file', 'config/worlds/single.yaml'))
-    world = load_world(world_file if world_file.is_absolute() else base / world_file)
+    cached, world = _launch_config(str(Path(launch_file).resolve()),
+                                   str(Path.cwd() if workdir is None else Path(workdir)))
+    params = copy.deepcopy(cached)
+    mocap = params.get('mocap', {})
     seeds = np.random.SeedSequence(seed).spawn(3)
     sim = ArenaSimulation(world, seed=int(seeds[0].generate_state(1)[0]))
     harness = ClosedLoopHarness(
