@@ -118,9 +118,29 @@ def _plot(flights: dict[str, dict[str, FlightResult]], path: Path) -> None:
     plt.close(fig)
 
 
+_ARRAYS = ('hover', 't', 'position', 'rates', 'forces')
+
+
+def flight_trial(trial) -> dict:
+    """Campaign trial: one propeller-cut flight (``fly_propeller_cut``) and its metrics."""
+    import dataclasses
+    p = trial.params
+    world = load_world(p['world'])
+    w = strong_world(world, STRONG_THRUST_MAX) if p['strong'] else world
+    t0 = time.monotonic()
+    r = fly_propeller_cut(w, tuple(p['failed']), after=p['duration'], start=p['start'],
+                          hover=tuple(p['hover']), cut_time=p['cut_time'])
+    m = r.metrics(window=p['duration'])
+    m['thrust_max_n'] = w.vehicles[0].model.thrust_max
+    m['hover_height_m'] = p['hover'][2]
+    m['wall_s'] = round(time.monotonic() - t0, 1)
+    return {'metrics': m, 'flight': dataclasses.asdict(r)}
+
+
 def run_experiment(out_dir: str | Path, repo_root: str | Path = '.', duration: float = 20.0,
                    progress: Callable[[str], None] = print, entry: bool = True,
-                   entry_grid: tuple[int, int, int] | None = (61, 81, 41)) -> dict:
+                   entry_grid: tuple[int, int, int] | None = (61, 81, 41),
+                   options=None) -> dict:
     """Table + flights; writes JSON and PNG into ``out_dir`` and returns the JSON content."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -134,26 +154,31 @@ def run_experiment(out_dir: str | Path, repo_root: str | Path = '.', duration: f
                  f"{row['thesis']['omega']} {row['thesis']['power_w']} W | err speeds "
                  f"{row['relative_error']['speeds']:.2%} omega {row['relative_error']['omega']:.2%}")
     protocols = {'cut from hover': 'hover', 'start at relaxed hover, 1 m offset': 'relaxed'}
+    specs = []
+    for name, failed in FLIGHTS.items():
+        for label, start in protocols.items():
+            high = len(failed) == 3 and start == 'hover'
+            specs.append({'name': name, 'label': label, 'failed': list(failed), 'start': start,
+                          'strong': len(failed) == 3, 'duration': duration,
+                          'world': str((Path(repo_root) / 'config/worlds/single.yaml').resolve()),
+                          'hover': list(HIGH_HOVER_POINT if high else HOVER_POINT),
+                          'cut_time': HIGH_CUT_TIME if high else 6.0})
+    from fma_sim.campaign import CampaignOptions, make_trials, run_campaign
+    rows = run_campaign('relaxed-hover flights', make_trials(0, specs), flight_trial,
+                        out / 'relaxed_hover.results.jsonl', options or CampaignOptions(),
+                        {'duration': duration})
     flights: dict[str, dict[str, FlightResult]] = {}
     metrics: dict[str, dict[str, dict]] = {}
-    for name, failed in FLIGHTS.items():
-        w = strong_world(world, STRONG_THRUST_MAX) if len(failed) == 3 else world
-        flights[name], metrics[name] = {}, {}
-        for label, start in protocols.items():
-            t0 = time.monotonic()
-            high = len(failed) == 3 and start == 'hover'
-            hover = HIGH_HOVER_POINT if high else HOVER_POINT
-            r = fly_propeller_cut(w, failed, after=duration, start=start, hover=hover,
-                                  cut_time=HIGH_CUT_TIME if high else 6.0)
-            m = r.metrics(window=duration)
-            m['thrust_max_n'] = w.vehicles[0].model.thrust_max
-            m['hover_height_m'] = hover[2]
-            m['wall_s'] = round(time.monotonic() - t0, 1)
-            flights[name][label], metrics[name][label] = r, m
-            progress(f"flight {name}, {label}: altitude lost {m['altitude_lost_m']:.2f} m, "
-                     f"settle {m['settle_time_s']} s, max error after settle "
-                     f"{m['max_error_after_settle_m']:.3f} m, RMS (last 10 s) "
-                     f"{m['rms_error_last_half_m']:.3f} m ({m['wall_s']} s wall)")
+    for row in rows:
+        name, label, m = row['params']['name'], row['params']['label'], row['result']['metrics']
+        f = row['result']['flight']
+        flights.setdefault(name, {})[label] = FlightResult(
+            **{k: np.asarray(v) if k in _ARRAYS else v for k, v in f.items()})
+        metrics.setdefault(name, {})[label] = m
+        progress(f"flight {name}, {label}: altitude lost {m['altitude_lost_m']:.2f} m, "
+                 f"settle {m['settle_time_s']} s, max error after settle "
+                 f"{m['max_error_after_settle_m']:.3f} m, RMS (last 10 s) "
+                 f"{m['rms_error_last_half_m']:.3f} m ({m['wall_s']} s wall)")
     _plot(flights, out / 'relaxed_hover.png')
     result = {'hover_solutions': table, 'flights': metrics,
               'hover_point': list(HOVER_POINT), 'duration_s': duration,
@@ -245,6 +270,8 @@ def register(subparsers) -> None:
     p.add_argument('--entry-grid', default='61,81,41', metavar='P,Q,R',
                    help="grid of the reachable-set estimate in part 3 (default 61,81,41; "
                    "'none' skips it; finer grids are slower and tighter)")
+    from fma_sim.campaign import add_campaign_arguments
+    add_campaign_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -266,9 +293,16 @@ def run(args: argparse.Namespace) -> int:
             print(f"error: --entry-grid must be three integers >= 5 like 61,81,41 or 'none', "
                   f"got {grid_arg!r}")
             return 2
-    result = run_experiment(args.out, repo_root=Path.cwd(), duration=args.duration,
-                            progress=lambda line: print(line, flush=True),
-                            entry=getattr(args, 'entry', True), entry_grid=grid)
+    from fma_sim.campaign import CampaignError, options_from_args
+    try:
+        result = run_experiment(args.out, repo_root=Path.cwd(), duration=args.duration,
+                                progress=lambda line: print(line, flush=True),
+                                entry=getattr(args, 'entry', True), entry_grid=grid,
+                                options=options_from_args(args) if hasattr(args, 'workers')
+                                else None)
+    except (CampaignError, ValueError) as exc:
+        print(f'error: {exc}')
+        return 2
     table_ok = all(r['within_1_percent'] for r in result['hover_solutions']
                    if not r['case'].startswith('two adjacent'))
     holds = {name: runs['cut from hover']['holds_within_band']
