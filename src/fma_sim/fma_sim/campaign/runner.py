@@ -9,6 +9,9 @@ already on disk and are never run (or counted) twice.
 from __future__ import annotations
 
 import multiprocessing
+import os
+import signal
+import threading
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -63,6 +66,7 @@ def run_campaign(name: str, trials: list[Trial], fn: TrialFunction, results_path
         rows[trial.index] = writer.append(trial, result)
         progress.advance(summary(list(rows.values())) if summary else '')
 
+    previous = _terminate_as_interrupt()
     try:
         if options.ray:
             from fma_sim.campaign.ray_backend import run_on_ray
@@ -76,9 +80,34 @@ def run_campaign(name: str, trials: list[Trial], fn: TrialFunction, results_path
         raise CampaignError(f'interrupted: {len(rows)} of {len(trials)} trials kept in '
                             f'{results_path}; --resume runs the rest') from None
     finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
         progress.close()
         writer.close()
     return [rows[t.index] for t in trials]
+
+
+def _terminate_as_interrupt():
+    """SIGTERM (kill, a batch system) stops the campaign like Ctrl-C: the pool is shut down
+    and the finished trials are kept. Returns the previous handler (None off the main thread)."""
+    if threading.current_thread() is not threading.main_thread():
+        return None
+
+    def interrupt(_signum, _frame):
+        raise KeyboardInterrupt
+    return signal.signal(signal.SIGTERM, interrupt)
+
+
+def _exit_with_parent(parent: int) -> None:
+    """Worker initializer: leave when the campaign's process is gone (killed without cleanup),
+    instead of waiting forever on its queue."""
+    import time
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(1.0)
+        os._exit(1)
+    threading.Thread(target=watch, daemon=True).start()
 
 
 def _guarded(fn: TrialFunction, trial: Trial) -> dict:
@@ -104,7 +133,8 @@ def _run_on_pool(pending: list[Trial], fn: TrialFunction,
     restarts = 0
     while left:
         pool = ProcessPoolExecutor(max_workers=min(options.workers, len(left)),
-                                   mp_context=context)
+                                   mp_context=context, initializer=_exit_with_parent,
+                                   initargs=(os.getpid(),))
         futures = {pool.submit(execute_trial, fn, t, options.domains, graph): t for t in left}
         broken = False
         try:
