@@ -14,7 +14,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy import stats
 
 Array = NDArray[np.float64]
 
@@ -32,6 +31,7 @@ def nis(innovation: ArrayLike, innovation_cov: ArrayLike) -> float:
 
 def chi2_band(dof: int, n_runs: int, confidence: float = 0.95) -> tuple[float, float]:
     """Two-sided band of the average of ``n_runs`` chi-square(``dof``) values."""
+    from scipy import stats              # here: importing scipy.stats costs 0.4 s
     if not 0.0 < confidence < 1.0:
         raise ValueError(f'confidence must be in (0, 1), got {confidence}')
     a = 1.0 - confidence

@@ -29,7 +29,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy import stats
 
 from .reset import ResetMode, UnscentedResetSettings, first_order_covariance_rotation, unscented_reset_points
 from .rotations import compose_rodrigues
@@ -188,6 +187,7 @@ def ensemble_errors(rho_deg: float, n_instances: int, rng: np.random.Generator, 
                     settings: UnscentedResetSettings = UnscentedResetSettings(), nodes_per_axis: int = 8,
                     progress: Callable[[int, int], None] | None = None) -> EnsembleErrors:
     """The ensemble validation of §4.2(2) and §5.2(2) for each reset mode."""
+    from scipy import stats              # here: importing scipy.stats costs 0.4 s
     if method not in ('wishart', 'particles'):
         raise ValueError(f"unknown ensemble method {method!r} (known: wishart, particles)")
     modes = [ResetMode.parse(m).value for m in modes]
