@@ -43,6 +43,8 @@
     auto_arm: true                 # the first setpoint/trajectory arms and takes off from where it is
     land_speed: 0.4                # m/s, descent speed of ~/land
     touchdown_height: 0.05         # m, below this and nearly still (< 0.1 m/s) -> motors off
+    sleep_when_idle: 1.0           # s with motors off and nothing to fly -> asleep (no commands,
+                                   # no /clock, ~0 CPU) until a setpoint, trajectory or ~/arm; 0 = never
 
 /**/mission:
   ros__parameters:

@@ -163,16 +163,26 @@ def _cov36(c: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.ascontiguousarray(c, dtype=np.float64).reshape(36)
 
 
-def state_to_odometry(state: BodyState, body: str) -> Odometry:
-    """World-frame velocity is rotated into the body frame (twist is in child_frame_id)."""
-    msg = Odometry()
-    msg.header.stamp = time_msg(state.stamp)
-    msg.header.frame_id = frames.WORLD
-    msg.child_frame_id = frames.base_link(body)
-    msg.pose.pose.position = point(state.position)
-    msg.pose.pose.orientation = quaternion_msg(state.quaternion)
-    v_body = rotate_xyzw(state.quaternion, state.velocity, inverse=True)
-    msg.twist.twist = Twist(linear=vector3(v_body), angular=vector3(state.angular_velocity))
+def state_to_odometry(state: BodyState, body: str, msg: Odometry | None = None) -> Odometry:
+    """World-frame velocity is rotated into the body frame (twist is in child_frame_id).
+
+    Pass ``msg`` (one built by this function for the same body) to refill it in place: the
+    arena and the estimator publish one per vehicle at 200 Hz, where building the nested
+    message objects anew was most of the cost (publishing serialises at once, so reuse is safe).
+    """
+    if msg is None:
+        msg = Odometry()
+        msg.header.frame_id = frames.WORLD
+        msg.child_frame_id = frames.base_link(body)
+    stamp = msg.header.stamp
+    stamp.sec, stamp.nanosec = _sec_nsec(state.stamp)
+    pose, twist = msg.pose.pose, msg.twist.twist
+    p, q = pose.position, pose.orientation
+    p.x, p.y, p.z = (float(c) for c in state.position)
+    q.x, q.y, q.z, q.w = (float(c) for c in state.quaternion)
+    v, w = twist.linear, twist.angular
+    v.x, v.y, v.z = (float(c) for c in rotate_xyzw(state.quaternion, state.velocity, inverse=True))
+    w.x, w.y, w.z = (float(c) for c in state.angular_velocity)
     msg.pose.covariance = _cov36(state.pose_covariance)
     msg.twist.covariance = _cov36(state.twist_covariance)
     return msg

@@ -96,6 +96,7 @@ class MocapEstimatorNode(Node):
         self.last_stamp: float | None = None
         self.status = 'waiting for mocap'
         self.published = 0
+        self._odom_msg = None
         self._window_count, self._window_start = 0, self._now()
         self._rate_hz = 0.0
         self._last_diag = -math.inf
@@ -143,7 +144,8 @@ class MocapEstimatorNode(Node):
                           velocity=est.velocity, angular_velocity=est.angular_velocity,
                           pose_covariance=est.pose_covariance,
                           twist_covariance=est.twist_covariance)
-        self.odom_pub.publish(state_to_odometry(state, self.vehicle))
+        self._odom_msg = state_to_odometry(state, self.vehicle, self._odom_msg)   # refilled
+        self.odom_pub.publish(self._odom_msg)
         self.published += 1
         self._window_count += 1
         self.last_receipt, self.last_stamp = self._now(), stamp

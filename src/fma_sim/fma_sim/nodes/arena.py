@@ -22,6 +22,7 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, Joy
 from std_srvs.srv import Trigger
@@ -103,6 +104,7 @@ class ArenaNode(Node):
         self.clock_msg = ClockMsg()
         self.pubs: dict[str, tuple] = {}
         self.imu_msgs: dict[str, Imu] = {}        # refilled in place every step
+        self.truth_msgs: dict[str, Odometry] = {}  # refilled in place at the truth rate
         self.bad_commands = {name: 0 for name in self.sim.vehicle_names}
         for name in self.sim.vehicle_names:
             odom = topics.create_publisher(self, topics.TRUTH_ODOM, body=name)
@@ -110,6 +112,7 @@ class ArenaNode(Node):
             rotors = topics.create_publisher(self, topics.ROTORS, vehicle=name)
             self.pubs[name] = (odom, imu, rotors)
             self.imu_msgs[name] = imu_to_msg(self.sim.imu(name), name)
+            self.truth_msgs[name] = state_to_odometry(self.sim.truth(name), name)
             topics.create_subscription(self, command_spec,
                                        lambda msg, n=name: self._on_command(n, msg), vehicle=name)
         self.ball_pubs = {b: topics.create_publisher(self, topics.TRUTH_ODOM, body=b)
@@ -330,7 +333,7 @@ class ArenaNode(Node):
                 imu.publish(imu_to_msg(sim.imu(name), name, self.imu_msgs[name]))
             if truth_due:
                 if odom.get_subscription_count():
-                    odom.publish(state_to_odometry(sim.truth(name), name))
+                    odom.publish(state_to_odometry(sim.truth(name), name, self.truth_msgs[name]))
                 if rotors.get_subscription_count():
                     rotors.publish(rotors_to_msg(sim.rotors(name), name))
         if self.ball_pubs:
