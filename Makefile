@@ -40,6 +40,7 @@ bench: $(STAMP)  ## benchmarks (JSON on stdout; bag_throughput takes ~90 s)
 	$(PY) bench/uwb_ekf.py
 	$(PY) bench/relaxed_hover.py
 	$(PY) bench/viz_cpu.py
+	$(PY) bench/fleet_cpu.py --vehicles 1 2 4
 	$(PY) bench/bag_throughput.py
 
 clean:  ## remove build products (keeps .venv)

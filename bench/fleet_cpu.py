@@ -12,6 +12,7 @@ and wall time; again ``--window`` sim seconds later. Printed as one JSON object:
 * ``cores_busy``: CPU seconds per wall second (2.0 = both cores of the CI machine).
 
 Usage: python bench/fleet_cpu.py [--vehicles 1 2 4 8 16] [--warmup 3] [--window 10]
+                                [--png out/fleet_cpu.png]   (the scaling curve)
 Run it on a quiet machine (the numbers are only as good as the CPU the graph gets).
 """
 from __future__ import annotations
@@ -114,6 +115,7 @@ def main() -> int:
     ap.add_argument('--warmup', type=float, default=3.0, help='sim s before the window')
     ap.add_argument('--window', type=float, default=10.0, help='sim s measured')
     ap.add_argument('--ready-timeout', type=float, default=300.0, help='wall s')
+    ap.add_argument('--png', type=Path, help='plot RTF and CPU per sim second against N')
     args = ap.parse_args()
     results = []
     for n in args.vehicles:
@@ -123,7 +125,36 @@ def main() -> int:
               f'{results[-1]["cpu_per_sim_s"]["total"]} CPU s per sim s', file=sys.stderr)
     print(json.dumps({'bench': 'fleet_cpu', 'mode': 'live', 'cpu_count': psutil.cpu_count(),
                       'results': results}, indent=2))
+    if args.png:
+        plot(results, args.png)
+        print(f'plot: {args.png}', file=sys.stderr)
     return 0
+
+
+def plot(results: list[dict], path: Path) -> None:
+    """Real-time factor and CPU seconds per sim second against the number of vehicles."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    n = [r['vehicles'] for r in results]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    a.plot(n, [r['rtf'] for r in results], 'o-')
+    a.axhline(0.98, color='grey', ls='--', label='goal 0.98')
+    a.set(xlabel='vehicles', ylabel='real-time factor', xscale='log', title='live graph')
+    a.set_xticks(n, [str(x) for x in n])
+    a.legend()
+    b.plot(n, [r['cpu_per_sim_s']['total'] for r in results], 'o-', label='whole graph')
+    b.plot(n, [r['cpu_per_sim_s']['per_vehicle'] * r['vehicles'] for r in results], 's-',
+           label='per-vehicle nodes')
+    b.axhline(psutil.cpu_count(), color='grey', ls='--', label=f'{psutil.cpu_count()} cores')
+    b.set(xlabel='vehicles', ylabel='CPU s per sim s', xscale='log', yscale='log',
+          title='CPU per sim second')
+    b.set_xticks(n, [str(x) for x in n])
+    b.legend()
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
 
 
 if __name__ == '__main__':
