@@ -71,7 +71,7 @@ def test_propeller_failure_merges_with_the_current_set():
     (['inject', 'mocap-outage', '--start-in', '-0.5'], '--start-in must be >= 0'),
     (['inject', 'mocap-outage', '--duration', 'inf'], 'finite number of seconds'),
     (['inject', 'mocap-loss', '--probability', '1.5'], '--probability must be a number in [0, 1]'),
-    (['inject', 'mocap-loss', '--probability', 'nan'], '--probability must be a number in [0, 1]'),
+    (['inject', 'mocap-loss', '--probability', 'nan'], '--probability must be a finite number'),
     (['inject', 'propeller-failure', '--vehicle', 'cf1', '--props', '0'], '--props must be'),
     (['inject', 'propeller-failure', '--vehicle', 'cf1', '--props', '-3'], '--props must be'),
 ])
@@ -100,3 +100,27 @@ def test_parameter_values_cover_the_array_types() -> None:
     for bad in ([], [1, 'a'], [None], {'a': 1}):
         with pytest.raises(TypeError, match='unsupported parameter value'):
             to_parameter_value(bad)
+
+
+@pytest.mark.parametrize('argv, text', [
+    (['throw', '--wait', 'inf'], '--wait must be a finite number'),
+    (['throw', '--wait', '-1'], '--wait must be >= 0'),
+    (['throw', '--position', '0', '0', '-1', '--velocity', '0', '0', '1'], 'outside the arena'),
+    (['replay', 'nowhere', '--rate', 'nan'], '--rate must be a finite number'),
+    (['launch', 'config/launch/hover.yaml', '--duration', 'inf'], '--duration must be a finite'),
+])
+def test_number_options_are_checked_before_any_node(argv, text, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert text in err and 'Traceback' not in err and len(err.strip().splitlines()) == 1
+
+
+def test_fma_keeps_dds_on_loopback_under_localhost_discovery():
+    from fma_sim.cli.main import LOOPBACK_PROFILE, keep_dds_on_loopback
+    env = {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+    keep_dds_on_loopback(env)
+    assert env['FASTRTPS_DEFAULT_PROFILES_FILE'] == str(LOOPBACK_PROFILE)
+    assert '<address>127.0.0.1</address>' in LOOPBACK_PROFILE.read_text()
+    own = {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST', 'FASTRTPS_DEFAULT_PROFILES_FILE': 'x'}
+    keep_dds_on_loopback(own)
+    assert own['FASTRTPS_DEFAULT_PROFILES_FILE'] == 'x'
