@@ -279,14 +279,19 @@ def run(n_faults: int, spacing: float, output: Path) -> dict:
     cycle = 0.00125
     timeout = 0.1
     latencies = []
+    switch_events = [e for e in events if e.source == 'blind_hover'
+                     and e.kind == 'emergency_hover' and e.values.get('reason') ==
+                     'command_timeout']
+    onboard = [round((float(e.values['command_age_s']) - timeout) / cycle, 1)
+               for e in switch_events if 'command_age_s' in e.values]
     switches = sorted(e.stamp for e in events if e.source == 'blind_hover'
                       and e.kind == 'emergency_hover')
     downs = sorted(e.stamp for e in events if e.source == 'radio' and e.kind == 'command_down'
                    and e.values.get('command_down', '').lower() == 'true')
     for t_down in downs:
-        # the watchdog's command age starts at the last command that got through
-        last = [t for t in delivered if t <= t_down]
+        # end to end: from the stamp of the last command that got through (+ radio latency)
         after = [s for s in switches if t_down <= s <= t_down + 1.0]
+        last = [t for t in delivered if after and t < after[0]]
         if after and last:
             received = last[-1] + RADIO_LATENCY
             latencies.append(round((after[0] - received - timeout) / cycle, 1))
@@ -314,9 +319,14 @@ def run(n_faults: int, spacing: float, output: Path) -> dict:
         'bad_parameters_sent': sent['parameter'], 'bad_parameters_accepted': params_accepted,
         'bad_parameters_unanswered': params_unanswered,
         'radio_dropouts': len(dropouts),
-        'watchdog_switch_latency_cycles': latencies,
-        'watchdog_switch_latency_cycles_median': float(np.median(latencies)) if latencies
-        else None,
+        # cycles past command_timeout: onboard = by the watchdog's own clock (the age of the
+        # last command it had at the switch); end_to_end = from the stamp of the last command
+        # the radio delivered, so it includes how far the loaded graph's clocks lag the physics
+        'watchdog_switch_latency_cycles': {
+            'onboard': onboard,
+            'onboard_max': max(onboard) if onboard else None,
+            'end_to_end': latencies,
+            'end_to_end_median': float(np.median(latencies)) if latencies else None},
         'watchdog_switches': len(switches),
         'bag': str(output),
     }

@@ -210,7 +210,9 @@ class BlindHoverWatchdogNode(Node):
             self.event_pub.publish(event_to_msg(ArenaEvent(
                 stamp=tr.time, source='blind_hover', kind=tr.new.value.lower(), body=self.vehicle,
                 level=level, message=tr.reason,
-                values={'from': tr.old.value, 'to': tr.new.value, 'reason': tr.reason})))
+                values={'from': tr.old.value, 'to': tr.new.value, 'reason': tr.reason,
+                        # onboard age of the last command at the switch (vs command_timeout)
+                        'command_age_s': f'{tr.time - self.core.command_time:.5f}'})))
             text = f'{self.vehicle}: {tr.old.value} -> {tr.new.value} at {tr.time:.4f} s: ' \
                 f'{tr.reason}'
             if tr.new is Mode.NORMAL:       # rclpy: one severity per logging call site
