@@ -101,7 +101,7 @@ def _guard(node: Any) -> None:
         for p in params:
             if p.name not in node._fma_declared or not node.has_parameter(p.name):
                 continue                  # being declared, or not one of ours (use_sim_time)
-            if p.name not in node._fma_runtime:
+            if not _is_runtime(node, p.name):
                 return SetParametersResult(
                     successful=False, reason=f'parameter {p.name} is read at start-up only '
                     f'(restart {node.get_name()} with the new value); runtime parameters of '
@@ -114,6 +114,11 @@ def _guard(node: Any) -> None:
     node.add_on_set_parameters_callback(check)
 
 
+def _is_runtime(node: Any, name: str) -> bool:
+    from fnmatch import fnmatchcase
+    return any(fnmatchcase(name, pattern) for pattern in node._fma_runtime)
+
+
 def _value_problem(name: str, value: Any) -> str:
     import math
     values = value if isinstance(value, (list, tuple)) else [value]
@@ -124,7 +129,8 @@ def _value_problem(name: str, value: Any) -> str:
 
 
 def runtime_parameters(node: Any, names: Any) -> None:
-    """Mark ``names`` as parameters the node applies while running (see above)."""
+    """Mark ``names`` (exact names or shell patterns such as ``'command_*'``) as parameters the
+    node applies while running (see above)."""
     _guard(node)
     node._fma_runtime.update(names)
 

@@ -59,8 +59,7 @@ class RadioNode(Node):
                                        vehicle=v)
         self.event_pub = topics.create_publisher(self, topics.EVENTS)
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        runtime_parameters(self, [f'{ch}_{f}' for ch in _CHANNELS
-                                  for f in ('rate_hz', 'latency', 'loss_probability', 'down')])
+        runtime_parameters(self, [f'{ch}_*' for ch in _CHANNELS])   # every channel setting
         self.create_timer(0.001, self._update)
         c = self.settings['command']
         self.get_logger().info(f'radio: {", ".join(self.vehicles)}; commands {c.rate_hz:g} Hz, '
