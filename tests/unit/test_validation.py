@@ -198,3 +198,10 @@ def test_refusal_counter_values():
     c.refuse('setpoint')
     c.refuse('setpoint')
     assert c.values() == {'refused_setpoint': 2} and c.total == 2
+
+
+def test_the_clock_window_needs_stamps_on_the_clock_time_base():
+    # replay: /clock from wall-clock log times, sim stamps on the messages: no window
+    assert va.check_stamp_on_clock(5.0, 1.797e9, 4.99, 0.5, 1.0) == ''
+    assert va.check_stamp_on_clock(1e6, 0.0, 4.99, 0.5, 1.0) == ''        # no clock yet
+    assert 'future' in va.check_stamp_on_clock(1e6 + 10, 10.0, 9.99, 0.5, 1.0)

@@ -146,6 +146,23 @@ def check_stamp(stamp: float, now: float, max_future: float, max_age: float) -> 
     return ''
 
 
+SAME_TIME_BASE = 600.0      # s: stamps this close to the clock are on the clock's time base
+
+
+def check_stamp_on_clock(stamp: float, now: float, reference: float | None, max_future: float,
+                         max_age: float) -> str:
+    """:func:`check_stamp` when the input's stamps are on the node's clock, else ''.
+
+    They are when the clock runs (``now > 0``) and the input's last accepted stamp
+    ``reference`` is within :data:`SAME_TIME_BASE` of it. A replay that drives ``/clock`` from
+    a bag's wall-clock log times while the messages carry sim stamps is not: there the window
+    means nothing and :class:`StampSequence` alone guards the input.
+    """
+    if now <= 0.0 or reference is None or abs(reference - now) > SAME_TIME_BASE:
+        return ''
+    return check_stamp(stamp, now, max_future, max_age)
+
+
 class RefusalCounter:
     """Refused messages per input, for a node's /diagnostics (``refused_<input>`` values)."""
 

@@ -26,7 +26,7 @@ from fma_msgs_py.conversions import (MessageError, diagnostic_array, pose_to_arr
                                      state_to_odometry)
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.records import BodyState
-from fma_msgs_py.validation import RefusalCounter, StampSequence, check_stamp
+from fma_msgs_py.validation import RefusalCounter, StampSequence, check_stamp_on_clock
 
 _OK, _WARN, _ERROR = 0, 1, 2
 
@@ -120,9 +120,10 @@ class MocapEstimatorNode(Node):
             self._refuse('invalid', f'ignoring mocap pose: {exc}')
             return
         now = self._now()
-        # the window needs a running sim clock (0 = no /clock yet: the sequence check heals)
-        problem = check_stamp(stamp, now, self.max_future, self.max_age) \
-            if self._on_sim_time() and now > 0.0 else ''
+        # the window needs a running sim clock on the stamps' time base (else the sequence
+        # check alone guards, and heals within timeout)
+        problem = check_stamp_on_clock(stamp, now, self.stamps.last, self.max_future,
+                                       self.max_age) if self._on_sim_time() else ''
         problem = problem or self.stamps.check(stamp)
         if problem:
             self._refuse('stamp', f'ignoring mocap pose: {problem}')

@@ -32,7 +32,7 @@ from fma_msgs_py.conversions import (MessageError, diagnostic_array, msg_to_imu,
                                      state_to_odometry)
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.records import BodyState
-from fma_msgs_py.validation import StampSequence, check_stamp
+from fma_msgs_py.validation import StampSequence, check_stamp_on_clock
 
 ANCHOR_PREFIX = 'uwb/anchor'
 
@@ -161,9 +161,8 @@ class UwbEkfNode(Node):
         if not self.get_parameter('use_sim_time').value:
             return ''
         now = self.get_clock().now().nanoseconds * 1e-9
-        if now <= 0.0:                   # no /clock yet: nothing to compare with
-            return ''
-        return check_stamp(t, now, self.max_future, self.max_age if max_age is None else max_age)
+        return check_stamp_on_clock(t, now, self.imu_stamps.last, self.max_future,
+                                    self.max_age if max_age is None else max_age)
 
     def _on_imu(self, msg: Imu) -> None:
         try:

@@ -38,7 +38,7 @@ from fma_msgs_py.conversions import (MessageError, command_to_joy, diagnostic_ar
                                      joy_to_command, msg_to_imu, odometry_to_state)
 from fma_msgs_py.node_process import ParameterError, declare, run_node
 from fma_msgs_py.records import ArenaEvent
-from fma_msgs_py.validation import RefusalCounter, StampSequence, check_stamp
+from fma_msgs_py.validation import RefusalCounter, StampSequence, check_stamp_on_clock
 
 _DESCRIPTIONS = {
     'estimator.dt': 'onboard cycle (s), P4: 1.25 ms',
@@ -183,9 +183,9 @@ class BlindHoverWatchdogNode(Node):
             self._bad('IMU sample', exc)
             return
         problem = ''
-        clock = self.get_clock().now().nanoseconds * 1e-9
-        if self.get_parameter('use_sim_time').value and clock > 0.0:
-            problem = check_stamp(sample.stamp, clock, self.max_future, float('inf'))
+        if self.get_parameter('use_sim_time').value:
+            problem = check_stamp_on_clock(sample.stamp, self.get_clock().now().nanoseconds * 1e-9,
+                                           self.imu_stamps.last, self.max_future, float('inf'))
         problem = problem or self.imu_stamps.check(sample.stamp)
         if problem:
             self._bad('IMU sample', problem)
