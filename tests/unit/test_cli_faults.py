@@ -70,7 +70,7 @@ def test_propeller_failure_merges_with_the_current_set():
     (['inject', 'mocap-dropout', '--vehicle', 'cf1', '--duration', '-1'], '--duration must be >= 0'),
     (['inject', 'mocap-outage', '--start-in', '-0.5'], '--start-in must be >= 0'),
     (['inject', 'mocap-outage', '--duration', 'inf'], 'finite number of seconds'),
-    (['inject', 'mocap-loss', '--probability', '1.5'], '--probability must be a number in [0, 1]'),
+    (['inject', 'mocap-loss', '--probability', '1.5'], '--probability must be in [0, 1]'),
     (['inject', 'mocap-loss', '--probability', 'nan'], '--probability must be a finite number'),
     (['inject', 'propeller-failure', '--vehicle', 'cf1', '--props', '0'], '--props must be'),
     (['inject', 'propeller-failure', '--vehicle', 'cf1', '--props', '-3'], '--props must be'),

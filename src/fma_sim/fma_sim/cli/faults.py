@@ -197,7 +197,7 @@ def check_arguments(name: Any, vehicles: Any = None, probability: Any = None,
     if probability is not None or name in ('mocap-loss', 'radio-loss'):
         if isinstance(probability, bool) or not isinstance(probability, (int, float)) or \
                 not 0.0 <= probability <= 1.0:
-            raise FaultError(f'--probability must be a number in [0, 1], got {probability!r}')
+            raise FaultError(f'--probability must be in [0, 1], got {probability!r}')
     if name.startswith('radio') and channel not in (*CHANNELS, 'both'):
         raise FaultError(f"--channel must be command, data or both, got {channel!r}")
     if props is not None or name == 'propeller-failure':
