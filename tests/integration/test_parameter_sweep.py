@@ -72,7 +72,8 @@ def test_every_parameter_refuses_bad_values(repo_root, tmp_path):
     launch = tmp_path / 'all_nodes.yaml'
     launch.write_text(yaml.safe_dump({
         'params': [str(repo_root / 'config/params' / p) for p in PARAMS],
-        'nodes': [{'package': pkg, 'executable': n} for n, pkg in NODES.items()]}))
+        'nodes': [{'package': pkg, 'executable': n} for n, pkg in NODES.items()],
+        'ready_timeout': 120}))
     accepted, refused, calls = [], 0, 0
     with NodeGraph.from_launch_file(launch, list(NODES), ready_timeout=120,
                                     workdir=repo_root) as graph:
