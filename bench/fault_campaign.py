@@ -276,8 +276,10 @@ def run(n_faults: int, spacing: float, output: Path) -> dict:
         if h < 0.05 and not below:
             contacts += 1
         below = h < 0.05
-    cycle = 0.00125
-    timeout = 0.1
+    wd = yaml.safe_load((ROOT / 'config/params/failsafe_blind_hover.yaml').read_text())
+    wd = wd['blind_hover_watchdog']['ros__parameters']
+    cycle = float(wd.get('estimator.dt', 0.00125))
+    timeout = float(wd.get('switching.command_timeout', 0.1))
     latencies = []
     switch_events = [e for e in events if e.source == 'blind_hover'
                      and e.kind == 'emergency_hover' and e.values.get('reason') ==

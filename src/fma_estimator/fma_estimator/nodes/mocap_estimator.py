@@ -5,12 +5,12 @@ with the capture time of the pose it used. After ``timeout`` seconds (node clock
 without a pose the node reports ``mocap lost`` on /diagnostics (it publishes nothing while no
 poses arrive); the next pose after more than ``reset_after`` restarts the filter.
 
-Stamps are checked before the filter sees them: on sim time a pose stamped more than
-``max_stamp_future`` ahead of the node's clock or more than ``max_stamp_age`` behind it is
-refused, and the stamps must increase by at most ``max_stamp_jump`` per pose
-(:class:`fma_msgs_py.validation.StampSequence`). Should a bad stamp get in anyway (before the
-clock runs, or on the wall clock), the genuine poses after it are refused for at most
-``timeout``; then the filter restarts on them. Refusals are counted on /diagnostics.
+Stamps are checked before the filter sees them: they must increase by at most
+``max_stamp_jump`` per pose (:class:`fma_msgs_py.validation.StampSequence`), so a pose stamped
+10^6 s ahead is refused. Should a bad stamp be the first of all, the genuine poses after it
+are refused for at most ``timeout``; then the filter restarts on them. (The node's clock is not
+used: a clock that lags under load, or a replay driving /clock from wall-clock log times,
+would make genuine poses look wrong.) Refusals are counted on /diagnostics.
 """
 from __future__ import annotations
 
@@ -26,7 +26,7 @@ from fma_msgs_py.conversions import (MessageError, diagnostic_array, pose_to_arr
                                      state_to_odometry)
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.records import BodyState
-from fma_msgs_py.validation import RefusalCounter, StampSequence, check_stamp_on_clock
+from fma_msgs_py.validation import RefusalCounter, StampSequence
 
 _OK, _WARN, _ERROR = 0, 1, 2
 
@@ -65,12 +65,6 @@ class MocapEstimatorNode(Node):
         self.timeout = float(declare(self, 'timeout', 0.05,
                                      'no pose for this long (s) = mocap lost', minimum=1e-3,
                                      maximum=60.0))
-        self.max_future = float(declare(self, 'max_stamp_future', 0.5,
-                                        'poses stamped further ahead of the (sim) clock are '
-                                        'refused (s)', minimum=1e-3, maximum=60.0))
-        self.max_age = float(declare(self, 'max_stamp_age', 1.0,
-                                     'poses older than this on the (sim) clock are refused (s)',
-                                     minimum=1e-3, maximum=60.0))
         self.stamps = StampSequence(
             max_jump=float(declare(self, 'max_stamp_jump', 5.0,
                                    'a pose stamped further after the last one is refused until '
@@ -105,9 +99,6 @@ class MocapEstimatorNode(Node):
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
-    def _on_sim_time(self) -> bool:
-        return bool(self.get_parameter('use_sim_time').value)
-
     def _refuse(self, kind: str, text: str) -> None:
         self.filter.rejected += 1
         n = self.refused.refuse(kind)
@@ -119,12 +110,7 @@ class MocapEstimatorNode(Node):
         except MessageError as exc:
             self._refuse('invalid', f'ignoring mocap pose: {exc}')
             return
-        now = self._now()
-        # the window needs a running sim clock on the stamps' time base (else the sequence
-        # check alone guards, and heals within timeout)
-        problem = check_stamp_on_clock(stamp, now, self.stamps.last, self.max_future,
-                                       self.max_age) if self._on_sim_time() else ''
-        problem = problem or self.stamps.check(stamp)
+        problem = self.stamps.check(stamp)
         if problem:
             self._refuse('stamp', f'ignoring mocap pose: {problem}')
             return

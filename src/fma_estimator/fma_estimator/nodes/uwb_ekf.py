@@ -10,11 +10,11 @@ gyro in the body frame) every ``publish_every`` IMU samples; ``/diagnostics`` at
 whenever an input is rejected or yaw becomes weakly observable (yaw std above
 ``yaw_warn_std_deg``). Bad input (NaN, negative range, unknown anchor, IMU gap, ...) is
 dropped with a throttled log line and counted in the diagnostic; the filter keeps running.
-IMU stamps are the filter's clock: on sim time a sample stamped more than ``max_stamp_future``
-ahead of the node's clock or ``max_stamp_age`` behind it is refused, and the stamps must
-increase by at most ``max_stamp_jump`` (:class:`fma_msgs_py.validation.StampSequence`); if
-bad stamps got in anyway, the genuine samples after them are refused for at most
-``rotor_timeout`` and the filter then continues on them (``imu_stamp_restarts``).
+IMU stamps are the filter's clock: they must increase by at most ``max_stamp_jump``
+(:class:`fma_msgs_py.validation.StampSequence`), so a sample stamped 10^6 s ahead is refused
+(before, it made every later sample "not after the last one"); if a bad stamp was the first,
+the genuine samples after it are refused for at most ``rotor_timeout`` and the filter then
+continues on them (``imu_stamp_restarts``).
 """
 from __future__ import annotations
 
@@ -32,7 +32,7 @@ from fma_msgs_py.conversions import (MessageError, diagnostic_array, msg_to_imu,
                                      state_to_odometry)
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.records import BodyState
-from fma_msgs_py.validation import StampSequence, check_stamp_on_clock
+from fma_msgs_py.validation import StampSequence
 
 ANCHOR_PREFIX = 'uwb/anchor'
 
@@ -106,12 +106,6 @@ class UwbEkfNode(Node):
                                               minimum=0.01)))
         self.publish_every = int(declare(self, 'publish_every', 4,
                                          'publish every n-th IMU sample (4 = 200 Hz)', minimum=1))
-        self.max_future = float(declare(self, 'max_stamp_future', 0.5,
-                                        'inputs stamped further ahead of the (sim) clock are '
-                                        'refused (s)', minimum=1e-3, maximum=60.0))
-        self.max_age = float(declare(self, 'max_stamp_age', 1.0,
-                                     'IMU samples older than this on the (sim) clock are '
-                                     'refused (s)', minimum=1e-3, maximum=60.0))
         self.imu_stamps = StampSequence(
             max_jump=float(declare(self, 'max_stamp_jump', 1.0,
                                    'an IMU sample stamped further after the last one is refused '
@@ -157,13 +151,6 @@ class UwbEkfNode(Node):
     def _on_rotors(self, msg: JointState) -> None:
         self._report('rotors', self.est.rotors(seconds(msg.header.stamp), list(msg.velocity)))
 
-    def _stamp_problem(self, t: float, max_age: float | None = None) -> str:
-        if not self.get_parameter('use_sim_time').value:
-            return ''
-        now = self.get_clock().now().nanoseconds * 1e-9
-        return check_stamp_on_clock(t, now, self.imu_stamps.last, self.max_future,
-                                    self.max_age if max_age is None else max_age)
-
     def _on_imu(self, msg: Imu) -> None:
         try:
             sample = msg_to_imu(msg)
@@ -171,7 +158,7 @@ class UwbEkfNode(Node):
             self.est.counters['imu_rejected'] += 1
             self._report('imu', f'IMU sample rejected: {exc}')
             return
-        problem = self._stamp_problem(sample.stamp) or self.imu_stamps.check(sample.stamp)
+        problem = self.imu_stamps.check(sample.stamp)
         if problem:
             self.est.counters['imu_rejected'] += 1
             self._report('imu', f'IMU sample rejected: {problem}')
@@ -188,12 +175,6 @@ class UwbEkfNode(Node):
             self._publish()
 
     def _on_range(self, msg: Range) -> None:
-        problem = self._stamp_problem(seconds(msg.header.stamp), max_age=math.inf)
-        if problem:                       # from the future of the clock (old ones: max_range_age)
-            self.est.counters['ranges'] += 1
-            self.est.counters['range_future'] += 1
-            self._report('range', f'range rejected: {problem}')
-            return
         ident = anchor_id_of(msg.header.frame_id)
         if ident is None:
             self.est.counters['ranges'] += 1

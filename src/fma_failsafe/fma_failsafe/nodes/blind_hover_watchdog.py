@@ -9,12 +9,11 @@ logic of §4.3 says so. State on ``/<v>/failsafe/state`` (10 Hz and on every tra
 transitions on ``/fma/events`` (source ``blind_hover``). The algorithm is
 :mod:`fma_failsafe.core.blind_hover`.
 
-The IMU stamps are the onboard clock, so they are checked before they tick it: on sim time a
-sample stamped more than ``max_stamp_future`` ahead of the node's clock is refused, and
-stamps must increase by at most ``max_stamp_jump`` per sample
+The IMU stamps are the onboard clock, so they are checked before they tick it: stamps must
+increase by at most ``max_stamp_jump`` per sample
 (:class:`fma_msgs_py.validation.StampSequence`). Without that, one sample stamped 10^6 s
 ahead would make every later command look 10^6 s old (or new) and blind the command timeout.
-If a bad first stamp got in (before any clock), the genuine samples after it are refused for
+If a bad first stamp got in, the genuine samples after it are refused for
 at most ``switching.command_timeout``; then the watchdog starts afresh on them. Offboard
 estimates stamped in the future of the onboard clock are refused too. Refusals are counted
 (``bad_inputs``, ``refused_*``) on the state topic.
@@ -38,7 +37,7 @@ from fma_msgs_py.conversions import (MessageError, command_to_joy, diagnostic_ar
                                      joy_to_command, msg_to_imu, odometry_to_state)
 from fma_msgs_py.node_process import ParameterError, declare, run_node
 from fma_msgs_py.records import ArenaEvent
-from fma_msgs_py.validation import RefusalCounter, StampSequence, check_stamp_on_clock
+from fma_msgs_py.validation import RefusalCounter, StampSequence
 
 _DESCRIPTIONS = {
     'estimator.dt': 'onboard cycle (s), P4: 1.25 ms',
@@ -105,8 +104,8 @@ class BlindHoverWatchdogNode(Node):
             raise ParameterError(f'parameter vehicle: {exc}') from None
         self.vehicle = vehicle
         self.max_future = float(declare(self, 'max_stamp_future', 0.5,
-                                        'IMU samples / estimates stamped further ahead of the '
-                                        '(sim) clock are refused (s)', minimum=1e-3,
+                                        'offboard estimates stamped further ahead of the '
+                                        'onboard (IMU) clock are refused (s)', minimum=1e-3,
                                         maximum=60.0))
         self.imu_stamps = StampSequence(
             max_jump=float(declare(self, 'max_stamp_jump', 5.0,
@@ -182,11 +181,7 @@ class BlindHoverWatchdogNode(Node):
         except MessageError as exc:
             self._bad('IMU sample', exc)
             return
-        problem = ''
-        if self.get_parameter('use_sim_time').value:
-            problem = check_stamp_on_clock(sample.stamp, self.get_clock().now().nanoseconds * 1e-9,
-                                           self.imu_stamps.last, self.max_future, float('inf'))
-        problem = problem or self.imu_stamps.check(sample.stamp)
+        problem = self.imu_stamps.check(sample.stamp)
         if problem:
             self._bad('IMU sample', problem)
             return
