@@ -27,9 +27,9 @@ def keep_dds_on_loopback(env: dict = os.environ) -> None:
         env['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(LOOPBACK_PROFILE)
 
 
-# number options that are amounts of time or rates: finite and >= 0 (each command checks its
-# own stricter ranges); every other float option must at least be finite
-NON_NEGATIVE = ('duration', 'timeout', 'wait', 'start_in', 'rate', 'rate_hz', 'clock_rate',
+# number options that are amounts of time or rates: finite and >= 0 (durations: each command
+# checks its own range); every other float option must at least be finite
+NON_NEGATIVE = ('timeout', 'wait', 'start_in', 'rate', 'rate_hz', 'clock_rate',
                 'flush_period', 'max_bag_duration', 'wait_for_subscribers', 'start_offset',
                 'probability', 'spacing')
 
