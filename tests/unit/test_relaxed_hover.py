@@ -70,7 +70,7 @@ def test_two_opposing_entries_match_the_closed_forms(planner, model):
     kxx, kzz = model.drag_coefficients[0], model.drag_coefficients[2]
     m, g, kf, ip = model.mass, 9.81, model.thrust_coefficient, model.rotor_inertia
     r = att.solution.omega[2]
-    assert np.allclose(att.c_cb, np.eye(3))
+    assert np.allclose(att.c_cb, np.eye(3), atol=1e-6)   # a solved equilibrium (~1e-8)
     a = att.a[2:, 2:]
     assert a[0, 0] == pytest.approx(-kxx * r / ixx, rel=1e-6)
     assert a[2, 2] == pytest.approx(-2 * kzz * r / izz, rel=1e-6)

@@ -127,7 +127,7 @@ class AttitudeDesign:
 
     @property
     def stable(self) -> bool:
-        return bool(np.all(self.closed_loop_eigenvalues.real < 0))
+        return bool(np.all(self.closed_loop_eigenvalues.real < -STABILITY_MARGIN))
 
 
 def controllability_rank(a: NDArray[np.float64], b: NDArray[np.float64]) -> int:
@@ -136,6 +136,9 @@ def controllability_rank(a: NDArray[np.float64], b: NDArray[np.float64]) -> int:
     for _ in range(n - 1):
         blocks.append(a @ blocks[-1])
     return int(np.linalg.matrix_rank(np.hstack(blocks), tol=1e-8 * max(1.0, np.abs(b).max())))
+
+
+STABILITY_MARGIN = 1e-6      # 1/s: closed-loop eigenvalues must have real part below -this
 
 
 def design_lqr(model: AttitudeModel, normal_cost: float = P3_NORMAL_COST,
@@ -154,7 +157,9 @@ def design_lqr(model: AttitudeModel, normal_cost: float = P3_NORMAL_COST,
             continue
         gain = np.linalg.solve(r, model.b.T @ p)
         closed = np.linalg.eigvals(model.a - model.b @ gain)
-        if np.all(closed.real < 0):
+        # a margin, not < 0: an uncontrolled mode (the yaw rate at zero spin) can come out of
+        # the solver at -1e-31 on one machine and +1e-31 on another; it is not stabilised
+        if np.all(closed.real < -STABILITY_MARGIN):
             break
         adjusted = True
     else:
