@@ -43,6 +43,8 @@ from pathlib import Path
 
 import psutil
 
+from fma_sim.graph import spinning_node
+
 ROOT = Path(__file__).resolve().parent.parent
 FMA = [sys.executable, '-m', 'fma_sim.cli.main']
 FLEET_SIZES = (1, 2, 4, 8, 16)
@@ -77,35 +79,19 @@ def _say(text: str) -> None:
 
 
 class Driver:
-    """The bench's own rclpy node: hover setpoints, throws, and the events it waits for."""
+    """The bench's own rclpy node (on :func:`fma_sim.graph.spinning_node`): hover setpoints,
+    and the events it waits for."""
 
-    def __init__(self, vehicles: list[str]) -> None:
-        import rclpy
+    def __init__(self, node, vehicles: list[str]) -> None:
         from diagnostic_msgs.msg import DiagnosticArray
-        from geometry_msgs.msg import PoseStamped
 
         from fma_msgs_py import topics
 
-        self.rclpy = rclpy
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context)
-        self.node = rclpy.create_node('graph_cpu_driver', context=self.context,
-                                      start_parameter_services=False)
-        self.setpoints = {v: topics.create_publisher(self.node, topics.SETPOINT, vehicle=v)
+        self.setpoints = {v: topics.create_publisher(node, topics.SETPOINT, vehicle=v)
                           for v in vehicles}
         self.events: list[tuple[str, float]] = []
-        self.node.create_subscription(DiagnosticArray, topics.EVENTS.name(), self._on_events,
-                                      topics.qos_profile(topics.EVENTS.qos))
-        self._pose = PoseStamped
-        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._spin, daemon=True)
-        self._thread.start()
-
-    def _spin(self) -> None:
-        while not self._stop.is_set():
-            self.executor.spin_once(timeout_sec=0.05)
+        node.create_subscription(DiagnosticArray, topics.EVENTS.name(), self._on_events,
+                                 topics.qos_profile(topics.EVENTS.qos))
 
     def _on_events(self, msg) -> None:
         for s in msg.status:
@@ -113,16 +99,14 @@ class Driver:
 
     def send_setpoints(self, timeout: float = 60.0) -> bool:
         """A setpoint 1 m above the origin of each vehicle once its controller listens."""
+        from fma_msgs_py.conversions import setpoint_msg
+
         deadline = time.monotonic() + timeout
         pending = dict(self.setpoints)
         while pending and time.monotonic() < deadline:
             for v, pub in list(pending.items()):
                 if pub.get_subscription_count() > 0:
-                    msg = self._pose()
-                    msg.header.frame_id = 'map'
-                    msg.pose.position.z = 1.0
-                    msg.pose.orientation.w = 1.0
-                    pub.publish(msg)
+                    pub.publish(setpoint_msg(0.0, [0.0, 0.0, 1.0]))
                     del pending[v]
             time.sleep(0.1)
         return not pending
@@ -132,13 +116,6 @@ class Driver:
             if n == name:
                 return t
         return None
-
-    def close(self) -> None:
-        self._stop.set()
-        self._thread.join(timeout=2.0)
-        self.executor.shutdown()
-        self.node.destroy_node()
-        self.rclpy.try_shutdown(context=self.context)
 
 
 def _children_cpu(pid: int) -> dict[str, float]:
@@ -188,7 +165,12 @@ def run_graph(name: str, graph: Graph, duration: float, domain: int, compose: bo
         world = yaml.safe_load((ROOT / graph.world).read_text())
         vehicles = [v['name'] for v in world.get('vehicles', [])]
     os.environ['ROS_DOMAIN_ID'] = str(domain)
-    driver = Driver(vehicles)
+    with spinning_node('graph_cpu_driver') as node:
+        return _measure(name, graph, cmd, env, Driver(node, vehicles), usage, compose, vehicles)
+
+
+def _measure(name: str, graph: Graph, cmd: list[str], env: dict, driver: Driver, usage: Path,
+             compose: bool, vehicles: list[str]) -> dict:
     t0 = time.monotonic()
     proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
@@ -229,7 +211,6 @@ def run_graph(name: str, graph: Graph, duration: float, domain: int, compose: bo
         elif set(idle_start[1]) <= set(snap):      # every node still running: window goes on
             last = (now, snap)
     reader.join(timeout=5)
-    driver.close()
     result: dict = {'graph': name, 'launch': graph.launch, 'exit_status': proc.returncode,
                     'wall_total_s': round(time.monotonic() - t0, 1)}
     if graph.world:

@@ -94,6 +94,17 @@ def _modes(probe, topic):
             if e.source == 'controller' and e.kind == 'mode']
 
 
+def _stop_cleanly(nodes: list[NodeProcess], poses, probe: Probe) -> None:
+    """Stop the pose feed, the nodes and the probe; every node must exit 0, no traceback."""
+    if poses is not None:
+        poses.close()
+    codes = [n.stop() for n in nodes]
+    probe.close()
+    for n, code in zip(nodes, codes):
+        assert code == 0, n.output()
+        assert 'Traceback' not in n.output(), n.output()
+
+
 def test_estimator_and_controller_nodes(repo_root):
     probe = Probe('controller_node_test')
     nodes: list[NodeProcess] = []
@@ -170,13 +181,7 @@ def test_estimator_and_controller_nodes(repo_root):
         rate = (len(stamps) - 1) / (stamps[-1] - stamps[0])
         assert 35.0 < rate < 65.0, rate                       # rate_hz = 50
     finally:
-        if poses is not None:
-            poses.close()
-        codes = [n.stop() for n in nodes]
-        probe.close()
-    for n, code in zip(nodes, codes):
-        assert code == 0, n.output()
-        assert 'Traceback' not in n.output(), n.output()
+        _stop_cleanly(nodes, poses, probe)
     assert 'ignoring setpoint' in nodes[1].output()
 
 
@@ -209,11 +214,5 @@ def test_idle_controller_sleeps_and_wakes_on_arm(repo_root):
                        5, 'armed commands after waking')
         assert probe.call(SetBool, '/controller/arm', SetBool.Request(data=False)).success
     finally:
-        if poses is not None:
-            poses.close()
-        codes = [n.stop() for n in nodes]
-        probe.close()
-    for n, code in zip(nodes, codes):
-        assert code == 0, n.output()
-        assert 'Traceback' not in n.output(), n.output()
+        _stop_cleanly(nodes, poses, probe)
     assert 'asleep until a setpoint' in nodes[1].output() and 'awake' in nodes[1].output()
