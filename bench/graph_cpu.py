@@ -129,12 +129,13 @@ def _children_cpu(pid: int) -> dict[str, float]:
         try:
             cmd = c.cmdline()
             t = c.cpu_times()
-        except psutil.Error:
+            fallback = c.name()
+        except psutil.Error:         # gone between the listing and the reading
             continue
         label = next((a.split(':=', 1)[1] for a in cmd if a.startswith('__node:=')), None)
         ns = next((a.split(':=', 1)[1] for a in cmd if a.startswith('__ns:=')), '')
         if label is None:
-            label = Path(cmd[1]).name if len(cmd) > 1 else c.name()
+            label = Path(cmd[1]).name if len(cmd) > 1 else fallback
         label = f'{ns.strip("/")}/{label}' if ns else label
         out[label] = out.get(label, 0.0) + t.user + t.system
     return out
