@@ -2,7 +2,8 @@
 
 `pip install -e` installs no data files, so this writes, for every package under
 ``src/``: the ament index marker ``share/ament_index/resource_index/packages/<pkg>``,
-``share/<pkg>/package.xml`` and, where pip put a console script only into ``bin/``,
+``share/<pkg>/package.xml``, ``share/<pkg>/launch`` (and ``share/fma_sim/config``) as
+links into the checkout and, where pip put a console script only into ``bin/``,
 an executable ``lib/<pkg>/<exe>`` shim. With ``AMENT_PREFIX_PATH`` pointing at the
 venv, ``ros2 run <pkg> <exe>`` (and ``fma nodes``) find every node.
 
@@ -40,6 +41,13 @@ def main() -> int:
         share = prefix / 'share' / pkg
         share.mkdir(parents=True, exist_ok=True)
         shutil.copy2(pkg_dir / 'package.xml', share / 'package.xml')
+        # what colcon installs from data_files: launch/ (and for fma_sim the config/ tree)
+        links = {'launch': pkg_dir / 'launch'}
+        if pkg == 'fma_sim':
+            links['config'] = ROOT / 'config'
+        for name, target in links.items():
+            if target.is_dir() and not (share / name).exists():
+                (share / name).symlink_to(target)
         lib = prefix / 'lib' / pkg
         lib.mkdir(parents=True, exist_ok=True)
         for exe, target in console_scripts(pkg_dir / 'setup.py'):

@@ -1,6 +1,23 @@
+import os
+from glob import glob
+
 from setuptools import find_packages, setup
 
 package_name = 'fma_sim'
+CONFIG = os.path.join('..', '..', 'config')   # the repository's config/, installed beside launch/
+
+
+def config_files() -> list[tuple[str, list[str]]]:
+    """share/fma_sim/config/...: parameter, world, vehicle, UWB, scenario files."""
+    out = []
+    for folder, _dirs, files in sorted(os.walk(CONFIG)):
+        rel = os.path.relpath(folder, CONFIG)
+        paths = sorted(os.path.join(folder, f) for f in files)
+        if paths:
+            out.append((os.path.normpath(os.path.join('share', package_name, 'config', rel)),
+                        paths))
+    return out
+
 
 setup(
     name=package_name,
@@ -9,7 +26,8 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-    ],
+        ('share/' + package_name + '/launch', sorted(glob('launch/*.launch.yaml'))),
+    ] + config_files(),
     install_requires=['setuptools'],
     zip_safe=True,
     maintainer='fma maintainers',

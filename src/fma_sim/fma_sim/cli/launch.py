@@ -23,6 +23,7 @@ from fma_msgs_py.config import ConfigError
 from fma_sim.cli.ament import find_executable
 from fma_sim.cli.errors import CliError
 from fma_sim.cli.launch_file import RECORDER_NAME, LaunchConfig, RecordSpec, load_launch_file
+from fma_sim.cli.ros_launch_file import resolve_launch_command
 from fma_sim.cli.supervisor import Child, Supervisor, describe_status
 
 EVENT_GRACE_S = 0.5   # wall seconds between a stop event and the shutdown
@@ -38,7 +39,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         'published (counted from the first /clock after all nodes are ready), else wall '
         'seconds.', formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog=__doc__.split('\n\n', 2)[2])
-    p.add_argument('file', type=Path, help='launch file (YAML), e.g. config/launch/demo.yaml')
+    p.add_argument('file', type=Path, help='launch file (YAML), e.g. config/launch/demo.yaml '
+                   'or .venv/share/fma_sim/launch/hover.launch.yaml; or a package name')
+    p.add_argument('launch_args', nargs='*', metavar='[FILE] NAME:=VALUE',
+                   help='as ros2 launch: the file name when FILE is a package '
+                   '(fma launch fma_sim hover.launch.yaml viz:=true), then launch arguments')
     p.add_argument('--duration', type=float, metavar='S',
                    help='stop cleanly after S seconds (sim time if /clock runs, else wall time)')
     p.add_argument('--record', type=Path, metavar='DIR',
@@ -56,7 +61,8 @@ def run(args: argparse.Namespace) -> int:
     if args.timeout is not None and not args.timeout > 0:
         raise CliError(f'--timeout must be > 0, got {args.timeout}')
     try:
-        config = load_launch_file(args.file)
+        path, arguments = resolve_launch_command(args.file, args.launch_args)
+        config = load_launch_file(path, arguments)
     except ConfigError as exc:
         raise CliError(str(exc)) from None
     if args.record is not None:

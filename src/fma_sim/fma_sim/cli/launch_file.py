@@ -114,11 +114,23 @@ def _param_paths(s: Section, key: str, base: Path) -> list[Path]:
     return out
 
 
-def load_launch_file(path: str | Path) -> LaunchConfig:
-    """Parse and validate a launch file and every params file it names."""
+def load_launch_file(path: str | Path, arguments: dict[str, str] | None = None) -> LaunchConfig:
+    """Parse and validate a launch file and every params file it names.
+
+    A ROS 2 YAML launch file (root key ``launch:``) is read by
+    :mod:`fma_sim.cli.ros_launch_file`, with ``arguments`` (``name:=value``); this older
+    format takes none.
+    """
     path = Path(path)
     origin = str(path)
-    s = Section(load_yaml(path), origin)
+    data = load_yaml(path)
+    from fma_sim.cli.ros_launch_file import is_ros_launch_data, load_ros_launch_file
+    if is_ros_launch_data(data):
+        return load_ros_launch_file(path, arguments)
+    if arguments:
+        raise ConfigError(f'{origin}: launch arguments ({", ".join(arguments)}) need a ROS '
+                          f'launch file (*.launch.yaml, root key launch:)')
+    s = Section(data, origin)
     base = path.resolve().parent
     common = _param_paths(s, 'params', base)
     nodes = []
