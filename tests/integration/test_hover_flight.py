@@ -1,7 +1,12 @@
 """Acceptance: the real node graph (arena, mocap, radio, estimator, controller as separate
 processes over DDS) takes off to 1 m, holds hover on mocap feedback for 10 s of sim time with
-a position error RMS of at most 2 cm, then lands and switches the motors off."""
+a position error RMS of at most 2 cm, then lands and switches the motors off. The graph comes
+from the installed ROS 2 launch file (share/fma_sim/launch/hover.launch.yaml, the one
+``ros2 launch fma_sim hover.launch.yaml`` runs), started outside the repository."""
 from __future__ import annotations
+
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,14 +20,16 @@ from probe import Probe
 pytestmark = pytest.mark.integration
 NODES = ['arena', 'mocap', 'radio', 'mocap_estimator', 'controller']
 TARGET = np.array([0.0, 0.0, 1.0])
+HOVER_LAUNCH = Path(sys.prefix) / 'share/fma_sim/launch/hover.launch.yaml'
 
 
 def _truth(probe: Probe, topic: str) -> list:
     return [odometry_to_state(m) for m in probe.messages(topic)]
 
 
-def test_takeoff_hover_ten_seconds_and_land(repo_root):
-    with NodeGraph(NODES, workdir=repo_root) as graph:
+def test_takeoff_hover_ten_seconds_and_land(tmp_path):
+    assert HOVER_LAUNCH.is_file()
+    with NodeGraph.from_launch_file(HOVER_LAUNCH, NODES, workdir=tmp_path) as graph:
         probe = Probe('hover_test_probe')
         try:
             truth = probe.record(topics.TRUTH_ODOM, body='cf1')

@@ -282,7 +282,7 @@ class _Reader:
         value = a[key]
         if not isinstance(value, str):
             raise ConfigError(f'{path}: {where}.{key}: must be a string (quote it: '
-                              f"'{value}'), got {type(value).__name__}")
+                              f"'{format_value(value)}'), got {type(value).__name__}")
         return value
 
     def text(self, a: dict, key: str, path: Path, where: str, scope: _Scope) -> str:
