@@ -61,6 +61,27 @@ def repo_root() -> Path:
     return ROOT
 
 
+def pytest_addoption(parser) -> None:
+    parser.addini('fma_package', 'colcon test: collect only the unit tests of this ROS package '
+                  '(src/<pkg>/setup.cfg sets it; see tests/package_owner.py)', default='')
+
+
+def pytest_configure(config) -> None:
+    """Under ``colcon test`` (run in ``src/<pkg>``), work from the repository root as
+    ``make test`` does: tests name project files (``config/...``) relative to it."""
+    if config.getini('fma_package'):
+        os.chdir(ROOT)
+
+
+def pytest_ignore_collect(collection_path: Path, config) -> bool | None:
+    """Under ``colcon test`` of one package, skip the test files another package owns."""
+    package = config.getini('fma_package')
+    if package and collection_path.suffix == '.py' and collection_path.name.startswith('test_'):
+        from package_owner import owning_package
+        return owning_package(collection_path) != package or None
+    return None
+
+
 def pytest_collection_modifyitems(config, items) -> None:
     """Integration tests (real node graphs) all run on one xdist worker, one after another
     (`--dist loadgroup`): two graphs at once on a 2-core machine starve each other's

@@ -11,6 +11,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
     ],
     install_requires=['setuptools'],
+    extras_require={'test': ['pytest']},   # colcon test runs pytest (see setup.cfg)
     zip_safe=True,
     maintainer='fma maintainers',
     maintainer_email='fma@example.org',

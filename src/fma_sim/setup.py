@@ -29,6 +29,7 @@ setup(
         ('share/' + package_name + '/launch', sorted(glob('launch/*.launch.yaml'))),
     ] + config_files(),
     install_requires=['setuptools'],
+    extras_require={'test': ['pytest']},   # colcon test runs pytest (see setup.cfg)
     zip_safe=True,
     maintainer='fma maintainers',
     maintainer_email='fma@example.org',

@@ -63,6 +63,46 @@ def test_colcon_build_installs_every_node(tmp_path):
     out = subprocess.run([str(install / 'fma_sim/lib/fma_sim/fma'), '--help'], env=env,
                          capture_output=True, text=True, timeout=60)
     assert out.returncode == 0 and 'launch' in out.stdout
+    # the ROS launch files and the config tree they name are installed in the package share
+    share = install / 'fma_sim/share/fma_sim'
+    launch_files = sorted(p.name for p in (share / 'launch').glob('*.launch.yaml'))
+    assert launch_files == sorted(p.name for p in (ROOT / 'src/fma_sim/launch').glob('*.launch.yaml'))
+    assert (share / 'config/params/sim.yaml').is_file()
+    assert (share / 'config/worlds/single.yaml').is_file()
+    colcon_test(tmp_path, install)
+
+
+def _colcon(tmp_path: Path, *args: str, timeout: float = 300) -> subprocess.CompletedProcess:
+    colcon = Path(sys.executable).parent / 'colcon'
+    return subprocess.run(
+        [str(colcon), '--log-base', str(tmp_path / 'log'), *args, '--base-paths',
+         str(ROOT / 'src'), '--build-base', str(tmp_path / 'build'), '--install-base',
+         str(tmp_path / 'install'), '--test-result-base', str(tmp_path / 'results')],
+        cwd=tmp_path, capture_output=True, text=True, timeout=timeout)
+
+
+def colcon_test(tmp_path: Path, install: Path) -> None:
+    """`colcon test` runs each package's unit tests (src/<pkg>/setup.cfg: tests/unit, owned by
+    the package); together they are exactly the unit suite, each test file in one package."""
+    result = _colcon(tmp_path, 'test', '--packages-select', 'fma_msgs_py')
+    assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
+    junit = (tmp_path / 'results/fma_msgs_py/pytest.xml').read_text()
+    tests = int(re.search(r'<testsuite [^>]*tests="(\d+)"', junit).group(1))
+    failures = re.search(r'<testsuite [^>]*failures="(\d+)"', junit).group(1)
+    assert tests >= 10 and failures == '0', junit[:500]
+    # every package, collection only (running them all is `make test`'s job)
+    result = _colcon(tmp_path, 'test', '--pytest-args', '--collect-only', '-q')
+    assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
+    counts = {}
+    for pkg in PACKAGES:
+        log = (tmp_path / 'log/latest_test' / pkg / 'stdout_stderr.log').read_text()
+        counts[pkg] = int(re.search(r'(\d+) tests? collected', log).group(1))
+    suite = subprocess.run([sys.executable, '-m', 'pytest', '--collect-only', '-q', '-p',
+                            'no:cacheprovider', 'tests/unit'], cwd=ROOT, capture_output=True,
+                           text=True, timeout=300)
+    total = int(re.search(r'(\d+) tests? collected', suite.stdout).group(1))
+    print(f'colcon test: {counts} = {sum(counts.values())} of {total} unit tests')
+    assert all(n > 0 for n in counts.values()) and sum(counts.values()) == total
 
 
 def test_venv_is_an_ament_prefix_for_every_package():
