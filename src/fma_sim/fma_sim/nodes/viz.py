@@ -5,8 +5,11 @@ balls, UWB anchors and ranges, mocap measurements, the estimate beside the truth
 its covariance ellipsoid, the planned trajectory, the catcher's candidates and the
 failsafe state, with the Foxglove SDK's scene schemas (open
 ``config/foxglove/fma_layout.json`` in Foxglove, connect to ``ws://localhost:<port>``).
+The server speaks the SDK's subprotocol ``foxglove.sdk.v1`` only: a client offering just
+``foxglove.websocket.v1`` is refused with HTTP 400.
 
-Cheap by construction: the inputs are read by a second, never-spun node whose
+Cheap by construction: the inputs are read by a second, never-spun node (``/viz_inputs``
+in ``ros2 node list``: subscriptions only, no parameters or services) whose
 subscriptions keep only the newest sample(s) (DDS history depth 1 for state topics);
 a steady-clock timer at ``rate_hz`` takes them, builds one frame
 (:mod:`fma_sim.viz.scene_builder`) and logs it. No Python runs per 200 Hz message. The
@@ -109,7 +112,8 @@ class VizNode(Node):
         self.steady = steady
         self.create_timer(1.0 / self.rate_hz, self._tick, clock=steady)
         self.get_logger().info(
-            f'viz: Foxglove on ws://{host}:{self.server.port} ({", ".join(vehicles)}'
+            f'viz: Foxglove on ws://{host}:{self.server.port} (subprotocol foxglove.sdk.v1; '
+            f'{", ".join(vehicles)}'
             f'{"; balls " + ", ".join(balls) if balls else ""}) at {self.rate_hz:g} Hz; '
             f'layout config/foxglove/fma_layout.json')
 
