@@ -8,9 +8,9 @@ PKGS := $(wildcard src/*/setup.py)
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export PYTHONUNBUFFERED := 1
 
-.PHONY: demo test venv bench lint clean help
+.PHONY: demo test venv bench lint clean help docs docs-build
 help:  ## list the targets
-	@grep -E '^[a-z]+:.*##' $(MAKEFILE_LIST) | sed 's/:.*## /\t/'
+	@grep -E '^[a-z-]+:.*##' $(MAKEFILE_LIST) | sed 's/:.*## /\t/'
 
 $(STAMP): requirements.txt constraints.txt $(PKGS) tools/ament_prefix.py tools/warm_kernels.py
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -41,6 +41,20 @@ bench: $(STAMP)  ## benchmarks (JSON on stdout; bag_throughput takes ~90 s)
 	$(PY) bench/relaxed_hover.py
 	$(PY) bench/viz_cpu.py
 	$(PY) bench/bag_throughput.py
+
+DOCS_STAMP := $(VENV)/.fma-docs-installed
+$(DOCS_STAMP): $(STAMP) docs/requirements.txt
+	$(PY) -m pip install -q -c constraints.txt -r docs/requirements.txt
+	@touch $(DOCS_STAMP)
+
+# the reference pages construct every node (DDS discovery off, see tools/docs_reference.py)
+DOCS_ENV := ROS_LOG_DIR=$$(mktemp -d) NO_MKDOCS_2_WARNING=1 DISABLE_MKDOCS_2_WARNING=true
+
+docs: $(DOCS_STAMP)  ## serve the docs site on http://127.0.0.1:8000 (rebuilds on change)
+	$(DOCS_ENV) $(VENV)/bin/mkdocs serve --dev-addr 127.0.0.1:8000
+
+docs-build: $(DOCS_STAMP)  ## build the docs site strictly (warnings fail) into out/site
+	$(DOCS_ENV) $(VENV)/bin/mkdocs build --strict --clean
 
 clean:  ## remove build products (keeps .venv)
 	rm -rf out build install log .pytest_cache
