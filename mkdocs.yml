@@ -49,6 +49,7 @@ nav:
   - Home: index.md
   - Getting started: getting-started.md
   - Running nodes and launch files: running.md
+  - Fleets: fleet.md
   - ROS 2 integration: ros.md
   - Architecture: architecture.md
   - The simulated arena: arena.md

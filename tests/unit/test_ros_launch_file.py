@@ -76,7 +76,7 @@ def write(tmp_path: Path, name: str, text: str) -> Path:
 def test_shipped_files_exist_and_are_installed_by_setup_py():
     assert {p.name for p in SHIPPED} >= {'hover.launch.yaml', 'demo.launch.yaml',
                                          'relaxed_hover.launch.yaml', 'catch.launch.yaml',
-                                         'uwb_hover.launch.yaml'}
+                                         'uwb_hover.launch.yaml', 'fleet4.launch.yaml'}
     setup = (ROOT / 'src/fma_sim/setup.py').read_text()
     assert "glob('launch/*.launch.yaml')" in setup and "'share/' + package_name + '/launch'" in setup
 
@@ -90,24 +90,31 @@ def test_shipped_file_uses_only_documented_launch_ros_yaml(path):
 
 @pytest.mark.parametrize('path', SHIPPED, ids=lambda p: p.name)
 def test_shipped_file_reads_with_defaults_and_with_viz(path):
+    if path.name == 'vehicle.launch.yaml':             # included per vehicle, needs vehicle:=
+        with pytest.raises(ConfigError, match="argument 'vehicle' has no default"):
+            load_launch_file(path)
+        config = load_launch_file(path, arguments={'vehicle': 'cf2'})
+        assert {n.label for n in config.nodes} == {'cf2/mocap_estimator', 'cf2/controller',
+                                                  'cf2/mission'}
+        return
     config = load_launch_file(path)
     assert config.nodes and all(n.params for n in config.nodes)
     for node in config.nodes:
         assert node.name == node.executable          # every node named: params are node-specific
     declared = yaml.safe_dump(yaml.safe_load(path.read_text()))
     if 'name: viz' in declared:
-        with_viz = load_launch_file(path, {'viz': 'true'})
+        with_viz = load_launch_file(path, arguments={'viz': 'true'})
         assert [n.label for n in with_viz.nodes] == [n.label for n in config.nodes] + ['viz']
 
 
 @pytest.mark.parametrize('name, old', [('hover', 'hover'), ('demo', 'demo'),
                                        ('relaxed_hover', 'relaxed_hover'), ('catch', 'catch'),
-                                       ('uwb_hover', 'uwb_hover')])
+                                       ('uwb_hover', 'uwb_hover'), ('fleet4', 'fleet')])
 def test_ros_file_plans_the_graph_of_the_older_fma_file(name, old):
     new = load_launch_file(ROOT / f'src/fma_sim/launch/{name}.launch.yaml')
     older = load_launch_file(ROOT / f'config/launch/{old}.yaml')
-    assert [(n.package, n.executable) for n in new.nodes] == \
-        [(n.package, n.executable) for n in older.nodes]
+    assert [(n.package, n.executable, n.namespace) for n in new.nodes] == \
+        [(n.package, n.executable, n.namespace) for n in older.nodes]
     assert [p.name for p in new.params] == [p.name for p in older.params]
     assert (new.stop_on_event, new.timeout, new.ready_timeout) == \
         (older.stop_on_event, older.timeout, older.ready_timeout)
@@ -150,16 +157,21 @@ launch:
     config = load_ros_launch_file(f)
     controller, radio, mocap = config.nodes
     assert controller.params == (a,) and config.params == (a,)
-    assert controller.command('/c')[controller.command('/c').index('__node:=controller') + 1:] == [
-        '-p', 'use_sim_time:=true', '-p', 'cf1/controller:rate_hz:=50.0',
-        '-p', 'cf1/controller:gains:=[1,2]', '-r', '__ns:=/cf1', '-r', 'cmd:=nominal/cmd',
-        '-r', 'a:=b']
+    assert (controller.namespace, controller.label) == ('/cf1', 'cf1/controller')
+    # name/value parameters of a named node: node-specific, in a params file given last
+    assert controller.parameters == (('rate_hz', 50.0), ('gains', [1, 2]))
+    assert controller.parameters_yaml() == {
+        '/cf1/controller': {'ros__parameters': {'rate_hz': 50.0, 'gains': [1, 2]}}}
+    assert controller.command('/c', '/p.yaml')[1:] == [
+        '--ros-args', '--params-file', str(a), '--params-file', '/p.yaml', '-r',
+        '__node:=controller', '-r', '__ns:=/cf1', '-p', 'use_sim_time:=true',
+        '-r', 'cmd:=nominal/cmd', '-r', 'a:=b']
     # the group's namespace and remap did not leak; the include's argument did
-    assert radio.args == ('-p', 'use_sim_time:=true', '-r', '__ns:=/fleet',
-                          '--log-level', 'warn')
-    assert mocap.name == 'tracker'
+    assert (radio.namespace, radio.args) == ('/fleet', ('-p', 'use_sim_time:=true',
+                                                        '--log-level', 'warn'))
+    assert mocap.name == 'tracker' and mocap.namespace is None
     other = load_ros_launch_file(f, {'vehicle': 'cf2'})
-    assert '__ns:=/cf2' in other.nodes[0].args
+    assert other.nodes[0].namespace == '/cf2'
 
 
 def test_fma_settings_and_arguments(tmp_path):
@@ -227,10 +239,10 @@ def test_bad_file_is_one_clear_config_error(tmp_path, body, message):
 def test_unknown_command_line_argument_and_older_format_with_arguments(tmp_path):
     f = write(tmp_path, 'x.launch.yaml', "launch:\n  - arg: {name: viz, default: 'false'}\n")
     with pytest.raises(ConfigError, match=r"unknown launch argument 'vis' \(declared: viz\)"):
-        load_launch_file(f, {'vis': 'true'})
+        load_launch_file(f, arguments={'vis': 'true'})
     old = write(tmp_path, 'old.yaml', 'nodes:\n  - {package: fma_sim, executable: arena}\n')
     with pytest.raises(ConfigError, match='need a ROS launch file'):
-        load_launch_file(old, {'viz': 'true'})
+        load_launch_file(old, arguments={'viz': 'true'})
 
 
 def test_fma_launch_refuses_a_bad_file_with_exit_2_and_one_line(tmp_path):

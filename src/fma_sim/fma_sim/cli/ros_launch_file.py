@@ -33,6 +33,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 from fma_msgs_py.config import ConfigError, load_yaml
 from fma_sim.cli import ament
 from fma_sim.cli.launch_file import (EVENT_RE, PACKAGE_RE, ROS_NAME_RE, LaunchConfig, NodeSpec,
@@ -244,7 +246,7 @@ class _Reader:
                 files.append(p)
             else:
                 rules += ['-p', f'{p[0]}:={format_value(p[1])}']
-        target = f'{namespace.strip("/")}/{name}'.lstrip('/') if name else ''
+        own: list[tuple[str, Any]] = []   # node-specific (named node): wins over the files
         for e in self.entities(a, 'node', 'param', path, where):
             if 'from' in e:
                 if 'name' in e or 'value' in e:
@@ -256,14 +258,15 @@ class _Reader:
             if 'value' not in e:
                 raise ConfigError(f'{path}: {where}.param {pname!r}: missing value')
             value = self.value(e['value'], path, f'{where}.param {pname!r}', scope)
-            rules += ['-p', f'{target + ":" if target else ""}{pname}:={format_value(value)}']
+            if name:
+                own.append((pname, yaml_value(value)))
+            else:                          # launch_ros: under /** (loses to node sections)
+                rules += ['-p', f'{pname}:={format_value(value)}']
         remaps = list(scope.remaps) + [
             (self.text(e, 'from', path, f'{where}.remap', scope),
              self.text(e, 'to', path, f'{where}.remap', scope))
             for e in self.entities(a, 'node', 'remap', path, where)]
         args = list(rules)
-        if namespace:
-            args += ['-r', f'__ns:={namespace}']
         for src, dst in remaps:
             args += ['-r', f'{src}:={dst}']
         if 'ros_args' in a:
@@ -271,9 +274,9 @@ class _Reader:
                 args += shlex.split(self.text(a, 'ros_args', path, where, scope))
             except ValueError as exc:
                 raise ConfigError(f'{path}: {where}.ros_args: {exc}') from None
-        label = f'{namespace.strip("/")}/{name or executable}'.lstrip('/')
-        self.nodes.append((f'{path}: {where}', (NodeSpec(package, executable, name, tuple(files),
-                                                         tuple(args)), label)))
+        spec = NodeSpec(package, executable, name, tuple(files), tuple(args), namespace or None,
+                        tuple(own))
+        self.nodes.append((f'{path}: {where}', (spec, spec.label)))
 
     # --- values ----------------------------------------------------------------------------
     def raw_string(self, a: dict, key: str, path: Path, where: str) -> str:
@@ -391,6 +394,19 @@ def join_namespace(outer: str, inner: str) -> str:
     if inner.startswith('/'):
         return inner.rstrip('/')
     return f'{outer.rstrip("/")}/{inner}'.rstrip('/') if outer else f'/{inner}'
+
+
+def yaml_value(value: Any) -> Any:
+    """A substituted string parameter value read as YAML, as launch_ros does ('8765' -> 8765)."""
+    if isinstance(value, list):
+        return [yaml_value(v) for v in value]
+    if not isinstance(value, str):
+        return value
+    try:
+        parsed = yaml.safe_load(value)
+    except yaml.YAMLError:
+        return value
+    return parsed if isinstance(parsed, (bool, int, float, str, list)) else value
 
 
 def format_value(value: Any) -> str:
