@@ -55,6 +55,7 @@ nav:
   - The simulated arena: arena.md
   - Seeing the arena (Foxglove): viz.md
   - Bags, scenarios and faults: bags-and-faults.md
+  - Hardening: hardening.md
   - Thesis papers:
       - papers/index.md
       - P1 motion primitives and catching: papers/p1-primitives-and-catching.md

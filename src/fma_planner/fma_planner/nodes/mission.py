@@ -14,6 +14,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
 from std_srvs.srv import Trigger
 
 from fma_msgs_py import topics
@@ -23,6 +24,7 @@ from fma_msgs_py.namespaces import declare_vehicle
 from fma_msgs_py.node_process import ParameterError, declare, run_node
 from fma_msgs_py.quaternion import yaw_from_quaternion_xyzw
 from fma_msgs_py.records import ArenaEvent
+from fma_msgs_py.sim_clock import pause_clock
 from fma_planner.core.mission import (Actions, MissionParams, MissionRunner, Phase,
                                       waypoints_from_flat)
 
@@ -65,15 +67,18 @@ class MissionNode(Node):
             raise ParameterError(str(exc)) from None
         self.runner = MissionRunner(params)
         self.position = None
+        self._estimate_raw: bytes | None = None
         self.yaw = 0.0
         self.setpoint_pub = self.create_publisher(PoseStamped, setpoint_topic,
                                                   topics.qos_profile(topics.SETPOINT.qos))
         self.event_pub = self.create_publisher(DiagnosticArray, topics.EVENTS.name(),
                                                topics.qos_profile(topics.EVENTS.qos))
-        self.create_subscription(Odometry, pose_topic, self._on_estimate,
-                                 topics.qos_profile(topics.ESTIMATE_ODOM.qos))
-        self.create_subscription(DiagnosticArray, topics.EVENTS.name(), self._on_events,
-                                 topics.qos_profile(topics.EVENTS.qos))
+        self._inputs = [
+            # raw: the 20 Hz tick decodes only the newest of the 200 Hz estimates
+            self.create_subscription(Odometry, pose_topic, self._on_estimate,
+                                     topics.qos_profile(topics.ESTIMATE_ODOM.qos), raw=True),
+            self.create_subscription(DiagnosticArray, topics.EVENTS.name(), self._on_events,
+                                     topics.qos_profile(topics.EVENTS.qos))]
         try:
             self.land_client = self.create_client(Trigger, service)
         except Exception as exc:        # rclpy's InvalidServiceNameException
@@ -83,16 +88,23 @@ class MissionNode(Node):
         self._land_future = None
         self._last_repeat = -math.inf
         self._last_warn = -math.inf
-        self.create_timer(0.05, self._tick)
+        self._timer = self.create_timer(0.05, self._tick)
         self.get_logger().info(f'mission for {self.vehicle}: {len(params.waypoints)} waypoints, '
                                f'land via {service}')
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
-    def _on_estimate(self, msg: Odometry) -> None:
+    def _on_estimate(self, data: bytes) -> None:
+        self._estimate_raw = data
+
+    def _take_estimate(self) -> None:
+        """Decode the newest estimate received since the last tick (if any)."""
+        data, self._estimate_raw = self._estimate_raw, None
+        if data is None:
+            return
         try:
-            state = odometry_to_state(msg)
+            state = odometry_to_state(deserialize_message(data, Odometry))
         except MessageError as exc:
             now = self._now()
             if now - self._last_warn > 2.0 or now < self._last_warn:
@@ -110,6 +122,7 @@ class MissionNode(Node):
         now = self._now()
         if self.runner.done:
             return
+        self._take_estimate()
         actions: Actions = self.runner.step(now, self.position, self.yaw)
         for ev in actions.events:
             self.get_logger().info(f'phase {ev.kind} {ev.values}')
@@ -126,6 +139,17 @@ class MissionNode(Node):
             self._request_land()
         if self.runner.phase is Phase.DONE:
             self.get_logger().info('mission done')
+            self._go_idle()
+
+    def _go_idle(self) -> None:
+        """Nothing left to do: drop the inputs, the timer and the /clock subscription, so a
+        finished mission costs no CPU (a land request still in flight completes: service
+        replies do not need them)."""
+        for sub in self._inputs:
+            self.destroy_subscription(sub)
+        self._inputs = []
+        self.destroy_timer(self._timer)
+        pause_clock(self)
 
     def _request_land(self) -> None:
         if self._land_future is not None and not self._land_future.done():

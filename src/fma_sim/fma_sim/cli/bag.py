@@ -4,18 +4,23 @@ holds, tables, plots and the Foxglove 3D scene.
 `info` prints what `ros2 bag info` does (files, size, duration, message count, topics with
 type, count and QoS); an unfinished bag (recorder killed) is scanned and the report says how
 many messages were recovered and lost. `export` writes one CSV per standard topic and/or one
-PNG per vehicle (position truth vs mocap vs estimate, commands, failsafe state, events).
+PNG per vehicle (position truth vs mocap vs estimate, commands, failsafe state, events); of an
+unfinished bag it exports what was recovered, says what was recovered and lost, and exits 1.
 """
 from __future__ import annotations
 
 import argparse
+import json
 import re
+import sys
 from datetime import datetime, timezone
 from pathlib import Path
 
 from fma_sim.bag.reader import BagError, BagInfo, bag_info, read_messages
 from fma_sim.cli import bag_export as bx
 from fma_sim.cli.errors import CliError
+
+EXIT_DAMAGED = 1      # export of a damaged (unfinished) bag: partial, see the error line
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -63,6 +68,19 @@ def _qos_text(qos: list[dict]) -> str:
                              for q in qos}))
 
 
+def recorded_loss(custom_data: dict[str, str]) -> dict[str, int] | None:
+    """Messages the recorder counted as lost per topic (``fma.lost``), None for a bag
+    recorded without the count (another recorder, or an older fma)."""
+    text = custom_data.get('fma.lost')
+    if text is None:
+        return None
+    try:
+        data = json.loads(text)
+        return {str(k): int(v) for k, v in data.items()}
+    except (ValueError, TypeError, AttributeError):
+        return None
+
+
 def describe(info: BagInfo) -> str:
     sim = info.custom_data.get('fma.time_base', 'sim' if info.start_ns < 10**17 else 'wall') == 'sim'
     lines = [f'Bag:               {info.path}']
@@ -76,10 +94,23 @@ def describe(info: BagInfo) -> str:
     lines.append(f'Messages:          {info.message_count}')
     if info.real_time_factor is not None:
         lines.append(f'Real-time factor:  {info.real_time_factor:.3f}')
+    lost = recorded_loss(info.custom_data)
+    try:
+        publishers = json.loads(info.custom_data.get('fma.publishers', '{}'))
+    except ValueError:
+        publishers = {}
+    if lost is not None:
+        lines.append(f'Lost (recorder):   {sum(lost.values())}' + (
+            '' if sum(lost.values()) else ' (every sample the publishers sent is in the bag)'))
     width = max([len(t) for t in info.topics] + [5])
     lines.append(f'Topics:            {len(info.topics)}')
     for name, t in sorted(info.topics.items()):
-        lines.append(f'  {name:<{width}}  {t.msgtype:<40} {t.count:>8}  QoS {_qos_text(t.offered_qos)}')
+        gone = ''
+        if lost and lost.get(name):
+            who = publishers.get(name)
+            gone = f'  lost {lost[name]}' + (f' (from {", ".join(who)})' if who else '')
+        lines.append(f'  {name:<{width}}  {t.msgtype:<40} {t.count:>8}  QoS '
+                     f'{_qos_text(t.offered_qos)}{gone}')
     if info.recovery is not None:
         lines.append(f'WARNING: unfinished bag: {info.recovery.describe()}')
     return '\n'.join(lines)
@@ -127,4 +158,8 @@ def run_export(args: argparse.Namespace) -> int:
             png = out / f'{v}.png'
             bx.plot_vehicle(png, v, tables)
             print(f'plot: {png}')
+    if info.recovery is not None:         # the export is partial: say so and fail
+        print(f'error: damaged bag, exported what was recovered: {info.recovery.describe()}',
+              file=sys.stderr)
+        return EXIT_DAMAGED
     return 0

@@ -13,6 +13,7 @@ executable (nothing started), or a node rejected its configuration (exit 2) at s
 from __future__ import annotations
 
 import argparse
+import json
 import signal
 import tempfile
 import threading
@@ -25,6 +26,8 @@ import yaml
 from fma_msgs_py.config import ConfigError
 from fma_sim.cli.ament import find_executable
 from fma_sim.cli.errors import CliError
+from fma_sim.cli.graph_usage import GraphUsage, cpu_seconds, usage_lines
+from fma_sim.cli.launch_compose import compose
 from fma_sim.cli.launch_file import RECORDER_NAME, LaunchConfig, RecordSpec, load_launch_file
 from fma_sim.cli.ros_launch_file import resolve_launch_command
 from fma_sim.cli.supervisor import Child, Supervisor, describe_status
@@ -55,6 +58,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help='give up after S wall seconds (overrides timeout: of the file)')
     p.add_argument('--quiet', action='store_true',
                    help="don't echo the nodes' output (the last stderr lines are still reported)")
+    p.add_argument('--usage-json', type=Path, metavar='FILE',
+                   help='write the real-time factor and the CPU seconds per sim second of every '
+                   'node to FILE (JSON) at the end (bench/graph_cpu.py reads it)')
+    p.add_argument('--compose', action='store_true',
+                   help='run the nodes of each namespace in one process (the root nodes in one, '
+                   'each vehicle\'s in another): same nodes and topics, less CPU '
+                   '(see fma_sim/cli/launch_compose.py)')
     p.add_argument('--world', type=Path, metavar='FILE',
                    help='world file (replaces world: of the launch file): its vehicles get the '
                    'per_vehicle nodes, $(world) in node args names it')
@@ -65,8 +75,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.duration is not None and not args.duration > 0:
-        raise CliError(f'--duration must be > 0, got {args.duration}')
+    if args.duration is not None and not 0 < args.duration < float('inf'):
+        raise CliError(f'--duration must be > 0 (finite seconds), got {args.duration}')
     if args.timeout is not None and not args.timeout > 0:
         raise CliError(f'--timeout must be > 0, got {args.timeout}')
     try:
@@ -82,7 +92,14 @@ def run(args: argparse.Namespace) -> int:
                                                 output=str(args.record)))
     if args.timeout is not None:
         config = replace(config, timeout=args.timeout)
-    return Launcher(config, duration=args.duration, quiet=args.quiet).run()
+    if getattr(args, 'compose', False):
+        config = replace(config, compose=True)
+    launcher = Launcher(config, duration=args.duration, quiet=args.quiet)
+    status = launcher.run()
+    if args.usage_json is not None:
+        args.usage_json.write_text(json.dumps(
+            launcher.usage.as_dict() if launcher.usage else {}, indent=2) + '\n')
+    return status
 
 
 class Launcher:
@@ -95,6 +112,8 @@ class Launcher:
         self.signals: list[int] = []
         self.monitor = None
         self._stop_wait = threading.Event()
+        self._cpu_start: dict[str, float] | None = None
+        self.usage: GraphUsage | None = None     # what the graph cost, once it has run
         self._tmp: tempfile.TemporaryDirectory | None = None
 
     # --- setup ----------------------------------------------------------------------------
@@ -111,7 +130,16 @@ class Launcher:
                 raise CliError(f'record output {self.config.record.output} exists already '
                                f'(bags are never overwritten)')
             recorder = child(self.config.record.node(self.config.params))
-        return recorder, [child(n) for n in self.config.nodes]
+        if not self.config.compose:
+            return recorder, [child(n) for n in self.config.nodes]
+        for spec in self.config.nodes:               # every executable resolves first
+            find_executable(spec.package, spec.executable)
+        try:
+            containers = compose(self.config.nodes)
+        except ConfigError as exc:
+            raise CliError(str(exc)) from None
+        files = {n.label: self._parameters_file(n) for n in self.config.nodes}
+        return recorder, [Child(c.label, c.what, c.command(files), c.name) for c in containers]
 
     def _parameters_file(self, spec) -> Path | None:
         """A node's ``parameters:`` as a params file of its own (None when it has none)."""
@@ -126,6 +154,8 @@ class Launcher:
     def _on_signal(self, signum: int, _frame) -> None:
         self.signals.append(signum)
         self._stop_wait.set()
+        if self.monitor is not None:
+            self.monitor.wake()
 
     def _tick(self, timeout_s: float) -> None:
         if self.monitor is not None:
@@ -140,10 +170,10 @@ class Launcher:
         started = time.monotonic()
         status = EXIT_FAILED
         try:
-            if self.config.stop_on_event or self.duration is not None:
-                from fma_sim.cli.launch_monitor import LaunchMonitor
-                self.monitor = LaunchMonitor(self.config.stop_on_event)
+            from fma_sim.cli.launch_monitor import LaunchMonitor
+            self.monitor = LaunchMonitor(self.config.stop_on_event)
             status = self._run(recorder, nodes, started)
+            self._report_usage()
         finally:
             groups = [[c for c in self.sup.children if c is not recorder]]
             if recorder is not None:
@@ -166,6 +196,28 @@ class Launcher:
         if self.signals and status == EXIT_OK:
             status = 128 + self.signals[0]
         return status
+
+    def _pids(self) -> dict[str, int]:
+        return {c.label: c.pid for c in self.sup.children if c.running() and c.pid}
+
+    def _start_usage(self) -> None:
+        """Called once sim time runs (first /clock after every node is ready)."""
+        if self._cpu_start is None and self.monitor is not None \
+                and self.monitor.first_clock_ns is not None:
+            self._cpu_start = cpu_seconds(self._pids())
+
+    def _report_usage(self) -> None:
+        """Real-time factor and CPU per sim second since sim time started (before shutdown)."""
+        m = self.monitor
+        if m is None or self._cpu_start is None:
+            return
+        m.spin_once(0.0)
+        sim, wall = m.sim_elapsed_s, m.wall_elapsed_s
+        if not sim or not wall or wall < 0.5:
+            return
+        self.usage = GraphUsage.between(self._cpu_start, cpu_seconds(self._pids()), sim, wall)
+        for line in usage_lines(self.usage):
+            self.sup.say(line)
 
     def _bag_path(self, recorder: Child) -> str:
         if self.config.record and self.config.record.output:
@@ -198,8 +250,12 @@ class Launcher:
         return EXIT_FAILED
 
     def _run(self, recorder: Child | None, nodes: list[Child], started: float) -> int:
-        self.sup.say(f'{self.config.path}: starting {len(nodes)} node'
-                     f'{"s" if len(nodes) != 1 else ""}' + (' and the recorder' if recorder else ''))
+        what = f'{len(nodes)} node{"s" if len(nodes) != 1 else ""}'
+        if self.config.compose:
+            what = (f'{len(self.config.nodes)} nodes in {len(nodes)} '
+                    f'process{"es" if len(nodes) != 1 else ""} (composed)')
+        self.sup.say(f'{self.config.path}: starting {what}'
+                     + (' and the recorder' if recorder else ''))
         for group in ([recorder] if recorder else [], nodes):
             if group:
                 failed = self._startup(group)
@@ -212,6 +268,7 @@ class Launcher:
         if self.monitor is not None:
             self.monitor.reset_clock()
         while True:
+            self._start_usage()
             dead = self.sup.died()
             if dead:
                 for c in dead:

@@ -18,6 +18,7 @@ Schema::
     stop_on_event: mission/done         # optional, a status name on /fma/events
     timeout: 120                        # optional, wall seconds before giving up
     ready_timeout: 30                   # optional, wall seconds for each "<name> ready"
+    compose: false                      # optional: the nodes of each namespace in one process
 
 A node entry may also give ``namespace: cf2`` (the node runs as ``/cf2/<name>``); the
 ``per_vehicle`` expansion and ``$(...)`` substitutions are in :mod:`fma_sim.cli.launch_vehicles`.
@@ -115,6 +116,7 @@ class LaunchConfig:
     extra: dict[str, Any] = field(default_factory=dict)
     world: Path | None = None                # world: / --world (absolute)
     vehicles: tuple[str, ...] = ()           # the vehicles per_vehicle was expanded for
+    compose: bool = False                    # compose: true / --compose: a process per namespace
 
 
 def _optional_string(s: Section, key: str) -> str | None:
@@ -257,6 +259,11 @@ def load_launch_file(path: str | Path, world: str | Path | None = None,
     timeout = s.positive('timeout', None) if s.data.get('timeout') is not None else None
     s._used.add('timeout')
     ready_timeout = s.positive('ready_timeout', 30.0)
+    compose = s.data.get('compose', False)
+    s._used.add('compose')
+    if not isinstance(compose, bool):
+        raise s.error('compose', f'must be true or false (a process per namespace), '
+                                 f'got {compose!r}')
     s.done()
     labels = [n.label for n in nodes] + ([RECORDER_NAME] if record else [])
     for i, label in enumerate(labels):
@@ -265,7 +272,8 @@ def load_launch_file(path: str | Path, world: str | Path | None = None,
             raise ConfigError(f'{origin}: {where}: duplicate node name {label!r} '
                               f'(give each node a distinct name:)')
     config = LaunchConfig(path, tuple(nodes), tuple(common), record, stop_on_event, timeout,
-                          ready_timeout, world=world_path, vehicles=tuple(fleet))
+                          ready_timeout, world=world_path, vehicles=tuple(fleet),
+                          compose=compose)
     for p in sorted({p for n in nodes for p in n.params}):
         validate_params_file(p)
     return config

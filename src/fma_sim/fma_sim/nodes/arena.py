@@ -30,7 +30,8 @@ from fma_msgs_py import topics
 from fma_msgs_py.config import ConfigError, load_world
 from fma_msgs_py.conversions import (MessageError, diagnostic_array, event_to_msg, imu_to_msg,
                                      joy_to_command, rotors_to_msg, state_to_odometry, time_msg)
-from fma_msgs_py.node_process import ParameterError, declare, run_node, string_list
+from fma_msgs_py.node_process import (ParameterError, declare, run_node, runtime_parameters,
+                                      string_list)
 from fma_msgs_py.records import ArenaEvent
 from fma_sim.core.balls import BallPhase
 from fma_sim.core.ball_bodies import BallEvent
@@ -59,7 +60,10 @@ class ArenaNode(Node):
                              'world file: arena size and vehicles (see config/worlds/)')
         self.rate = declare(self, 'rate', 1.0, 'target real-time factor; <= 0 runs as fast as '
                             'possible', minimum=-1.0, maximum=1000.0)
-        clock_hz = declare(self, 'clock_rate_hz', 400.0, '/clock publication rate (sim time)')
+        clock_hz = declare(self, 'clock_rate_hz', 200.0,
+                           '/clock publication rate (sim time); every sim-time timer of the '
+                           'graph fires on a /clock update, so this is their time resolution '
+                           '(200 Hz = 5 ms, a multiple of every default period and latency)')
         truth_hz = declare(self, 'truth_rate_hz', 200.0, 'ground truth and rotor state rate')
         self.publish_imu = declare(self, 'publish_imu', True, 'publish /<v>/imu every step')
         seed = declare(self, 'seed', 0, 'random seed (IMU noise)', minimum=0)
@@ -76,7 +80,7 @@ class ArenaNode(Node):
                                    'wall seconds to hold sim time at 0 after start-up, so that '
                                    'the other nodes and a recorder are connected before the '
                                    'physics runs', minimum=0.0, maximum=60.0)
-        self.tick_period = declare(self, 'tick_period', 0.0025,
+        self.tick_period = declare(self, 'tick_period', 0.005,
                                    'wall-clock period of the stepping loop (s)',
                                    minimum=1e-4, maximum=0.1)
         failures = string_list(self, 'propeller_failures', [],
@@ -117,11 +121,13 @@ class ArenaNode(Node):
         except ValueError as exc:
             raise ParameterError(f'parameter arena.propeller_failures: {exc}') from None
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        runtime_parameters(self, (*_THROW_PARAMS, 'propeller_failures'))
         self.wall_clock = Clock(clock_type=ClockType.STEADY_TIME)
         self.started = False
         self.wall_start = time.monotonic() + self.start_delay
         self.sim_start = self.sim.time
         self.slipped = 0.0
+        self._next_slip_warning = 0.0
         self._publish_clock()
         self.create_timer(self.tick_period, self._tick, clock=self.wall_clock)
         self.create_timer(1.0, self._diagnostics, clock=self.wall_clock)
@@ -158,7 +164,8 @@ class ArenaNode(Node):
 
     def _check_throw_settings(self, values: dict) -> None:
         """Raises ValueError('<name>: <problem>') for an unusable thrower setting."""
-        check_thrower_settings(values, self.sim.balls.names, self.sim.vehicle_names)
+        check_thrower_settings(values, self.sim.balls.names, self.sim.vehicle_names,
+                               tuple(self.world.size))
 
     def _on_throw(self, _request, response):
         """~/throw: launch a ball as the throw_* parameters say; the reply is the throw as
@@ -298,9 +305,11 @@ class ArenaNode(Node):
         max_steps = max(1, int(round(2 * self.tick_period * self.rate / sim.dt)))
         if steps > max_steps:
             self.slipped += (steps - max_steps) * sim.dt
-            self.get_logger().warn(f'behind the x{self.rate:g} schedule by '
-                                   f'{self.slipped:.2f} s of sim time so far (CPU busy?)',
-                                   throttle_duration_sec=5.0)
+            now = time.monotonic()
+            if now >= self._next_slip_warning:     # checked here: rclpy's own throttle
+                self._next_slip_warning = now + 5.0  # inspects the caller's frame every call
+                self.get_logger().warn(f'behind the x{self.rate:g} schedule by '
+                                       f'{self.slipped:.2f} s of sim time so far (CPU busy?)')
             self.sim_start -= (steps - max_steps) * sim.dt     # slip the schedule back
             steps = max_steps
         for _ in range(steps):
@@ -313,19 +322,24 @@ class ArenaNode(Node):
         k = sim.steps
         if sim.contacts.events:
             self._publish_collisions()
+        truth_due = k % self.truth_every == 0
+        # a volatile topic nobody subscribes to is not built at all: publishing it would
+        # deliver nothing to anyone (get_subscription_count costs ~1 us)
         for name, (odom, imu, rotors) in self.pubs.items():
-            if self.publish_imu:
+            if self.publish_imu and imu.get_subscription_count():
                 imu.publish(imu_to_msg(sim.imu(name), name, self.imu_msgs[name]))
-            if k % self.truth_every == 0:
-                odom.publish(state_to_odometry(sim.truth(name), name))
-                rotors.publish(rotors_to_msg(sim.rotors(name), name))
+            if truth_due:
+                if odom.get_subscription_count():
+                    odom.publish(state_to_odometry(sim.truth(name), name))
+                if rotors.get_subscription_count():
+                    rotors.publish(rotors_to_msg(sim.rotors(name), name))
         if self.ball_pubs:
             balls = sim.balls
             if balls.events:
                 self._publish_ball_events()
-            if k % self.truth_every == 0:
+            if truth_due:
                 for name, pub in self.ball_pubs.items():
-                    if balls.phase(name) is not BallPhase.PARKED:
+                    if balls.phase(name) is not BallPhase.PARKED and pub.get_subscription_count():
                         pub.publish(state_to_odometry(balls.truth(name), name))
         if k % self.clock_every == 0:
             self._publish_clock()

@@ -21,7 +21,8 @@ from rclpy.node import Node
 from fma_msgs_py import topics
 from fma_msgs_py.conversions import (MessageError, event_to_msg, odometry_to_state,
                                      point_stamped, pose_stamped)
-from fma_msgs_py.node_process import ParameterError, declare, run_node, string_list
+from fma_msgs_py.node_process import (ParameterError, declare, run_node, runtime_parameters,
+                                      string_list)
 from fma_msgs_py.records import ArenaEvent
 from fma_sim.core.body_values import parse_body_probabilities
 from fma_sim.core.mocap_model import MocapModel, MocapSettings
@@ -39,10 +40,10 @@ class MocapNode(Node):
                                maximum=1000.0)
         settings = MocapSettings(
             position_std=declare(self, 'position_noise_std', 1.0e-4,
-                                 'position noise std (m)', minimum=0.0),
+                                 'position noise std (m)', minimum=0.0, maximum=1.0),
             attitude_std=math.radians(declare(self, 'attitude_noise_std_deg', 0.1,
                                               'attitude noise std per axis (deg)',
-                                              minimum=0.0)),
+                                              minimum=0.0, maximum=90.0)),
             latency=declare(self, 'latency', 0.005, 'capture-to-publication latency (s)',
                             minimum=0.0, maximum=1.0),
             dropout_probability=declare(self, 'dropout_probability', 0.0,
@@ -83,6 +84,7 @@ class MocapNode(Node):
         self.event_pub = self.create_publisher(DiagnosticArray, topics.EVENTS.pattern,
                                                topics.qos_profile(topics.EVENTS.qos))
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        runtime_parameters(self, _FAULT_PARAMS)
         self.create_timer(0.001, self._release)
         self.get_logger().info(f'mocap: tracking {", ".join(bodies)} at {self.rate_hz:g} Hz, '
                                f'latency {settings.latency * 1e3:.1f} ms')

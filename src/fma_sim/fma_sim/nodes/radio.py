@@ -17,7 +17,8 @@ from sensor_msgs.msg import Joy
 
 from fma_msgs_py import topics
 from fma_msgs_py.conversions import MessageError, event_to_msg, joy_to_command
-from fma_msgs_py.node_process import ParameterError, declare, run_node, string_list
+from fma_msgs_py.node_process import (ParameterError, declare, run_node, runtime_parameters,
+                                      string_list)
 from fma_msgs_py.records import ArenaEvent
 from fma_sim.core.body_values import parse_body_probabilities
 from fma_sim.core.radio_link import ChannelSettings, RadioChannel
@@ -56,9 +57,11 @@ class RadioNode(Node):
                 'data': topics.create_publisher(self, topics.RADIO_DATA, vehicle=v)}
             topics.create_subscription(self, topics.COMMAND,
                                        lambda msg, n=v: self._on_command(n, msg), vehicle=v)
+            # the data channel forwards the newest estimate as it is (10 Hz of 200): raw
+            # bytes in, raw bytes out, no Python message built per sample
             topics.create_subscription(self, topics.ESTIMATE_ODOM,
                                        lambda msg, n=v: self.links[n]['data'].offer(msg),
-                                       vehicle=v)
+                                       raw=True, vehicle=v)
         for ch in _CHANNELS:
             down = string_list(self, f'{ch}_down_vehicles', [],
                                f'vehicles whose {ch} channel alone is out')
@@ -72,6 +75,8 @@ class RadioNode(Node):
                 raise ParameterError(f'radio: {exc}') from None
         self.event_pub = topics.create_publisher(self, topics.EVENTS)
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        runtime_parameters(self, [f'{ch}_{f}' for ch in _CHANNELS
+                                  for f in ('rate_hz', 'latency', 'loss_probability', 'down')])
         self.create_timer(0.001, self._update)
         c = self.settings['command']
         self.get_logger().info(f'radio: {", ".join(self.vehicles)}; commands {c.rate_hz:g} Hz, '
