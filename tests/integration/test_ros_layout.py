@@ -16,8 +16,10 @@ VENV = Path(sys.executable).parent.parent
 
 
 def declared_executables(pkg: str) -> list[str]:
+    """The console_scripts of a package (other entry-point groups are not executables)."""
     text = (ROOT / 'src' / pkg / 'setup.py').read_text()
-    return re.findall(r"'([a-z_]+)\s*=\s*[a-z_.]+:[a-z_]+'", text)
+    block = re.search(r"'console_scripts'\s*:\s*\[(.*?)\]", text, re.S)
+    return re.findall(r"'([a-z_]+)\s*=\s*[a-z_.]+:[a-z_]+'", block.group(1) if block else '')
 
 
 def ament_packages(prefixes: list[Path]) -> dict[str, str]:
