@@ -129,7 +129,7 @@ class Recorder(Node):
         self._started_ns = time.time_ns()
         self._recorded: dict[str, PolledSubscription] = {}
         self._skipped: set[str] = set()
-        self._publishers: dict[str, set[str]] = {}     # topic -> publisher nodes seen
+        self._publishers_seen: dict[str, set[str]] = {}     # topic -> publisher nodes seen
         self.loss = LossCounter()
         self._discover()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -150,7 +150,7 @@ class Recorder(Node):
                 continue
             publishers = [p for p in self.get_publishers_info_by_topic(topic)
                           if not p.node_name.startswith('_')]   # hidden nodes: taps only
-            names = self._publishers.setdefault(topic, set())
+            names = self._publishers_seen.setdefault(topic, set())
             names.update(f'{p.node_namespace.rstrip("/")}/{p.node_name}' for p in publishers)
             if topic in self._recorded:
                 continue
@@ -254,7 +254,7 @@ class Recorder(Node):
         lost = {t: n for t, n in self.loss.lost().items() if n}
         self.bag.custom_data[LOST_KEY] = json.dumps(lost, sort_keys=True)
         self.bag.custom_data[PUBLISHERS_KEY] = json.dumps(
-            {t: sorted(n) for t, n in self._publishers.items() if t in self._recorded},
+            {t: sorted(n) for t, n in self._publishers_seen.items() if t in self._recorded},
             sort_keys=True)
         counts = self.bag.close()
         width = max([len(t) for t in counts] + [5])
@@ -263,7 +263,7 @@ class Recorder(Node):
                  f'lost {total_lost}' + ('' if self._time_base != 'wall' or not self._use_sim_time
                                          else ' (WALL time: no /clock)')]
         lines += [f'  {t:<{width}}  {n:>8}' + (
-            f'  lost {lost[t]} (from {", ".join(sorted(self._publishers.get(t, ())))})'
+            f'  lost {lost[t]} (from {", ".join(sorted(self._publishers_seen.get(t, ())))})'
             if t in lost else '') for t, n in sorted(counts.items())]
         print('\n'.join(lines), flush=True)
         self._taps.destroy_node()
