@@ -189,15 +189,31 @@ def _substituted(spec: NodeSpec, values: dict[str, str], where: str,
 
 
 def load_launch_file(path: str | Path, world: str | Path | None = None,
-                     vehicles: list[str] | None = None) -> LaunchConfig:
+                     vehicles: list[str] | None = None,
+                     arguments: dict[str, str] | None = None) -> LaunchConfig:
     """Parse and validate a launch file and every params file it names.
 
     ``world`` (relative to the working directory) replaces the file's ``world:``;
     ``vehicles`` replaces the world's vehicle list for the ``per_vehicle`` nodes.
+    A ROS 2 YAML launch file (root key ``launch:``) is read by
+    :mod:`fma_sim.cli.ros_launch_file` with ``arguments`` (``name:=value``); there
+    ``world`` and ``vehicles`` are the launch arguments of those names.
     """
     path = Path(path)
     origin = str(path)
-    s = Section(load_yaml(path), origin)
+    data = load_yaml(path)
+    from fma_sim.cli.ros_launch_file import is_ros_launch_data, load_ros_launch_file
+    if is_ros_launch_data(data):
+        arguments = dict(arguments or {})
+        if world is not None:
+            arguments['world'] = str(Path(world).resolve())
+        if vehicles:
+            arguments['vehicles'] = ','.join(vehicles)
+        return load_ros_launch_file(path, arguments)
+    if arguments:
+        raise ConfigError(f'{origin}: launch arguments ({", ".join(arguments)}) need a ROS '
+                          f'launch file (*.launch.yaml, root key launch:)')
+    s = Section(data, origin)
     base = path.resolve().parent
     common = _param_paths(s, 'params', base)
     nodes = [_node_entry(n, base, common) for n in s.sections('nodes')]
