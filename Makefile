@@ -47,6 +47,8 @@ bench: $(STAMP)  ## benchmarks (JSON on stdout; bag_throughput takes ~90 s)
 	$(PY) bench/relaxed_hover.py
 	$(PY) bench/viz_cpu.py
 	$(PY) bench/fleet_cpu.py --vehicles 1 2 4
+	$(PY) bench/wake_cost.py
+	$(PY) bench/graph_cpu.py
 	$(PY) bench/bag_throughput.py
 
 DOCS_STAMP := $(VENV)/.fma-docs-installed
