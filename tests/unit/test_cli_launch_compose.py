@@ -18,13 +18,16 @@ def _node(exe: str, pkg: str = 'fma_sim', ns: str | None = None, **kw) -> NodeSp
 
 
 def test_one_process_per_namespace_in_order() -> None:
-    nodes = [_node('arena'), _node('mocap'), _node('controller', 'fma_planner', '/cf1'),
-             _node('mission', 'fma_planner', '/cf1'), _node('controller', 'fma_planner', '/cf2')]
+    nodes = [_node('arena'), _node('mocap'), _node('radio'),
+             _node('controller', 'fma_planner', '/cf1'), _node('mission', 'fma_planner', '/cf1'),
+             _node('catcher', 'fma_planner', '/cf1'), _node('controller', 'fma_planner', '/cf2')]
     groups = compose(nodes)
     assert [(g.namespace, [n.executable for n in g.nodes]) for g in groups] == [
-        (None, ['arena', 'mocap']), ('/cf1', ['controller', 'mission']), ('/cf2', ['controller'])]
-    assert [g.name for g in groups] == ['root_nodes', 'cf1_nodes', 'cf2_nodes']
-    assert groups[1].label == 'cf1/[controller+mission]'
+        (None, ['arena']), (None, ['mocap', 'radio']), ('/cf1', ['controller', 'mission']),
+        ('/cf1', ['catcher']), ('/cf2', ['controller'])]          # arena, planners: alone
+    assert [g.name for g in groups] == ['root_arena', 'root_nodes', 'cf1_nodes', 'cf1_catcher',
+                                        'cf2_nodes']
+    assert groups[2].label == 'cf1/[controller+mission]'
 
 
 def test_node_arguments_are_aimed_at_their_node() -> None:

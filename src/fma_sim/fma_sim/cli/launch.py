@@ -62,7 +62,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help='write the real-time factor and the CPU seconds per sim second of every '
                    'node to FILE (JSON) at the end (bench/graph_cpu.py reads it)')
     p.add_argument('--compose', action='store_true',
-                   help='run the nodes of each namespace in one process (the root nodes in one, '
+                   help='run the nodes of each namespace in one process (the arena, catcher, mpc and viz alone; the other root nodes in one, '
                    'each vehicle\'s in another): same nodes and topics, less CPU '
                    '(see fma_sim/cli/launch_compose.py)')
     p.add_argument('--world', type=Path, metavar='FILE',

@@ -24,6 +24,11 @@ from fma_msgs_py.config import ConfigError
 from fma_sim.cli.launch_file import NodeSpec
 
 _NODE_RULE_FLAGS = ('-p', '--param', '-r', '--remap')
+# nodes that keep a process of their own: the arena paces physics to the wall clock and is the
+# /clock source (a callback of another node in its thread would stall sim time), and the
+# planners and the viewer compute for milliseconds per cycle (in a shared thread that would
+# delay every other node's callbacks, the controller's command loop among them)
+ALONE = ('arena', 'catcher', 'mpc', 'viz')
 
 
 def node_name(spec: NodeSpec) -> str:
@@ -65,8 +70,11 @@ class ContainerSpec:
 
     @property
     def name(self) -> str:
-        """The container's ready name: ``cf2_nodes``, ``root_nodes``."""
+        """The container's ready name: ``cf2_nodes``, ``root_nodes`` (``root_arena`` for a
+        node of :data:`ALONE`)."""
         base = (self.namespace or '/root').strip('/').replace('/', '_')
+        if len(self.nodes) == 1 and self.nodes[0].executable in ALONE:
+            return f'{base}_{node_name(self.nodes[0])}'
         return f'{base}_nodes'
 
     @property
@@ -124,17 +132,20 @@ def _shared_params(spec: NodeSpec, everyone: set[Path]) -> None:
 
 
 def compose(nodes: tuple[NodeSpec, ...] | list[NodeSpec]) -> list[ContainerSpec]:
-    """One :class:`ContainerSpec` per namespace, in the order the namespaces first appear."""
+    """One :class:`ContainerSpec` per namespace, in the order the namespaces first appear; a
+    node of :data:`ALONE` gets one of its own."""
     nodes = list(nodes)
     if not nodes:
         return []
     everyone = set(nodes[0].params).intersection(*(set(n.params) for n in nodes))
-    groups: dict[str | None, list[NodeSpec]] = {}
+    groups: dict[object, list[NodeSpec]] = {}
     for spec in nodes:
         _shared_params(spec, everyone)
-        groups.setdefault(spec.namespace, []).append(spec)
+        key = (spec.namespace, spec.label) if spec.executable in ALONE else spec.namespace
+        groups.setdefault(key, []).append(spec)
     out = []
-    for namespace, members in groups.items():
+    for members in groups.values():
+        namespace = members[0].namespace
         names = [node_name(n) for n in members]
         dup = sorted({n for n in names if names.count(n) > 1})
         if dup:
