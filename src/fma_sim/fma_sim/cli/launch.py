@@ -76,7 +76,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     if args.duration is not None and not 0 < args.duration < float('inf'):
-        raise CliError(f'--duration must be > 0 (finite seconds), got {args.duration}')
+        raise CliError(f'--duration must be > 0 seconds (finite), got {args.duration}')
     if args.timeout is not None and not args.timeout > 0:
         raise CliError(f'--timeout must be > 0, got {args.timeout}')
     try:

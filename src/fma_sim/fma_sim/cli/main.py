@@ -27,14 +27,11 @@ def keep_dds_on_loopback(env: dict = os.environ) -> None:
         env['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(LOOPBACK_PROFILE)
 
 
-# number options that are amounts of time or rates: finite and >= 0; every other float option
-# must at least be finite. --duration and --probability are left to their commands, which check
-# the stricter ranges (> 0; [0, 1]) before any node is contacted and say so.
+# number options that are amounts of time or rates: finite and >= 0 (durations: each command
+# checks its own range); every other float option must at least be finite
 NON_NEGATIVE = ('timeout', 'wait', 'start_in', 'rate', 'rate_hz', 'clock_rate',
                 'flush_period', 'max_bag_duration', 'wait_for_subscribers', 'start_offset',
-                'spacing')
-# what these must be, as their commands say it (they check the rest of the range themselves)
-SELF_CHECKED = {'duration': '> 0 (finite seconds)', 'probability': 'a number in [0, 1]'}
+                'probability', 'spacing')
 
 
 def check_numbers(args: argparse.Namespace) -> None:
@@ -44,8 +41,7 @@ def check_numbers(args: argparse.Namespace) -> None:
         values = value if isinstance(value, (list, tuple)) else [value]
         for v in values:
             if isinstance(v, float) and not math.isfinite(v):
-                raise CliError(f'--{name.replace("_", "-")} must be '
-                               f'{SELF_CHECKED.get(name, "a finite number")}, got {v}')
+                raise CliError(f'--{name.replace("_", "-")} must be a finite number, got {v}')
             if isinstance(v, (int, float)) and not isinstance(v, bool) and name in NON_NEGATIVE \
                     and v < 0:
                 raise CliError(f'--{name.replace("_", "-")} must be >= 0, got {v:g}')
