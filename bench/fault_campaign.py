@@ -277,7 +277,7 @@ def run(n_faults: int, spacing: float, output: Path) -> dict:
             contacts += 1
         below = h < 0.05
     wd = yaml.safe_load((ROOT / 'config/params/failsafe_blind_hover.yaml').read_text())
-    wd = wd['blind_hover_watchdog']['ros__parameters']
+    wd = (wd.get('/**/blind_hover_watchdog') or wd['blind_hover_watchdog'])['ros__parameters']
     cycle = float(wd.get('estimator.dt', 0.00125))
     timeout = float(wd.get('switching.command_timeout', 0.1))
     latencies = []

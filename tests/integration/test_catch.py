@@ -109,7 +109,7 @@ def test_catcher_catches_a_default_throw_and_refuses_bad_input(repo_root):
                 pub.publish(point_stamped(now - 5.0, [0.0, 0.0, 1.0]))
                 time.sleep(0.05)
             n = len(probe.messages(status))
-            probe.wait_for(lambda: 'ball point is not finite' in graph.output()
+            probe.wait_for(lambda: 'ball point has a non-finite value' in graph.output()
                            and 'ball point is stale' in graph.output(), 10, 'the warnings')
             probe.wait_for(lambda: len(probe.messages(status)) > n + 20, 10,
                            'status cycles after the bad points')

@@ -97,7 +97,7 @@ def test_thrown_ball_is_tracked_by_mocap_and_lands(repo_root):
         r = fma('throw', '--ball', 'ball7')
         assert r.returncode == 1 and "unknown ball 'ball7' (the arena has: ball1)" in r.stderr
         r = fma('throw', '--position', '9', '0', '1', '--velocity', '0', '0', '1')
-        assert r.returncode == 1 and 'outside the arena' in r.stderr
+        assert r.returncode == 2 and 'outside the arena' in r.stderr     # refused before ROS
         r = fma('throw', '--position', '1', '0', '1')
         assert r.returncode == 2 and '--position and --velocity go together' in r.stderr
         r = fma('throw', '--position', '3', '0', '1.5', '--velocity', '-2', '0', '3',
