@@ -65,6 +65,9 @@ def run_nodes(factories: Sequence[Callable[[], Any]], args: Sequence[str] | None
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
+    from fma_msgs_py import lockstep_member, lockstep_protocol
+    if lockstep_protocol.requested():
+        lockstep_member.install()
     nodes: list[Any] = []
     try:
         for factory in factories:
@@ -82,11 +85,16 @@ def run_nodes(factories: Sequence[Callable[[], Any]], args: Sequence[str] | None
             rclpy.try_shutdown()
             return EXIT_BAD_CONFIG
         raise
-    if os.environ.get('FMA_LEAN_CLOCK', '1') != '0':
+    member = lockstep_member.current()    # installed above, or by the arena (lockstep:=true)
+    if member is not None:
+        member.adopt(nodes)               # it sets the node clocks itself: no /clock follower
+    elif os.environ.get('FMA_LEAN_CLOCK', '1') != '0':
         from fma_msgs_py.sim_clock import use_lean_clock
         for node in nodes:
             use_lean_clock(node)
     executor = make_executor()
+    for node in member.extra_nodes() if member else []:
+        executor.add_node(node)
     for node in nodes:
         executor.add_node(node)
         print(f'{node.get_name()} ready', flush=True)

@@ -81,6 +81,9 @@ def pause_clock(node: Any) -> None:
 
 
 def resume_clock(node: Any) -> None:
+    from fma_msgs_py import lockstep_member
+    if lockstep_member.current() is not None:
+        return                     # in lockstep the member sets the node clocks itself
     source = getattr(node, '_time_source', None)
     if isinstance(source, TimeSource) and source.ros_time_is_active:
         source._subscribe_to_clock_topic()

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import signal
 import tempfile
 import threading
@@ -29,6 +30,7 @@ from fma_sim.cli.errors import CliError
 from fma_sim.cli.graph_usage import GraphUsage, cpu_seconds, usage_lines
 from fma_sim.cli.launch_compose import compose
 from fma_sim.cli.launch_file import RECORDER_NAME, LaunchConfig, RecordSpec, load_launch_file
+from fma_sim.cli.launch_lockstep import STALLED_EVENT, lockstep_config, member_env
 from fma_sim.cli.ros_launch_file import resolve_launch_command
 from fma_sim.cli.supervisor import Child, Supervisor, describe_status
 
@@ -65,6 +67,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help='run the nodes of each namespace in one process (the arena, catcher, mpc and viz alone; the other root nodes in one, '
                    'each vehicle\'s in another): same nodes and topics, less CPU '
                    '(see fma_sim/cli/launch_compose.py)')
+    p.add_argument('--lockstep', action='store_true',
+                   help='lockstep sim time: the graph runs as fast as its slowest node allows, '
+                   'deterministically; --duration ends it at that exact sim time '
+                   '(docs/lockstep.md)')
+    p.add_argument('--live', action='store_true',
+                   help='wall-clock paced sim time even if the launch file says lockstep: true')
+    p.add_argument('--rate', type=float, metavar='X',
+                   help='lockstep: never faster than X times real time (default: as fast as '
+                   'it goes)')
+    p.add_argument('--lockstep-drop-stalled', action='store_true',
+                   help='lockstep: when a node dies or hangs, drop it from the barrier after '
+                   'the arena\'s lockstep_timeout and go on (default: stop with exit 1)')
     p.add_argument('--world', type=Path, metavar='FILE',
                    help='world file (replaces world: of the launch file): its vehicles get the '
                    'per_vehicle nodes, $(world) in node args names it')
@@ -94,7 +108,15 @@ def run(args: argparse.Namespace) -> int:
         config = replace(config, timeout=args.timeout)
     if getattr(args, 'compose', False):
         config = replace(config, compose=True)
-    launcher = Launcher(config, duration=args.duration, quiet=args.quiet)
+    if getattr(args, 'lockstep', False):
+        config = replace(config, lockstep=True)
+    if getattr(args, 'live', False):
+        config = replace(config, lockstep=False)
+    rate = getattr(args, 'rate', None)
+    if rate is not None and not 0 < rate < float('inf'):
+        raise CliError(f'--rate must be > 0 (finite), got {rate}')
+    launcher = Launcher(config, duration=args.duration, quiet=args.quiet,
+                        drop_stalled=getattr(args, 'lockstep_drop_stalled', False), rate=rate)
     status = launcher.run()
     if args.usage_json is not None:
         args.usage_json.write_text(json.dumps(
@@ -106,8 +128,10 @@ class Launcher:
     """Runs one launch configuration to its end; :meth:`run` returns the exit status."""
 
     def __init__(self, config: LaunchConfig, duration: float | None = None,
-                 quiet: bool = False) -> None:
+                 quiet: bool = False, drop_stalled: bool = False,
+                 rate: float | None = None) -> None:
         self.config, self.duration = config, duration
+        self.drop_stalled, self.rate = drop_stalled, rate
         self.sup = Supervisor(quiet=quiet)
         self.signals: list[int] = []
         self.monitor = None
@@ -130,6 +154,11 @@ class Launcher:
                 raise CliError(f'record output {self.config.record.output} exists already '
                                f'(bags are never overwritten)')
             recorder = child(self.config.record.node(self.config.params))
+        if self.config.lockstep:
+            processes = len(compose(self.config.nodes)) if self.config.compose \
+                else len(self.config.nodes)
+            self.config = lockstep_config(self.config, processes, self.duration,
+                                          self.drop_stalled, self.rate)
         if not self.config.compose:
             return recorder, [child(n) for n in self.config.nodes]
         for spec in self.config.nodes:               # every executable resolves first
@@ -171,7 +200,8 @@ class Launcher:
         status = EXIT_FAILED
         try:
             from fma_sim.cli.launch_monitor import LaunchMonitor
-            self.monitor = LaunchMonitor(self.config.stop_on_event)
+            self.monitor = LaunchMonitor(self.config.stop_on_event,
+                                         STALLED_EVENT if self.config.lockstep else None)
             status = self._run(recorder, nodes, started)
             self._report_usage()
         finally:
@@ -230,7 +260,8 @@ class Launcher:
     def _startup(self, children: list[Child]) -> int | None:
         """Start and wait for ready; None = all ready, else the exit status."""
         for c in children:
-            self.sup.start(c)
+            lockstep = self.config.lockstep and c.label != RECORDER_NAME
+            self.sup.start(c, member_env(dict(os.environ)) if lockstep else None)
         why = self.sup.wait_ready(children, self.config.ready_timeout,
                                   lambda: bool(self.signals), self._tick)
         if why is None:
@@ -251,6 +282,8 @@ class Launcher:
 
     def _run(self, recorder: Child | None, nodes: list[Child], started: float) -> int:
         what = f'{len(nodes)} node{"s" if len(nodes) != 1 else ""}'
+        if self.config.lockstep:
+            what += ' in lockstep'
         if self.config.compose:
             what = (f'{len(self.config.nodes)} nodes in {len(nodes)} '
                     f'process{"es" if len(nodes) != 1 else ""} (composed)')
@@ -270,6 +303,12 @@ class Launcher:
         while True:
             self._start_usage()
             dead = self.sup.died()
+            if dead and self.config.lockstep and self.drop_stalled:
+                for c in dead:
+                    self.sup.report_death(c)
+                    self.sup.children.remove(c)
+                self.sup.say('lockstep: the arena drops it from the barrier; going on')
+                dead = []
             if dead:
                 for c in dead:
                     self.sup.report_death(c)
@@ -278,6 +317,12 @@ class Launcher:
             if self.signals:
                 self.sup.say(f'{signal.Signals(self.signals[0]).name} received: shutting down')
                 return EXIT_OK
+            if self.monitor is not None and self.monitor.stalled:
+                self.sup.say(f'lockstep stalled: {self.monitor.stalled}')
+                if not self.drop_stalled:
+                    self.sup.say('stopping the graph')
+                    return EXIT_FAILED
+                self.monitor.stalled = None
             if self.monitor is not None and self.monitor.event_seen:
                 self.sup.say(f'event {self.monitor.event_seen} received: shutting down')
                 # the event (and what was sent with it) is still in flight to the other
@@ -288,6 +333,8 @@ class Launcher:
                 return EXIT_OK
             if self.duration is not None:
                 sim = self.monitor.sim_elapsed_s if self.monitor else None
+                if self.config.lockstep and self.monitor is not None:
+                    sim = self.monitor.sim_time_s     # the arena holds at exactly run_until
                 wall = time.monotonic() - ready_at
                 if sim is not None and sim >= self.duration:
                     self.sup.say(f'{self.duration:g} s of sim time done: shutting down')

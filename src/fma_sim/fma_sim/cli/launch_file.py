@@ -19,6 +19,7 @@ Schema::
     timeout: 120                        # optional, wall seconds before giving up
     ready_timeout: 30                   # optional, wall seconds for each "<name> ready"
     compose: false                      # optional: the nodes of each namespace in one process
+    lockstep: false                     # optional: lockstep sim time (docs/lockstep.md)
 
 A node entry may also give ``namespace: cf2`` (the node runs as ``/cf2/<name>``); the
 ``per_vehicle`` expansion and ``$(...)`` substitutions are in :mod:`fma_sim.cli.launch_vehicles`.
@@ -117,6 +118,7 @@ class LaunchConfig:
     world: Path | None = None                # world: / --world (absolute)
     vehicles: tuple[str, ...] = ()           # the vehicles per_vehicle was expanded for
     compose: bool = False                    # compose: true / --compose: a process per namespace
+    lockstep: bool = False                   # lockstep: true / --lockstep (docs/lockstep.md)
 
 
 def _optional_string(s: Section, key: str) -> str | None:
@@ -264,6 +266,10 @@ def load_launch_file(path: str | Path, world: str | Path | None = None,
     if not isinstance(compose, bool):
         raise s.error('compose', f'must be true or false (a process per namespace), '
                                  f'got {compose!r}')
+    lockstep = s.data.get('lockstep', False)
+    s._used.add('lockstep')
+    if not isinstance(lockstep, bool):
+        raise s.error('lockstep', f'must be true or false (lockstep sim time), got {lockstep!r}')
     s.done()
     labels = [n.label for n in nodes] + ([RECORDER_NAME] if record else [])
     for i, label in enumerate(labels):
@@ -273,7 +279,7 @@ def load_launch_file(path: str | Path, world: str | Path | None = None,
                               f'(give each node a distinct name:)')
     config = LaunchConfig(path, tuple(nodes), tuple(common), record, stop_on_event, timeout,
                           ready_timeout, world=world_path, vehicles=tuple(fleet),
-                          compose=compose)
+                          compose=compose, lockstep=lockstep)
     for p in sorted({p for n in nodes for p in n.params}):
         validate_params_file(p)
     return config

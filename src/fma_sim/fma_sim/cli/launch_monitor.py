@@ -18,7 +18,7 @@ class LaunchMonitor:
     ``wall_elapsed_s`` (between the first and the last ``/clock`` seen since
     :meth:`reset_clock`) and ``real_time_factor``."""
 
-    def __init__(self, stop_on_event: str | None) -> None:
+    def __init__(self, stop_on_event: str | None, stall_event: str | None = None) -> None:
         import rclpy
         from rclpy.signals import SignalHandlerOptions
         from rosgraph_msgs.msg import Clock
@@ -32,6 +32,8 @@ class LaunchMonitor:
         self.node = create_taps_node(f'fma_launch_{os.getpid()}', context=self._context)
         self.stop_on_event = stop_on_event
         self.event_seen: str | None = None      # 'mission/done (cf1)' once the stop event came
+        self.stall_event = stall_event
+        self.stalled: str | None = None         # the stall event's message (lockstep)
         self.first_clock_ns: int | None = None
         self.last_clock_ns: int | None = None
         self._first_wall_ns = self._last_wall_ns = 0
@@ -43,6 +45,8 @@ class LaunchMonitor:
     def _poll(self) -> None:
         for taken in self._events.take_all():
             for status in taken.message.status:
+                if self.stall_event and status.name == self.stall_event:
+                    self.stalled = status.message
                 if self.stop_on_event and status.name == self.stop_on_event \
                         and not self.event_seen:
                     who = f' ({status.hardware_id})' if status.hardware_id else ''
@@ -67,6 +71,11 @@ class LaunchMonitor:
         if self.first_clock_ns is None or self.last_clock_ns is None:
             return None
         return (self.last_clock_ns - self.first_clock_ns) * 1e-9
+
+    @property
+    def sim_time_s(self) -> float | None:
+        """The newest sim time seen (None before the first /clock > 0)."""
+        return None if self.last_clock_ns is None else self.last_clock_ns * 1e-9
 
     @property
     def wall_elapsed_s(self) -> float | None:

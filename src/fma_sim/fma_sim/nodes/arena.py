@@ -35,6 +35,8 @@ from fma_msgs_py.node_process import (ParameterError, declare, run_node, runtime
                                       string_list)
 from fma_msgs_py.records import ArenaEvent
 from fma_sim.core.balls import BallPhase
+from fma_sim.core.pacing import RealTimePacer
+from fma_sim.nodes.arena_lockstep import ArenaLockstep
 from fma_sim.core.ball_bodies import BallEvent
 from fma_sim.core.propeller_faults import parse_propeller_failures
 from fma_sim.core.simulation import ArenaSimulation
@@ -57,6 +59,14 @@ class ArenaNode(Node):
         if self.get_parameter('use_sim_time').value:
             # the clock source cannot run on its own clock
             self.set_parameters([Parameter('use_sim_time', value=False)])
+        self.lockstep = declare(self, 'lockstep', False,
+                                'lockstep sim time: advance only when every node of the graph '
+                                'has handled everything due (docs/lockstep.md); every other '
+                                'node process needs FMA_LOCKSTEP=1 in its environment '
+                                '(fma launch --lockstep sets both)', read_only=True)
+        if self.lockstep:
+            from fma_msgs_py import lockstep_member
+            lockstep_member.install()      # before any subscription/publisher of this node
         world_file = declare(self, 'world_file', 'config/worlds/single.yaml',
                              'world file: arena size and vehicles (see config/worlds/)')
         self.rate = declare(self, 'rate', 1.0, 'target real-time factor; <= 0 runs as fast as '
@@ -128,18 +138,23 @@ class ArenaNode(Node):
         self.wall_clock = Clock(clock_type=ClockType.STEADY_TIME)
         self.started = False
         self.wall_start = time.monotonic() + self.start_delay
-        self.sim_start = self.sim.time
-        self.slipped = 0.0
+        self.pacer = RealTimePacer(self.rate, self.tick_period, self.sim.dt)
         self._next_slip_warning = 0.0
         self._publish_clock()
-        self.create_timer(self.tick_period, self._tick, clock=self.wall_clock)
-        self.create_timer(1.0, self._diagnostics, clock=self.wall_clock)
+        if self.lockstep:
+            self.stepper = ArenaLockstep(self, hz)
+        else:
+            self.stepper = None
+            self.create_timer(self.tick_period, self._tick, clock=self.wall_clock)
+            self.create_timer(1.0, self._diagnostics, clock=self.wall_clock)
         self._event('start', message=f'world {path.name}',
                     values={'vehicles': ','.join(self.sim.vehicle_names),
                             'physics_rate_hz': f'{hz:g}', 'rate': f'{self.rate:g}'})
         self.get_logger().info(f'arena: {len(self.sim.vehicle_names)} vehicle(s) '
                                f'({", ".join(self.sim.vehicle_names)}), physics {hz:g} Hz, '
-                               f'rate x{self.rate:g}')
+                               + ('lockstep' + (f' (at most x{self.rate:g})' if self.rate > 0
+                                                else ' (as fast as it goes)')
+                                  if self.lockstep else f'rate x{self.rate:g}'))
 
     # --- the thrower ----------------------------------------------------------------------
     def _declare_thrower(self, seed: int) -> None:
@@ -286,13 +301,14 @@ class ArenaNode(Node):
         self.clock_pub.publish(self.clock_msg)
 
     def _tick(self) -> None:
-        sim = self.sim
+        """Live mode: the steps that wall time x ``rate`` asks for (fma_sim.core.pacing)."""
         if not self.started:
             if time.monotonic() < self.wall_start:
                 self._publish_clock()          # sim time 0 for every node that joins meanwhile
                 return
             self.started = True
             self.wall_start = time.monotonic()
+            self.pacer.start(self.wall_start, self.sim.time)
             self._event('running', message=f'physics running at x{self.rate:g}')
         if self.rate <= 0:                # as fast as possible, in slices of wall time
             deadline = time.monotonic() + self.tick_period
@@ -300,21 +316,14 @@ class ArenaNode(Node):
                 for _ in range(4):
                     self._step_and_publish()
             return
-        target = self.sim_start + (time.monotonic() - self.wall_start) * self.rate
-        steps = int((target - sim.time) / sim.dt + 1e-9)
-        # at most two ticks' worth per tick: when the CPU cannot keep up, sim time slips (the
-        # real-time factor drops) instead of bursting ahead of the other nodes, which would
-        # turn into command latency in sim time
-        max_steps = max(1, int(round(2 * self.tick_period * self.rate / sim.dt)))
-        if steps > max_steps:
-            self.slipped += (steps - max_steps) * sim.dt
+        steps, slipped = self.pacer.steps_due(time.monotonic(), self.sim.time)
+        if slipped:
             now = time.monotonic()
             if now >= self._next_slip_warning:     # checked here: rclpy's own throttle
                 self._next_slip_warning = now + 5.0  # inspects the caller's frame every call
                 self.get_logger().warn(f'behind the x{self.rate:g} schedule by '
-                                       f'{self.slipped:.2f} s of sim time so far (CPU busy?)')
-            self.sim_start -= (steps - max_steps) * sim.dt     # slip the schedule back
-            steps = max_steps
+                                       f'{self.pacer.slipped_s:.2f} s of sim time so far '
+                                       f'(CPU busy?)')
         for _ in range(steps):
             self._step_and_publish()
 
@@ -351,7 +360,9 @@ class ArenaNode(Node):
         wall = max(time.monotonic() - self.wall_start, 0.0)
         factor = (self.sim.time - 0.0) / wall if wall > 0 else 0.0
         values = {'sim_time': f'{self.sim.time:.3f}', 'real_time_factor': f'{factor:.3f}',
-                  'steps': self.sim.steps, 'slipped_sim_time': f'{self.slipped:.3f}'}
+                  'steps': self.sim.steps, 'slipped_sim_time': f'{self.pacer.slipped_s:.3f}'}
+        if self.stepper is not None:
+            values.update(self.stepper.stats())
         for name in self.sim.vehicle_names:
             values[f'{name}.motors_on'] = str(self.sim.motors_on(name)).lower()
             values[f'{name}.bad_commands'] = self.bad_commands[name]

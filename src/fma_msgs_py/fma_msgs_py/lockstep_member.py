@@ -1,0 +1,399 @@
+"""A process's part in the lockstep barrier: its nodes' sim-time timers, subscriptions and
+publishers, run round by round as the coordinator (in the arena) says.
+
+Node code does not change: :func:`install` (called by :func:`fma_msgs_py.node_process.run_nodes`
+when ``FMA_LOCKSTEP`` is set, or by the arena itself) replaces ``rclpy.node.Node``'s
+``create_timer`` / ``create_subscription`` / ``create_publisher`` (and their ``destroy_*``) for
+the visible nodes of this process:
+
+- a **sim-time timer** becomes a :class:`LockstepTimer`, fired by the member when the go of a
+  quantum says its time has come (same period, cancel/reset semantics as rclpy's);
+- a **subscription** becomes a :class:`LockstepSubscription`: a raw reader on a never-spun
+  node, taken only when a go says how many messages the topic carries, then handed to the
+  node's callback in a canonical order (topic, subscription, sequence number, bytes);
+  destroying it only mutes it (the reader keeps counting, so re-creating it later is exact);
+- a **publisher** counts what it sends; best-effort topics become reliable (every message is
+  delivered; a best-effort reader such as Foxglove still matches).
+
+The ``/clock`` subscription of each node's time source is dropped: the member sets the node
+clocks to the quantum's time itself. See ``docs/lockstep.md`` for the protocol.
+"""
+from __future__ import annotations
+
+import os
+import time
+from typing import Any, Callable
+
+from fma_msgs_py import lockstep_protocol as proto
+
+ARRIVAL_TIMEOUT_S = 10.0          # a message announced by the coordinator but not arrived
+_MEMBER: 'LockstepMember | None' = None
+_DEBUG = bool(os.environ.get('FMA_LOCKSTEP_DEBUG'))
+_ORIGINAL: dict[str, Callable] = {}
+
+
+def current() -> 'LockstepMember | None':
+    """The member of this process, if it is one."""
+    return _MEMBER
+
+
+class LockstepTimer:
+    """A sim-time timer the member fires (the subset of ``rclpy.timer.Timer`` nodes use)."""
+
+    def __init__(self, member: 'LockstepMember', period_ns: int, callback: Callable,
+                 autostart: bool) -> None:
+        self._member = member
+        self.timer_period_ns = period_ns
+        self.callback = callback
+        self._canceled = not autostart
+        self.next_due_ns = member.now_ns + period_ns
+
+    def cancel(self) -> None:
+        self._canceled = True
+
+    def reset(self) -> None:
+        self._canceled = False
+        self.next_due_ns = self._member.now_ns + self.timer_period_ns
+
+    def is_canceled(self) -> bool:
+        return self._canceled
+
+    def is_ready(self) -> bool:
+        return not self._canceled and self.next_due_ns <= self._member.now_ns
+
+    def time_until_next_call(self) -> int | None:
+        return None if self._canceled else max(0, self.next_due_ns - self._member.now_ns)
+
+    def destroy(self) -> None:
+        self._member.timers = [t for t in self._member.timers if t is not self]
+
+    def due_by(self, t_ns: int) -> bool:
+        return not self._canceled and self.next_due_ns <= t_ns
+
+    def fire(self, t_ns: int) -> None:
+        """Run the callback; the next call is the first period boundary after ``t_ns`` (missed
+        periods are skipped, as rcl does)."""
+        period = self.timer_period_ns
+        behind = t_ns - self.next_due_ns
+        self.next_due_ns += period * (behind // period + 1)
+        self.callback()
+
+
+class LockstepSubscription:
+    """A subscription whose messages the member takes and dispatches round by round."""
+
+    def __init__(self, member: 'LockstepMember', node: Any, msg_type: type, topic: str,
+                 callback: Callable, qos: Any, raw: bool, index: int) -> None:
+        self.node, self.msg_type, self.topic_name = node, msg_type, topic
+        self.callback, self.raw, self.index = callback, raw, index
+        self.active = True
+        self.base = member.last_totals.get(topic, 0) if member.started else 0
+        self.joined_late = member.started     # made while running: its first round is lenient
+        self.taken = 0
+        self.reader = member.taps.create_subscription(msg_type, topic, _never_called, qos,
+                                                      raw=True)
+
+    def take(self) -> tuple[int, bytes] | None:
+        with self.reader.handle:
+            got = self.reader.handle.take_message(self.msg_type, True)
+        if got is None:
+            return None
+        self.taken += 1
+        data, info = got
+        return int(info.get('publication_sequence_number') or 0), data
+
+    def publisher_count(self) -> int:
+        with self.reader.handle:
+            return int(self.reader.handle.get_publisher_count())
+
+    def destroy(self) -> None:
+        self.active = False
+
+
+def _never_called(_msg: Any) -> None:  # pragma: no cover - the taps node is never spun
+    raise RuntimeError('a lockstep reader was dispatched by an executor')
+
+
+class LockstepMember:
+    """The lockstep side of one process (see the module docstring)."""
+
+    def __init__(self, context: Any = None) -> None:
+        import rclpy
+        from std_msgs.msg import String
+
+        self.key = f'p{os.getpid()}'
+        self.label = self.key
+        self.now_ns = 0
+        self.started = False
+        self.timers: list[LockstepTimer] = []
+        self.subscriptions: list[LockstepSubscription] = []
+        self.publishers: dict[str, list[Any]] = {}
+        self.sent: dict[str, int] = {}
+        self.last_totals: dict[str, int] = {}
+        self._reported_sent: dict[str, int] = {}
+        self._reported_subs: dict[str, int] | None = None
+        self.member_nodes: list[Any] = []
+        self.warnings: list[str] = []
+        self.rounds = 0
+        self.local_coordinator: Any = None      # set by the coordinator in the arena process
+        self.node = rclpy.create_node(f'_lockstep_{self.key}', context=context,
+                                      start_parameter_services=False, enable_rosout=False)
+        self.taps = rclpy.create_node(f'_lockstep_{self.key}_readers', context=context,
+                                      start_parameter_services=False, enable_rosout=False)
+        self._report_pub = self.node.create_publisher(String, proto.REPORT_TOPIC, proto.qos())
+        self.node.create_subscription(String, proto.go_topic(self.key), self._on_go_msg,
+                                      proto.qos())
+        from rclpy.clock import Clock, ClockType
+        self._hello_timer = self.node.create_timer(0.2, self._hello,
+                                                   clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    # --- what the patched Node methods call ----------------------------------------------
+    def claims(self, node: Any, topic: str) -> bool:
+        return not node.get_name().startswith('_') and topic != '/clock'
+
+    def add_subscription(self, node: Any, msg_type: type, topic: str, callback: Callable,
+                         qos: Any, raw: bool) -> LockstepSubscription:
+        for sub in self.subscriptions:        # re-created after destroy: the same reader
+            if not sub.active and sub.node is node and sub.topic_name == topic \
+                    and sub.msg_type is msg_type:
+                sub.callback, sub.raw, sub.active = callback, raw, True
+                return sub
+        sub = LockstepSubscription(self, node, msg_type, topic, callback,
+                                   reader_qos(qos), raw, len(self.subscriptions))
+        self.subscriptions.append(sub)
+        return sub
+
+    def add_publisher(self, topic: str, publisher: Any) -> Any:
+        original = publisher.publish
+        sent = self.sent
+
+        def publish(msg: Any) -> None:
+            original(msg)
+            sent[topic] = sent.get(topic, 0) + 1
+
+        publisher.publish = publish
+        self.publishers.setdefault(topic, []).append(publisher)
+        return publisher
+
+    def add_timer(self, period_s: float, callback: Callable, autostart: bool) -> LockstepTimer:
+        timer = LockstepTimer(self, max(1, int(round(period_s * 1e9))), callback, autostart)
+        self.timers.append(timer)
+        return timer
+
+    def adopt(self, nodes: list[Any]) -> None:
+        """The process's nodes are built: drop their /clock followers (the member sets their
+        clocks) and name the member after them."""
+        from fma_msgs_py.sim_clock import pause_clock
+        for node in nodes:
+            pause_clock(node)
+            self.member_nodes.append(node)
+        names = [n.get_fully_qualified_name() for n in self.member_nodes]
+        self.label = ', '.join(names) or self.key
+
+    # --- the barrier ------------------------------------------------------------------------
+    def subscribed(self) -> dict[str, int]:
+        out: dict[str, int] = {}
+        for sub in self.subscriptions:
+            out[sub.topic_name] = out.get(sub.topic_name, 0) + 1
+        return out
+
+    def next_due(self) -> int | None:
+        due = [t.next_due_ns for t in self.timers if not t.is_canceled()]
+        return min(due) if due else None
+
+    def hello_payload(self) -> dict:
+        match: dict[str, list[int]] = {}
+        for sub in self.subscriptions:
+            entry = match.setdefault(sub.topic_name, [-1, -1])
+            seen = sub.publisher_count()
+            entry[0] = seen if entry[0] < 0 else min(entry[0], seen)
+        for topic, pubs in self.publishers.items():
+            entry = match.setdefault(topic, [-1, -1])
+            seen = min(p.get_subscription_count() for p in pubs)
+            entry[1] = seen if entry[1] < 0 else min(entry[1], seen)
+        return {'m': self.key, 'label': self.label, 'hello': 1, 'subs': self.subscribed(),
+                'pubs': {t: len(p) for t, p in self.publishers.items()}, 'match': match,
+                'due': self.next_due()}
+
+    def _hello(self) -> None:
+        if self.started:
+            self._hello_timer.cancel()
+            return
+        if self.local_coordinator is None:
+            self._report_pub.publish(proto.encode(self.hello_payload()))
+
+    def _on_go_msg(self, msg: Any) -> None:
+        go = proto.decode(msg)
+        if go is None:
+            return
+        report = self.run_round(go)
+        self._report_pub.publish(proto.encode(report))
+
+    def run_round(self, go: dict) -> dict:
+        """Run one round as ``go`` says; the done report."""
+        t_ns, round_ = int(go['t']), int(go['r'])
+        if go.get('start'):
+            self._start()
+        if t_ns != self.now_ns:
+            self._set_clocks(t_ns)
+        for timer in list(self.timers):
+            if timer.due_by(t_ns):
+                timer.fire(t_ns)
+        self._dispatch(go.get('totals') or {})
+        self.rounds += 1
+        if _DEBUG:
+            print(f'lockstep {self.label} t={t_ns} r={round_} totals={go.get("totals")} '
+                  f'taken={[(s.topic_name, s.taken, s.base) for s in self.subscriptions]} '
+                  f'due={self.next_due()}', flush=True)
+        report: dict = {'m': self.key, 't': t_ns, 'r': round_, 'due': self.next_due()}
+        changed = {t: n for t, n in self.sent.items() if self._reported_sent.get(t) != n}
+        if changed:
+            report['sent'] = changed
+            self._reported_sent.update(changed)
+        subs = self.subscribed()
+        if subs != self._reported_subs:
+            report['subs'] = subs
+            self._reported_subs = subs
+        return report
+
+    def _start(self) -> None:
+        """The first go: what reached the readers before it (latched topics, say) is handed
+        over in this round; from here on every message is counted."""
+        self.started = True
+        self.sent.clear()
+        self._reported_sent.clear()
+        self._reported_subs = self.subscribed()
+        self._early = []
+        for sub in self.subscriptions:
+            while (item := sub.take()) is not None:
+                self._early.append((sub, item))
+            sub.taken = 0
+
+    def _set_clocks(self, t_ns: int) -> None:
+        from rclpy.clock import ClockType
+        from rclpy.time import Time
+        self.now_ns = t_ns
+        stamp = Time(nanoseconds=t_ns, clock_type=ClockType.ROS_TIME)
+        for node in self.member_nodes:
+            source = getattr(node, '_time_source', None)
+            if source is None or not source.ros_time_is_active:
+                continue
+            for clock in source._associated_clocks:
+                clock.set_ros_time_override(stamp)
+
+    def _dispatch(self, totals: dict[str, int]) -> None:
+        batch = getattr(self, '_early', [])
+        self._early = []
+        self.last_totals.update(totals)
+        for sub in self.subscriptions:
+            want = totals.get(sub.topic_name, 0) - sub.base - sub.taken
+            deadline = None
+            lenient, sub.joined_late = sub.joined_late, False
+            while want > 0:
+                item = sub.take()
+                if item is None and lenient:
+                    sub.base += want       # sent before its reader was matched: not for it
+                    break
+                if item is None:
+                    deadline = deadline or time.monotonic() + ARRIVAL_TIMEOUT_S
+                    if time.monotonic() > deadline:
+                        self._warn(f'lockstep: {sub.topic_name}: {want} message(s) sent but not '
+                                   f'arrived after {ARRIVAL_TIMEOUT_S:g} s; going on without')
+                        sub.taken += want
+                        break
+                    time.sleep(0.00005)
+                    continue
+                batch.append((sub, item))
+                want -= 1
+        batch.sort(key=lambda e: (e[0].topic_name, e[0].index, e[1][0], e[1][1]))
+        from rclpy.serialization import deserialize_message
+        for sub, (_seq, data) in batch:
+            if sub.active:
+                sub.callback(data if sub.raw else deserialize_message(data, sub.msg_type))
+
+    def _warn(self, text: str) -> None:
+        self.warnings.append(text)
+        self.node.get_logger().error(text)
+
+    def extra_nodes(self) -> list[Any]:
+        """The member's own node, which the process's executor must spin."""
+        return [self.node]
+
+
+def reader_qos(qos: Any) -> Any:
+    """A lockstep reader: reliable, deep enough for any round (the writers are reliable too)."""
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+    base = qos if isinstance(qos, QoSProfile) else QoSProfile(depth=int(qos))
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=max(base.depth, 1000),
+                      reliability=ReliabilityPolicy.RELIABLE, durability=base.durability)
+
+
+def writer_qos(qos: Any) -> Any:
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+    base = qos if isinstance(qos, QoSProfile) else QoSProfile(depth=int(qos))
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=max(base.depth, 100),
+                      reliability=ReliabilityPolicy.RELIABLE, durability=base.durability)
+
+
+def install(context: Any = None) -> LockstepMember:
+    """Make this process a lockstep member (idempotent); patches ``rclpy.node.Node``."""
+    global _MEMBER
+    if _MEMBER is not None:
+        return _MEMBER
+    from rclpy.clock import ClockType
+    from rclpy.node import Node
+
+    member = LockstepMember(context)
+    _MEMBER = member
+    for name in ('create_subscription', 'create_publisher', 'create_timer',
+                 'destroy_subscription', 'destroy_timer'):
+        _ORIGINAL[name] = getattr(Node, name)
+
+    def create_subscription(self, msg_type, topic, callback, qos_profile, *,
+                            callback_group=None, event_callbacks=None,
+                            qos_overriding_options=None, raw=False):
+        resolved = self.resolve_topic_name(topic)
+        if not member.claims(self, resolved):
+            return _ORIGINAL['create_subscription'](
+                self, msg_type, topic, callback, qos_profile, callback_group=callback_group,
+                event_callbacks=event_callbacks, qos_overriding_options=qos_overriding_options,
+                raw=raw)
+        return member.add_subscription(self, msg_type, resolved, callback, qos_profile, raw)
+
+    def create_publisher(self, msg_type, topic, qos_profile, *args, **kwargs):
+        resolved = self.resolve_topic_name(topic)
+        if not member.claims(self, resolved):
+            return _ORIGINAL['create_publisher'](self, msg_type, topic, qos_profile,
+                                                 *args, **kwargs)
+        pub = _ORIGINAL['create_publisher'](self, msg_type, topic, writer_qos(qos_profile),
+                                            *args, **kwargs)
+        return member.add_publisher(resolved, pub)
+
+    def create_timer(self, timer_period_sec, callback, callback_group=None, clock=None,
+                     autostart=True):
+        own = self.get_clock()
+        sim_time = getattr(getattr(self, '_time_source', None), 'ros_time_is_active', False)
+        if (self.get_name().startswith('_') or (clock is not None and clock is not own)
+                or own.clock_type != ClockType.ROS_TIME or not sim_time):
+            return _ORIGINAL['create_timer'](self, timer_period_sec, callback, callback_group,
+                                             clock, autostart)
+        return member.add_timer(timer_period_sec, callback, autostart)
+
+    def destroy_subscription(self, subscription):
+        if isinstance(subscription, LockstepSubscription):
+            subscription.destroy()
+            return True
+        return _ORIGINAL['destroy_subscription'](self, subscription)
+
+    def destroy_timer(self, timer):
+        if isinstance(timer, LockstepTimer):
+            timer.destroy()
+            return True
+        return _ORIGINAL['destroy_timer'](self, timer)
+
+    Node.create_subscription = create_subscription
+    Node.create_publisher = create_publisher
+    Node.create_timer = create_timer
+    Node.destroy_subscription = destroy_subscription
+    Node.destroy_timer = destroy_timer
+    return member
