@@ -64,6 +64,7 @@ def main() -> int:
     ap.add_argument('--native', action='store_true', help='include C/C++ frames')
     ap.add_argument('--flamegraph', type=Path, metavar='DIR', help='also write SVGs here')
     ap.add_argument('--compose', action='store_true', help='fma launch --compose')
+    ap.add_argument('--lockstep', action='store_true', help='fma launch --lockstep')
     args = ap.parse_args()
     pyspy = shutil.which('py-spy') or str(Path(sys.executable).parent / 'py-spy')
     if not Path(pyspy).exists():
@@ -71,7 +72,7 @@ def main() -> int:
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PYTHONUNBUFFERED='1')
     env.setdefault('ROS_DOMAIN_ID', '91')
     cmd = [sys.executable, '-m', 'fma_sim.cli.main', 'launch', args.launch, '--quiet',
-           '--duration', f'{args.settle + args.seconds + 30:g}'] + (['--compose'] if args.compose
+           '--duration', f'{args.settle + args.seconds + 30:g}'] + (['--lockstep'] if args.lockstep else []) + (['--compose'] if args.compose
                                                                       else [])
     launcher = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE,
                                 stderr=subprocess.STDOUT, text=True)

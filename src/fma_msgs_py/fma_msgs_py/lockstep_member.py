@@ -137,9 +137,11 @@ class LockstepMember:
         self.rounds = 0
         self.local_coordinator: Any = None      # set by the coordinator in the arena process
         self.node = rclpy.create_node(f'_lockstep_{self.key}', context=context,
-                                      start_parameter_services=False, enable_rosout=False)
+                                      start_parameter_services=False, enable_rosout=False,
+                                      use_global_arguments=False)
         self.taps = rclpy.create_node(f'_lockstep_{self.key}_readers', context=context,
-                                      start_parameter_services=False, enable_rosout=False)
+                                      start_parameter_services=False, enable_rosout=False,
+                                      use_global_arguments=False)
         self._report_pub = self.node.create_publisher(String, proto.REPORT_TOPIC, proto.qos())
         self.node.create_subscription(String, proto.go_topic(self.key), self._on_go_msg,
                                       proto.qos())

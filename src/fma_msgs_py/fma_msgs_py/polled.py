@@ -36,7 +36,7 @@ def create_taps_node(owner: str, context: Any = None) -> Any:
     import rclpy
 
     return rclpy.create_node(f'_{owner}_taps', context=context, start_parameter_services=False,
-                             enable_rosout=False)
+                             enable_rosout=False, use_global_arguments=False)
 
 
 class PolledSubscription:
