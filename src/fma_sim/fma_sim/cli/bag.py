@@ -44,7 +44,31 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         description=bag_scene.__doc__.split('\n\n')[1].replace('\n', ' '))
     bag_scene.add_arguments(sc)
     sc.set_defaults(func=bag_scene.run)
+    cmp = sub.add_parser('compare', help='are two bags the same flight? (count and payload '
+                         'digest per topic; wall-time fields aside)',
+                         description='Compare two bags topic by topic: message count and a '
+                         'digest of the payload bytes. Wall time is set aside (the wall-time '
+                         'values of /diagnostics, /rosout stamps; /parameter_events is skipped). '
+                         'Exit 0 when every topic is the same, 1 otherwise.')
+    cmp.add_argument('first', type=Path, help='rosbag2 directory')
+    cmp.add_argument('second', type=Path, help='rosbag2 directory')
+    cmp.set_defaults(func=run_compare)
     p.set_defaults(func=lambda args: (p.print_help(), 2)[1])
+
+
+def run_compare(args: argparse.Namespace) -> int:
+    from fma_sim.bag.compare import compare
+    try:
+        verdicts = compare(args.first, args.second)
+    except BagError as exc:
+        raise CliError(str(exc)) from None
+    width = max((len(t) for t, _ in verdicts), default=10)
+    for topic, verdict in verdicts:
+        print(f'  {topic:<{width}}  {verdict}')
+    differ = [t for t, v in verdicts if v != 'same']
+    print(f'{len(verdicts) - len(differ)} of {len(verdicts)} topics the same'
+          + (f'; differ: {", ".join(differ)}' if differ else ': the same flight'))
+    return 1 if differ else 0
 
 
 def _size(n: int) -> str:
