@@ -141,13 +141,14 @@ class LockstepCoordinator:
             if go.member == self.member.key:
                 local = go
                 continue
-            payload = {'t': go.t_ns, 'r': go.round, 'totals': go.totals}
+            payload = {'t': go.t_ns, 'r': go.round, 'totals': go.totals, 'w': time.time_ns()}
             if start:
                 payload['start'] = 1
             self._go_pubs[go.member].publish(proto.encode(payload))
         if local is None:
             return False
-        payload = {'t': local.t_ns, 'r': local.round, 'totals': local.totals}
+        payload = {'t': local.t_ns, 'r': local.round, 'totals': local.totals,
+                   'w': time.time_ns()}
         if start:
             payload['start'] = 1
         report = self.member.run_round(payload)

@@ -89,18 +89,19 @@ class LockstepSubscription:
         self.active = True
         self.base = member.last_totals.get(topic, 0) if member.started else 0
         self.joined_late = member.started     # made while running: its first round is lenient
-        self.taken = 0
+        self.taken = 0                        # messages handed over (or muted) so far
         self.reader = member.taps.create_subscription(msg_type, topic, _never_called, qos,
                                                       raw=True)
 
-    def take(self) -> tuple[int, bytes] | None:
+    def take(self) -> tuple[int, bytes, int] | None:
+        """(sequence number, bytes, publication wall ns) of the oldest message, or None."""
         with self.reader.handle:
             got = self.reader.handle.take_message(self.msg_type, True)
         if got is None:
             return None
-        self.taken += 1
         data, info = got
-        return int(info.get('publication_sequence_number') or 0), data
+        return (int(info.get('publication_sequence_number') or 0), data,
+                int(info.get('source_timestamp') or 0))
 
     def publisher_count(self) -> int:
         with self.reader.handle:
@@ -136,6 +137,8 @@ class LockstepMember:
         self.warnings: list[str] = []
         self.rounds = 0
         self.local_coordinator: Any = None      # set by the coordinator in the arena process
+        self._early: list = []                  # taken at the start, uncounted
+        self._stash: list = []                  # taken early: messages of the next round
         self.node = rclpy.create_node(f'_lockstep_{self.key}', context=context,
                                       start_parameter_services=False, enable_rosout=False,
                                       use_global_arguments=False)
@@ -234,14 +237,15 @@ class LockstepMember:
     def run_round(self, go: dict) -> dict:
         """Run one round as ``go`` says; the done report."""
         t_ns, round_ = int(go['t']), int(go['r'])
+        wall_ns = int(go.get('w') or time.time_ns())
         if go.get('start'):
-            self._start()
+            self._start(wall_ns)
         if t_ns != self.now_ns:
             self._set_clocks(t_ns)
         for timer in list(self.timers):
             if timer.due_by(t_ns):
                 timer.fire(t_ns)
-        self._dispatch(go.get('totals') or {})
+        self._dispatch(go.get('totals') or {}, wall_ns)
         self.rounds += 1
         if _DEBUG:
             print(f'lockstep {self.label} t={t_ns} r={round_} totals={go.get("totals")} '
@@ -258,18 +262,16 @@ class LockstepMember:
             self._reported_subs = subs
         return report
 
-    def _start(self) -> None:
+    def _start(self, wall_ns: int) -> None:
         """The first go: what reached the readers before it (latched topics, say) is handed
-        over in this round; from here on every message is counted."""
+        over in this round, uncounted; from here on every message is counted."""
         self.started = True
         self.sent.clear()
         self._reported_sent.clear()
         self._reported_subs = self.subscribed()
-        self._early = []
         for sub in self.subscriptions:
             while (item := sub.take()) is not None:
-                self._early.append((sub, item))
-            sub.taken = 0
+                (self._early if item[2] < wall_ns else self._stash).append((sub, item))
 
     def _set_clocks(self, t_ns: int) -> None:
         from rclpy.clock import ClockType
@@ -283,33 +285,47 @@ class LockstepMember:
             for clock in source._associated_clocks:
                 clock.set_ros_time_override(stamp)
 
-    def _dispatch(self, totals: dict[str, int]) -> None:
-        batch = getattr(self, '_early', [])
-        self._early = []
+    def _dispatch(self, totals: dict[str, int], wall_ns: int) -> None:
+        """Take and hand over this round's messages: per subscription the ``want`` the totals
+        say, and whatever else was published before the go (``wall_ns``): a message from outside
+        the barrier (a user's ``ros2 topic pub``, a test). Anything published after the go is a
+        message of this round, held for the next (it may overtake a late one of the last)."""
+        batch, self._early = self._early, []
+        held, self._stash = self._stash, []
+        for entry in held:
+            (batch if entry[1][2] < wall_ns else self._stash).append(entry)
+            if entry[1][2] < wall_ns:
+                entry[0].taken += 1
         self.last_totals.update(totals)
         for sub in self.subscriptions:
             want = totals.get(sub.topic_name, 0) - sub.base - sub.taken
-            deadline = None
             lenient, sub.joined_late = sub.joined_late, False
-            while want > 0:
+            deadline = None
+            while True:
                 item = sub.take()
-                if item is None and lenient:
-                    sub.base += want       # sent before its reader was matched: not for it
-                    break
                 if item is None:
+                    if want <= 0:
+                        break
+                    if lenient:
+                        sub.base += want       # sent before its reader was matched: not for it
+                        break
                     deadline = deadline or time.monotonic() + ARRIVAL_TIMEOUT_S
                     if time.monotonic() > deadline:
                         self._warn(f'lockstep: {sub.topic_name}: {want} message(s) sent but not '
                                    f'arrived after {ARRIVAL_TIMEOUT_S:g} s; going on without')
-                        sub.taken += want
+                        sub.base += want
                         break
                     time.sleep(0.00005)
                     continue
+                if item[2] >= wall_ns:
+                    self._stash.append((sub, item))
+                    continue
                 batch.append((sub, item))
+                sub.taken += 1
                 want -= 1
         batch.sort(key=lambda e: (e[0].topic_name, e[0].index, e[1][0], e[1][1]))
         from rclpy.serialization import deserialize_message
-        for sub, (_seq, data) in batch:
+        for sub, (_seq, data, _wall) in batch:
             if sub.active:
                 sub.callback(data if sub.raw else deserialize_message(data, sub.msg_type))
 

@@ -76,12 +76,15 @@ class NodeGraph:
     """A temporary launch file + `fma launch` child process."""
 
     def __init__(self, nodes: list[str], overrides: dict[str, dict] | None = None,
-                 ready_timeout: float = 60.0, workdir: str | Path | None = None) -> None:
-        """``workdir``: the project directory holding ``config/`` (default: the cwd)."""
+                 ready_timeout: float = 60.0, workdir: str | Path | None = None,
+                 lockstep: bool | None = None) -> None:
+        """``workdir``: the project directory holding ``config/`` (default: the cwd);
+        ``lockstep``: lockstep sim time (default: ``FMA_GRAPH_LOCKSTEP``, on unless ``0``) when
+        the graph has an arena."""
         unknown = [n for n in nodes if n not in NODES]
         if unknown:
             raise ValueError(f'unknown node(s) {unknown} (known: {", ".join(NODES)})')
-        self._prepare(nodes, ready_timeout, workdir)
+        self._prepare(nodes, ready_timeout, workdir, lockstep)
         params = [str(self.workdir / 'config/params/sim.yaml'),
                   str(self.workdir / 'config/params/control.yaml')]
         if overrides:
@@ -95,8 +98,11 @@ class NodeGraph:
         self.launch_file.write_text(yaml.safe_dump(launch))
 
     def _prepare(self, ready_nodes: list[str], ready_timeout: float,
-                 workdir: str | Path | None) -> None:
+                 workdir: str | Path | None, lockstep: bool | None = None) -> None:
         """State shared by both constructors: work dir, temp dir with the launch log, nodes."""
+        if lockstep is None:
+            lockstep = os.environ.get('FMA_GRAPH_LOCKSTEP', '1') != '0'
+        self.lockstep = lockstep
         self.workdir = Path.cwd() if workdir is None else Path(workdir)
         self.tmp = Path(tempfile.mkdtemp(prefix='fma_graph_'))
         self.log = (self.tmp / 'launch.log').open('w+')
@@ -107,16 +113,20 @@ class NodeGraph:
     @classmethod
     def from_launch_file(cls, launch_file: str | Path, ready_nodes: list[str],
                          ready_timeout: float = 60.0,
-                         workdir: str | Path | None = None) -> 'NodeGraph':
+                         workdir: str | Path | None = None,
+                         lockstep: bool | None = None) -> 'NodeGraph':
         """Run an existing launch file; ``ready_nodes`` are the node names to wait for."""
         graph = cls.__new__(cls)
-        graph._prepare(ready_nodes, ready_timeout, workdir)
+        graph._prepare(ready_nodes, ready_timeout, workdir, lockstep)
         graph.launch_file = graph.workdir / launch_file
         return graph
 
     def __enter__(self) -> 'NodeGraph':
         fma = Path(sys.executable).parent / 'fma'
-        self.proc = subprocess.Popen([str(fma), 'launch', str(self.launch_file)], cwd=self.workdir,
+        has_arena = 'arena' in self.launch_file.read_text() if self.launch_file.exists() else False
+        mode = ['--lockstep'] if self.lockstep and has_arena else ['--live']
+        self.proc = subprocess.Popen([str(fma), 'launch', str(self.launch_file), *mode],
+                                     cwd=self.workdir,
                                      stdout=self.log, stderr=subprocess.STDOUT,
                                      env=dict(os.environ), start_new_session=True)
         deadline = time.monotonic() + self.ready_timeout
