@@ -50,6 +50,7 @@ nav:
   - Getting started: getting-started.md
   - Running nodes and launch files: running.md
   - Fleets: fleet.md
+  - Lockstep sim time: lockstep.md
   - ROS 2 integration: ros.md
   - Architecture: architecture.md
   - The simulated arena: arena.md

@@ -12,8 +12,8 @@ the visible nodes of this process:
   node, taken only when a go says how many messages the topic carries, then handed to the
   node's callback in a canonical order (topic, subscription, sequence number, bytes);
   destroying it only mutes it (the reader keeps counting, so re-creating it later is exact);
-- a **publisher** counts what it sends; best-effort topics become reliable (every message is
-  delivered; a best-effort reader such as Foxglove still matches).
+- a **publisher** counts what it sends; best-effort topics get reliable writers (a
+  best-effort reader such as Foxglove or a test still matches).
 
 The ``/clock`` subscription of each node's time source is dropped: the member sets the node
 clocks to the quantum's time itself. See ``docs/lockstep.md`` for the protocol.
@@ -339,11 +339,14 @@ class LockstepMember:
 
 
 def reader_qos(qos: Any) -> Any:
-    """A lockstep reader: reliable, deep enough for any round (the writers are reliable too)."""
-    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+    """A lockstep reader: deep enough for any round; its reliability stays as declared, so a
+    best-effort publisher from outside the graph (a test, ``ros2 topic pub``) still matches
+    (the graph's own writers are reliable, and a best-effort reader of a reliable writer on one
+    machine loses nothing unless its history overflows, which the depth prevents)."""
+    from rclpy.qos import HistoryPolicy, QoSProfile
     base = qos if isinstance(qos, QoSProfile) else QoSProfile(depth=int(qos))
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=max(base.depth, 1000),
-                      reliability=ReliabilityPolicy.RELIABLE, durability=base.durability)
+                      reliability=base.reliability, durability=base.durability)
 
 
 def writer_qos(qos: Any) -> Any:

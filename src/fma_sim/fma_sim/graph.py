@@ -123,7 +123,8 @@ class NodeGraph:
 
     def __enter__(self) -> 'NodeGraph':
         fma = Path(sys.executable).parent / 'fma'
-        has_arena = 'arena' in self.launch_file.read_text() if self.launch_file.exists() else False
+        import re
+        has_arena = bool(re.search(r'\barena\b', self.launch_file.read_text()))
         mode = ['--lockstep'] if self.lockstep and has_arena else ['--live']
         self.proc = subprocess.Popen([str(fma), 'launch', str(self.launch_file), *mode],
                                      cwd=self.workdir,

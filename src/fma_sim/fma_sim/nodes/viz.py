@@ -8,7 +8,7 @@ failsafe state, with the Foxglove SDK's scene schemas (open
 The server speaks the SDK's subprotocol ``foxglove.sdk.v1`` only: a client offering just
 ``foxglove.websocket.v1`` is refused with HTTP 400.
 
-Cheap by construction: the inputs are read by a second, never-spun node (``/viz_inputs``
+Cheap by construction: the inputs are read by a second, never-spun node (``/_viz_inputs`` (hidden)
 in ``ros2 node list``: subscriptions only, no parameters or services) whose
 subscriptions keep only the newest sample(s) (DDS history depth 1 for state topics);
 a steady-clock timer at ``rate_hz`` takes them, builds one frame
@@ -93,7 +93,7 @@ class VizNode(Node):
             self.server = start_server(self.channels, host, port)
         except Exception as exc:       # port in use, bad address
             raise ParameterError(f'viz: cannot serve Foxglove on {host}:{port}: {exc}') from None
-        self.taps = Node('viz_inputs', context=self.context, use_global_arguments=False,
+        self.taps = Node('_viz_inputs', context=self.context, use_global_arguments=False,
                          start_parameter_services=False, enable_rosout=False)
         self.sources: list[tuple[str, str, Any]] = []
         for name in vehicles:
