@@ -4,7 +4,9 @@ Lockstep runs with the same seeds are bit-identical (docs/lockstep.md); what leg
 differs between two runs is wall time, so the comparison sets it aside:
 
 - ``/diagnostics``: values whose key names wall time (``real_time_factor``, ``wall_*``) and the
-  summary line of a status that has one are left out; everything else is compared.
+  summary line of a status that has one are left out, as are the lockstep barrier's own
+  statistics (``lockstep_*``: how the start-up messages fell into rounds); everything else is
+  compared.
 - ``/rosout``: log stamps are wall time; the (node, level, text) lines are compared as a set
   of counts, except the recorder's own (they name its output directory).
 - ``/parameter_events``: skipped (nodes announce their parameters at start-up, before or
@@ -38,7 +40,8 @@ def _diagnostics_key(store, raw: bytes) -> bytes:
     parts = [str((msg.header.stamp.sec, msg.header.stamp.nanosec))]
     for s in msg.status:
         values = [(kv.key, kv.value) for kv in s.values
-                  if not any(w in kv.key for w in _WALL_KEYS)]
+                  if not any(w in kv.key for w in _WALL_KEYS)
+                  and not kv.key.startswith('lockstep_')]
         wall = len(values) != len(s.values)
         parts.append(str((s.name, int(s.level), s.hardware_id, '' if wall else s.message,
                           values)))
