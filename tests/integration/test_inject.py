@@ -1,4 +1,5 @@
-"""`fma inject` against real nodes: mocap stops for exactly the window, radio commands stop,
+"""`fma inject` against real nodes: mocap stops for exactly the window (to the frame: the owner
+times it), radio commands stop,
 propellers fail and come back, bad arguments are refused, every fault is in the bag."""
 from __future__ import annotations
 
@@ -23,6 +24,7 @@ from probe import Probe
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(240)]
 FMA = str(Path(sys.executable).parent / 'fma')
+FRAME = 0.005                    # 200 Hz mocap
 
 
 def fma(*args: str, timeout: float = 60) -> subprocess.CompletedProcess:
@@ -54,15 +56,28 @@ def gaps(stamps: np.ndarray, longer_than: float) -> list[tuple[float, float]]:
     return [(float(stamps[i]), float(d[i])) for i in np.nonzero(d > longer_than)[0]]
 
 
-def assert_window(inject_events, gap_start: float, gap: float, duration: float) -> None:
-    """Mocap stopped between the start request and its reply and came back between the end
-    request and its reply (plus one 5 ms frame): exactly the window `fma inject` set."""
-    start, end = inject_events
-    req_start, req_end = float(start.values['requested_at']), float(end.values['requested_at'])
-    # the requested window: the duration, to the client's scheduling on a loaded CPU
-    assert req_end - req_start == pytest.approx(duration, abs=0.05)
-    assert req_start - 0.006 <= gap_start <= start.stamp
-    assert req_end <= gap_start + gap <= end.stamp + 0.006
+def window_of(events, source: str, kind: str) -> tuple[float, float]:
+    """The newest window ``fma inject`` scheduled (``phase: scheduled``): (from, until)."""
+    e = [e for e in events if e.source == source and e.kind == kind
+         and e.values.get('phase') == 'scheduled'][-1]
+    return float(e.values['from']), float(e.values['until'])
+
+
+def assert_exact_window(stamps: np.ndarray, start: float, until: float, owner_events) -> None:
+    """No capture stamp inside [start, until); the frames right before and right at the end
+    are there: the window lasted exactly (until - start) / 5 ms mocap frames. The owner
+    announced its start and end stamped at the window's own times."""
+    inside = stamps[(stamps >= start - 1e-9) & (stamps < until - 1e-9)]
+    assert inside.size == 0, f'{inside.size} frames inside the window'
+    before = stamps[stamps < start - 1e-9].max()
+    after = stamps[stamps >= until - 1e-9].min()
+    assert before == pytest.approx(start - FRAME, abs=1e-6), (before, start)
+    assert after == pytest.approx(until, abs=1e-6), (after, until)
+    lost = round((after - before) / FRAME) - 1
+    assert lost == round((until - start) / FRAME)
+    phases = {e.values['phase']: e.stamp for e in owner_events}
+    assert phases['start'] == pytest.approx(start, abs=1e-9)
+    assert phases['end'] == pytest.approx(until, abs=1e-9)
 
 
 def start_recorder(bag: Path) -> subprocess.Popen:
@@ -107,33 +122,36 @@ def test_inject_faults_change_what_the_graph_sees_and_land_in_the_bag(repo_root,
             def sim_now() -> float:
                 return seconds(probe.messages('/clock')[-1].clock)
 
-            def window_gap(t_from: float, seconds_after: float) -> tuple[float, float]:
-                """The longest gap in the capture stamps after t_from (waits for mocap to come
-                back); a CPU-starved mocap may miss a few frames besides the fault's window."""
-                probe.wait_for(lambda: capture_stamps()[-1] > t_from + seconds_after, 30,
-                               'mocap back after the fault')
-                found = [g for g in gaps(capture_stamps(), 0.1) if g[0] >= t_from - 0.01]
-                assert found, 'no gap in the mocap frames'
-                return max(found, key=lambda g: g[1])
+            def all_events():
+                return [e for m in probe.messages(events) for e in msg_to_events(m)]
 
-            # mocap dropout of cf1: capture stamps stop for exactly the window
-            t_before = sim_now()
+            def mocap_window(kind: str, body: str):
+                return [e for e in all_events() if e.source == 'mocap' and e.kind == kind
+                        and e.body == body]
+
+            # mocap dropout of cf1: owner-timed, exactly 200 frames for 1.000 s
             r = fma('inject', 'mocap-dropout', '--vehicle', 'cf1', '--duration', '1.0',
                     '--start-in', '0.2')
             assert r.returncode == 0, r.stderr
-            gap_start, gap = window_gap(t_before, 1.6)
-            inject = [e for m in probe.messages(events) for e in msg_to_events(m)
-                      if e.source == 'inject' and e.kind == 'mocap_dropout']
-            assert [e.values['phase'] for e in inject] == ['start', 'end']
-            assert_window(inject, gap_start, gap, 1.0)
+            probe.wait_for(lambda: [e for e in all_events() if e.source == 'inject'], 10,
+                           'the inject event')
+            start, until = window_of(all_events(), 'inject', 'mocap_dropout')
+            assert until - start == pytest.approx(1.0, abs=1e-9)
+            probe.wait_for(lambda: capture_stamps()[-1] > until + 0.3 and
+                           len(mocap_window('outage_window', 'cf1')) >= 2, 30,
+                           'mocap back after the window')
+            assert_exact_window(capture_stamps(), start, until,
+                                mocap_window('outage_window', 'cf1'))
 
-            # mocap outage: everything stops for the window
-            t_before = sim_now()
+            # mocap outage: everything stops for the window (target '*')
             r = fma('inject', 'mocap-outage', '--duration', '0.5')
             assert r.returncode == 0, r.stderr
-            outage = [e for m in probe.messages(events) for e in msg_to_events(m)
-                      if e.source == 'inject' and e.kind == 'mocap_outage']
-            assert_window(outage, *window_gap(t_before, 0.9), 0.5)
+            probe.wait_for(lambda: len([e for e in all_events() if e.kind == 'mocap_outage'])
+                           >= 1, 10, 'the inject event')
+            start, until = window_of(all_events(), 'inject', 'mocap_outage')
+            probe.wait_for(lambda: capture_stamps()[-1] > until + 0.3 and
+                           len(mocap_window('outage_window', '')) >= 2, 30, 'mocap back')
+            assert_exact_window(capture_stamps(), start, until, mocap_window('outage_window', ''))
 
             # radio command channel down: no command reaches the vehicle in the window
             sim = SimStamps(probe)
@@ -143,8 +161,13 @@ def test_inject_faults_change_what_the_graph_sees_and_land_in_the_bag(repo_root,
             t_end = seconds(probe.messages('/clock')[-1].clock)
             probe.wait_for(lambda: sim.of(radio_cmd).size and sim.of(radio_cmd)[-1] > t_end + 0.3,
                            10, 'commands back')
+            probe.wait_for(lambda: len([e for e in all_events() if e.source == 'radio'
+                                        and e.kind == 'command_down_window']) >= 2, 10,
+                           'the radio window')
             radio_gaps = [g for g in gaps(sim.of(radio_cmd), 0.2) if g[0] >= t_before]
-            assert radio_gaps and max(g[1] for g in radio_gaps) == pytest.approx(0.6, abs=0.06)
+            # the slots inside the window send nothing (20 ms slots; arrival times read
+            # through /clock at 5 ms resolution)
+            assert radio_gaps and max(g[1] for g in radio_gaps) == pytest.approx(0.62, abs=0.03)
 
             # propeller failure and restore, through the arena's parameter
             r = fma('inject', 'propeller-failure', '--vehicle', 'cf1', '--props', '1', '3')
@@ -157,6 +180,17 @@ def test_inject_faults_change_what_the_graph_sees_and_land_in_the_bag(repo_root,
                         if e.source == 'arena' and e.kind == 'propeller_failure']
             probe.wait_for(lambda: len(arena_events()) >= 2, 10, 'propeller events')
             assert [e.values['failed'] for e in arena_events()[-2:]] == ['1,3', 'none']
+
+            # a propeller window: the arena fails and restores it at the steps of its times
+            r = fma('inject', 'propeller-failure', '--vehicle', 'cf1', '--props', '2',
+                    '--duration', '0.5')
+            assert r.returncode == 0, r.stderr
+            probe.wait_for(lambda: len(arena_events()) >= 4, 10, 'propeller window events')
+            start, until = window_of(all_events(), 'inject', 'propeller_failure')
+            fail, back = arena_events()[-2:]
+            assert (fail.values['failed'], back.values['failed']) == ('2', 'none')
+            assert (fail.stamp, back.stamp) == (pytest.approx(start, abs=1e-9),
+                                                pytest.approx(until, abs=1e-9))
 
             # refused before anything changes, with the known names
             r = fma('inject', 'mocap-dropout', '--vehicle', 'cf9', '--duration', '1')
@@ -174,9 +208,9 @@ def test_inject_faults_change_what_the_graph_sees_and_land_in_the_bag(repo_root,
     data = read_messages(bag, ['/fma/events'])
     names = [(e.source, e.kind, e.values.get('phase', '')) for _, m in data['/fma/events']
              for e in msg_to_events(m)]
-    for expected in (('inject', 'mocap_dropout', 'start'), ('inject', 'mocap_dropout', 'end'),
-                     ('inject', 'mocap_outage', 'start'), ('inject', 'radio_dropout', 'end'),
-                     ('inject', 'propeller_failure', 'start'), ('arena', 'propeller_failure', ''),
-                     ('mocap', 'occluded', ''), ('mocap', 'outage', ''),
-                     ('radio', 'command_down', '')):
+    for expected in (('inject', 'mocap_dropout', 'scheduled'), ('mocap', 'outage_window', 'start'),
+                     ('mocap', 'outage_window', 'end'), ('inject', 'mocap_outage', 'scheduled'),
+                     ('inject', 'radio_dropout', 'scheduled'),
+                     ('radio', 'command_down_window', 'end'),
+                     ('inject', 'propeller_failure', 'start'), ('arena', 'propeller_failure', '')):
         assert expected in names, f'{expected} not in the bag: {names}'

@@ -7,7 +7,13 @@ both go through here, so a scenario's fault is exactly the command-line one.
 
 Owners (see README "Faults while flying"): mocap ``occluded`` / ``outage`` /
 ``dropout_probability``; radio ``<channel>_down`` / ``<channel>_loss_probability``; arena
-``propeller_failures`` (``'<vehicle>:<propeller>'``, the complete set).
+``propeller_failures`` (``'<vehicle>:<propeller>'``, the complete set); uwb ``outage``.
+
+A fault with a duration is a *window* the owner times itself (:mod:`fma_sim.core.fault_windows`):
+:meth:`Fault.window_values` appends ``'<target>@<from>..<until>'`` to the owner's ``*_windows``
+parameter in one SetParameters call, and the owner applies it per frame / slot / step at the
+exact sim times, in lockstep and live alike. Without a duration the fault is the plain
+parameter change above (``start``; ``restore`` undoes it).
 
 With vehicles named, every fault hits those vehicles only: mocap-outage occludes them,
 mocap-loss sets their own ``dropout_bodies`` entries, radio faults their
@@ -15,12 +21,13 @@ mocap-loss sets their own ``dropout_bodies`` entries, radio faults their
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from fma_sim.core.body_values import format_body_probabilities, parse_body_probabilities
+from fma_sim.core.fault_windows import ALL, FaultWindow, add_windows, to_ns
 
-MOCAP, RADIO, ARENA = 'mocap', 'radio', 'arena'
+MOCAP, RADIO, ARENA, UWB = 'mocap', 'radio', 'arena', 'uwb'
 CHANNELS = ('command', 'data')
 
 # fault name -> (owning node, one-line help)
@@ -35,15 +42,21 @@ FAULTS: dict[str, tuple[str, str]] = {
     'radio-loss': (RADIO, 'radio packets lost with a probability (all vehicles or --vehicle)'),
     'propeller-failure': (ARENA, 'vehicle loses propellers (1 front, 2 left, 3 rear, 4 right)'),
     'propeller-restore': (ARENA, 'give a vehicle (or every vehicle) its propellers back'),
+    'uwb-outage': (UWB, 'the UWB radios stop ranging (all tags or --vehicle)'),
 }
 
 # the parameters each plan needs to read first
 READS: dict[str, tuple[str, ...]] = {
-    MOCAP: ('vehicles', 'points', 'occluded', 'outage', 'dropout_probability', 'dropout_bodies'),
+    MOCAP: ('vehicles', 'points', 'occluded', 'outage', 'dropout_probability', 'dropout_bodies',
+            'outage_windows', 'loss_windows'),
     RADIO: ('vehicles',) + tuple(f'{c}_{f}' for c in CHANNELS for f in (
-        'down', 'loss_probability', 'down_vehicles', 'loss_vehicles')),
-    ARENA: ('propeller_failures',),
+        'down', 'loss_probability', 'down_vehicles', 'loss_vehicles', 'down_windows',
+        'loss_windows')),
+    ARENA: ('propeller_failures', 'propeller_failure_windows'),
+    UWB: ('vehicles', 'outage', 'outage_windows'),
 }
+# a window's parameter -> its (target, value) entries; see Fault.windows
+Targets = tuple[tuple[str, 'float | None'], ...]
 
 
 class FaultError(ValueError):
@@ -60,6 +73,18 @@ class Fault:
     restore: dict[str, Any]
     vehicles: tuple[str, ...] = ()
     details: dict[str, str] = field(default_factory=dict)
+    windows: dict[str, Targets] = field(default_factory=dict)   # parameter -> (target, value)
+    current: dict[str, Any] = field(default_factory=dict)       # the owner's values read
+
+    def window_values(self, start: float, end: float, now: float) -> dict[str, list[str]]:
+        """The owner's ``*_windows`` parameters with this fault's window ``[start, end)`` (sim s)
+        added and the windows ended before ``now`` dropped: one SetParameters call."""
+        if not self.windows:
+            raise FaultError(f'{self.name} has no window (it takes no --duration)')
+        return {param: add_windows(_string_list(self.current.get(param)),
+                                   [FaultWindow(t, to_ns(start), to_ns(end), v) for t, v in targets],
+                                   now)
+                for param, targets in self.windows.items()}
 
     @property
     def kind(self) -> str:
@@ -190,9 +215,46 @@ def plan_fault(name: str, current: dict[str, Any], vehicles: list[str] | None = 
     node = FAULTS[name][0]
     vehicles = list(vehicles or [])
     if name in ('mocap-dropout', 'mocap-outage', 'mocap-loss'):
-        return _plan_mocap(name, node, current, vehicles, probability)
-    if name in ('radio-dropout', 'radio-loss'):
-        return _plan_radio(name, node, current, vehicles, probability, channel)
+        fault = _plan_mocap(name, node, current, vehicles, probability)
+    elif name in ('radio-dropout', 'radio-loss'):
+        fault = _plan_radio(name, node, current, vehicles, probability, channel)
+    elif name == 'uwb-outage':
+        fault = _plan_uwb(name, node, current, vehicles)
+    else:
+        fault = _plan_propellers(name, node, current, vehicles, props, propeller_counts)
+    return replace(fault, current=dict(current),
+                   windows=_window_targets(fault, probability, channel, props))
+
+
+def _window_targets(fault: Fault, probability: float | None, channel: str,
+                    props: list[int] | None) -> dict[str, Targets]:
+    """The owner's window parameters for ``fault`` and the entries it adds to them."""
+    who = fault.vehicles or (ALL,)
+    name = fault.name
+    if name in ('mocap-dropout', 'mocap-outage', 'uwb-outage'):
+        return {'outage_windows': tuple((v, None) for v in who)}
+    if name == 'mocap-loss':
+        return {'loss_windows': tuple((v, float(probability)) for v in who)}
+    if name == 'radio-dropout':
+        return {f'{c}_down_windows': tuple((v, None) for v in who) for c in _channels(channel)}
+    if name == 'radio-loss':
+        return {f'{c}_loss_windows': tuple((v, float(probability)) for v in who)
+                for c in _channels(channel)}
+    if name == 'propeller-failure':
+        return {'propeller_failure_windows': tuple((f'{fault.vehicles[0]}:{p}', None)
+                                                   for p in sorted(set(props or [])))}
+    return {}                                            # propeller-restore: no window
+
+
+def _plan_uwb(name: str, node: str, current: dict[str, Any], vehicles: list[str]) -> Fault:
+    if not vehicles:
+        return Fault(name, node, {'outage': True}, {'outage': bool(current.get('outage'))})
+    _check_known(vehicles, _string_list(current.get('vehicles')), 'uwb tags')
+    return Fault(name, node, {}, {}, tuple(vehicles))    # a window only (no per-tag switch)
+
+
+def _plan_propellers(name: str, node: str, current: dict[str, Any], vehicles: list[str],
+                     props: list[int] | None, propeller_counts: dict[str, int] | None) -> Fault:
     # propeller failures
     before = _string_list(current.get('propeller_failures'))
     counts = dict(propeller_counts or {})
@@ -200,10 +262,15 @@ def plan_fault(name: str, current: dict[str, Any], vehicles: list[str] | None = 
         known = list(counts)
         if name == 'propeller-failure' or vehicles:
             _check_known(vehicles, known, 'the arena has')
-    if name == 'propeller-restore':
+    if name == 'propeller-restore':       # the static set and the windows of those vehicles
         after = [e for e in before if vehicles and e.split(':')[0] not in vehicles]
-        return Fault(name, node, {'propeller_failures': _as_param_list(after)},
-                     {'propeller_failures': _as_param_list(before)}, tuple(vehicles))
+        windows = _string_list(current.get('propeller_failure_windows'))
+        kept = [w for w in windows if vehicles and w.split(':')[0] not in vehicles]
+        start = {'propeller_failures': _as_param_list(after)}
+        if kept != windows:
+            start['propeller_failure_windows'] = kept or ['']
+        return Fault(name, node, start, {'propeller_failures': _as_param_list(before)},
+                     tuple(vehicles))
     if len(vehicles) != 1:
         raise FaultError('propeller-failure takes exactly one --vehicle')
     vehicle = vehicles[0]
@@ -239,6 +306,9 @@ def check_arguments(name: Any, vehicles: Any = None, probability: Any = None,
         if isinstance(value, bool) or not isinstance(value, (int, float)) or \
                 not math.isfinite(value) or value < 0:
             raise FaultError(f'{what} must be a finite number of seconds >= 0, got {value!r}')
+    if name == 'propeller-restore' and duration is not None:
+        raise FaultError('propeller-restore takes no --duration (a propeller-failure with '
+                         '--duration ends by itself)')
     if vehicles is not None and (not isinstance(vehicles, (list, tuple)) or not all(
             isinstance(v, str) and v for v in vehicles)):
         raise FaultError(f'--vehicle must be vehicle names, got {vehicles!r}')

@@ -1,10 +1,13 @@
-"""`fma inject FAULT`: inject a fault into a running graph (mocap, radio, propellers).
+"""`fma inject FAULT`: inject a fault into a running graph (mocap, radio, propellers, UWB).
 
 Each fault is a parameter change of the node that owns it, made through the standard
-SetParameters service (what `ros2 param set` does); with `--duration` the previous value
-is restored at the end of the window, `--start-in` delays the start. Times are sim seconds
-when `/clock` runs. The owner announces the change on /fma/events, and `fma inject`
-publishes its own `inject/<fault>` event there too, so a bag shows who injected what.
+SetParameters service (what `ros2 param set` does). With `--duration` it is a window the owner
+times itself: `fma inject` reads the sim time from /clock and adds '<target>@<from>..<until>'
+to the owner's `*_windows` parameter in one call; the owner applies it per frame / slot / step
+at exactly those sim times (a 1.000 s mocap window = 200 frames, however busy the machine) and
+announces its start and end on /fma/events. The window starts `--start-in` s from now, at least
+0.2 s (so the owner has it before it starts). Without `--duration` the change is made now (after
+`--start-in`) and stays. `fma inject` publishes its own `inject/<fault>` event too.
 """
 from __future__ import annotations
 
@@ -22,9 +25,13 @@ _EXAMPLES = """examples:
   fma inject radio-dropout --channel command --duration 0.5
   fma inject radio-dropout --vehicle cf3 --channel command   # cf3's command link only
   fma inject radio-loss --probability 0.3 --channel both --duration 5
-  fma inject propeller-failure --vehicle cf1 --props 1
+  fma inject propeller-failure --vehicle cf1 --props 1 --duration 1.5
   fma inject propeller-restore --vehicle cf1
+  fma inject uwb-outage --duration 2
 """
+
+
+SCHEDULE_LEAD = 0.2   # sim s between reading /clock and a window's start: the call's round trip
 
 
 def _seconds(text: str) -> float:
@@ -60,10 +67,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         if name.startswith('radio'):
             f.add_argument('--channel', default='command', choices=('command', 'data', 'both'),
                            help='radio channel (default: command)')
-        f.add_argument('--duration', type=_seconds, metavar='S',
-                       help='restore the previous value after S seconds (default: leave it)')
+        if name != 'propeller-restore':
+            f.add_argument('--duration', type=_seconds, metavar='S',
+                           help='a window of S sim seconds, timed by the owner (default: the '
+                           'fault stays)')
         f.add_argument('--start-in', type=_seconds, default=0.0, metavar='S',
-                       help='start after S seconds (default 0)')
+                       help='start after S seconds (default 0; a window starts at least '
+                       f'{SCHEDULE_LEAD:g} s from now)')
         f.add_argument('--timeout', type=float, default=10.0, metavar='S',
                        help='wall seconds to wait for the node\'s services (default 10)')
         f.set_defaults(func=run)
@@ -97,11 +107,8 @@ def _event_values(fault: fl.Fault, phase: str, duration: float | None,
 
 def start_fault(client, fault: fl.Fault, duration: float | None = None,
                 source: str = 'inject') -> float:
-    """Apply the fault now and announce it; returns the (sim) time it was requested.
-
-    The change takes effect between ``requested_at`` (event value) and the event's stamp
-    (the owner's reply): one service round trip.
-    """
+    """Apply the fault now (a plain parameter change that stays) and announce it; returns the
+    (sim) time it was requested."""
     t = client.now()
     client.set_parameters(fault.node, fault.start)
     client.publish_event(fault.kind, body=','.join(fault.vehicles), level=1,
@@ -110,21 +117,31 @@ def start_fault(client, fault: fl.Fault, duration: float | None = None,
     return t
 
 
-def end_fault(client, fault: fl.Fault, source: str = 'inject') -> None:
-    """Restore the values from before the fault and announce it."""
-    t = client.now()
-    client.set_parameters(fault.node, fault.restore)
-    client.publish_event(fault.kind, body=','.join(fault.vehicles), level=0,
-                         message=f'{fault.name} ended: /{fault.node} restored',
-                         values=_event_values(fault, 'end', None, t), source=source)
+def schedule_fault(client, fault: fl.Fault, start: float, duration: float,
+                   source: str = 'inject') -> dict[str, list[str]]:
+    """Give the owner the window ``[start, start + duration)`` (sim s) in one SetParameters
+    call and announce it (``phase: scheduled``); returns the window parameters sent."""
+    now = client.node_time()
+    values = fault.window_values(start, start + duration, now)
+    client.set_parameters(fault.node, values)
+    client.publish_event(fault.kind, body=','.join(fault.vehicles), level=1,
+                         message=f'{fault.name}: /{fault.node} window {start:.3f}..'
+                                 f'{start + duration:.3f} s',
+                         values={'phase': 'scheduled', 'node': fault.node,
+                                 'requested_at': f'{now:.4f}', 'from': f'{start:.9g}',
+                                 'until': f'{start + duration:.9g}',
+                                 'duration': f'{duration:g}', **fault.details},
+                         source=source)
+    return values
 
 
 def run(args: argparse.Namespace) -> int:
+    duration = getattr(args, 'duration', None)
     try:
-        fl.check_window(args.duration, args.start_in)
+        fl.check_window(duration, args.start_in)
         fl.check_arguments(args.fault, getattr(args, 'vehicle', None),
                            getattr(args, 'probability', None), getattr(args, 'channel', 'command'),
-                           getattr(args, 'props', None), args.duration, args.start_in)
+                           getattr(args, 'props', None), duration, args.start_in)
     except fl.FaultError as exc:
         raise CliError(f'{args.fault}: {exc}') from None
     from fma_sim.cli.param_client import GraphClient   # rclpy only when really injecting
@@ -132,21 +149,19 @@ def run(args: argparse.Namespace) -> int:
     with GraphClient('fma_inject', service_timeout=args.timeout) as client:
         fault = plan_from_args(client, args)
         sim = client.wait_for_clock(timeout=1.0)
-        unit = 'sim s' if sim else 'wall s'
+        unit = 'sim s' if sim else 's'
         client.wait_for_event_subscribers(timeout=2.0)
+        if duration is not None:
+            t0 = client.node_time() + max(args.start_in, SCHEDULE_LEAD)
+            values = schedule_fault(client, fault, t0, duration)
+            print(f'{fault.name}: /{fault.node} {", ".join(values)} from t = {t0:.3f} to '
+                  f'{t0 + duration:.3f} {unit} (timed by /{fault.node})', flush=True)
+            client.flush_events()
+            return 0
         if args.start_in > 0:
             print(f'{fault.name}: starting in {args.start_in:g} {unit}', flush=True)
             client.sleep_until(client.now() + args.start_in)
-        t0 = start_fault(client, fault, args.duration)
+        t0 = start_fault(client, fault)
         print(f'{fault.describe()} at t = {t0:.3f} {unit}', flush=True)
-        if args.duration is None:
-            client.flush_events()
-            return 0
-        try:
-            client.sleep_until(t0 + args.duration)
-        finally:                       # Ctrl-C during the window still restores
-            end_fault(client, fault)
-            print(f'{fault.name}: restored {fault.restore} at t = {client.now():.3f} {unit}',
-                  flush=True)
-            client.flush_events()
+        client.flush_events()
     return 0

@@ -112,6 +112,11 @@ class GraphClient:
         """Sim seconds when ``/clock`` runs, else wall (monotonic) seconds."""
         return self.sim_time if self.sim_time is not None else time.monotonic()
 
+    def node_time(self) -> float:
+        """The nodes' own clock: sim seconds when ``/clock`` runs, else the system time a node
+        without ``use_sim_time`` reads (the time base of the owners' fault windows)."""
+        return self.sim_time if self.sim_time is not None else time.time()
+
     def sleep_until(self, t: float) -> None:
         """Spin until :meth:`now` reaches ``t`` (sim or wall seconds, see :meth:`now`)."""
         while self.now() < t:

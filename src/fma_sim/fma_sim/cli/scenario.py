@@ -187,8 +187,9 @@ class Timeline:
 
     def run(self) -> None:
         """Every event at its time; a fault is planned (its owner's parameters read)
-        :data:`PLAN_LEAD` s ahead so that it starts on time."""
-        from fma_sim.cli.inject import end_fault, start_fault
+        :data:`PLAN_LEAD` s ahead; one with a duration is then handed to its owner as a window
+        at once, which the owner starts and ends at exactly ``at`` and ``at + duration``."""
+        from fma_sim.cli.inject import schedule_fault, start_fault
 
         queue: list[tuple[float, int, str, Any, Any]] = []
         for i, e in enumerate(self.s.events):
@@ -206,36 +207,46 @@ class Timeline:
                     self._record({'at': e.at, 'event': e.label(), 'ok': False,
                                   'error': str(exc)})
                     continue
+                if e.spec.get('duration') is not None:
+                    self._schedule(e, fault, schedule_fault)
+                    continue
                 n += 1
                 heapq.heappush(queue, (e.at, n, 'start', e, fault))
                 continue
             entry = {'at': round(at, 4), 'requested_s': round(self.client.now(), 4)}
             try:
-                if what == 'end':
-                    entry['event'] = f'fault {fault.name} end'
-                    end_fault(self.client, fault, source='scenario')
+                entry['event'] = e.label()
+                if e.kind == 'setpoint':
+                    self._setpoint(e.spec)
+                elif e.kind == 'param':
+                    self.client.set_parameters(e.spec['node'],
+                                               {e.spec['name']: e.spec['value']})
+                elif e.kind == 'service':
+                    entry['reply'] = self._service(e.spec)
+                elif e.kind == 'throw':
+                    entry['reply'] = self._throw(e.spec)
                 else:
-                    entry['event'] = e.label()
-                    if e.kind == 'setpoint':
-                        self._setpoint(e.spec)
-                    elif e.kind == 'param':
-                        self.client.set_parameters(e.spec['node'],
-                                                   {e.spec['name']: e.spec['value']})
-                    elif e.kind == 'service':
-                        entry['reply'] = self._service(e.spec)
-                    elif e.kind == 'throw':
-                        entry['reply'] = self._throw(e.spec)
-                    else:
-                        t0 = start_fault(self.client, fault, e.spec.get('duration'),
-                                         source='scenario')
-                        if e.spec.get('duration') is not None:   # the window from the start
-                            n += 1
-                            heapq.heappush(queue, (t0 + e.spec['duration'], n, 'end', e, fault))
+                    start_fault(self.client, fault, source='scenario')
                 entry['ok'] = True
             except (CliError, fl.FaultError, ValueError, TypeError, AttributeError) as exc:
                 entry.update(ok=False, error=str(exc))
             entry['applied_s'] = round(self.client.now(), 4)
             self._record(entry)
+
+    def _schedule(self, e: ScenarioEvent, fault: fl.Fault, schedule_fault) -> None:
+        """Hand a fault window to its owner (exact from ``e.at`` for ``duration`` sim s)."""
+        now = self.client.now()
+        entry = {'at': e.at, 'requested_s': round(now, 4), 'event': e.label(),
+                 'window_s': [e.at, e.at + e.spec['duration']]}
+        if now > e.at:
+            entry['late_s'] = round(now - e.at, 4)     # the owner starts it at once
+        try:
+            schedule_fault(self.client, fault, e.at, e.spec['duration'], source='scenario')
+            entry['ok'] = True
+        except (CliError, fl.FaultError, ValueError, TypeError) as exc:
+            entry.update(ok=False, error=str(exc))
+        entry['applied_s'] = round(self.client.now(), 4)
+        self._record(entry)
 
     def _record(self, entry: dict) -> None:
         self._say(f'{entry["event"]}' + ('' if entry['ok'] else f'  FAILED: {entry["error"]}'))

@@ -3,7 +3,9 @@
 Each capture of a body's true pose gets white position noise and a small random
 rotation (independent per axis), then travels through a latency delay line.
 Bodies can be occluded one by one, the whole system can be out, and single
-frames can drop at random; a lost frame is simply never published.
+frames can drop at random; a lost frame is simply never published. Scheduled faults
+(:mod:`fma_sim.core.fault_windows`) hide a body or raise its dropout probability for the
+frames whose capture time lies inside a window.
 """
 from __future__ import annotations
 
@@ -14,6 +16,7 @@ from numpy.typing import NDArray
 
 from fma_msgs_py.quaternion import from_rotvec_xyzw, multiply_xyzw
 from fma_sim.core.delay_line import DelayLine
+from fma_sim.core.fault_windows import FaultSchedule
 
 
 @dataclass(frozen=True)
@@ -51,19 +54,27 @@ class MocapModel:
         self.occluded: set[str] = set()
         self.outage = False
         self.body_dropout: dict[str, float] = {}    # per-body dropout probability (overrides)
+        self.outage_windows = FaultSchedule()        # bodies hidden in a window ('*' = all)
+        self.loss_windows = FaultSchedule()          # dropout probability in a window
         self.queue: DelayLine[MocapSample] = DelayLine()
         self.captured = 0
         self.lost = 0
 
-    def visible(self, body: str) -> bool:
-        return not self.outage and body not in self.occluded
+    def visible(self, body: str, stamp: float | None = None) -> bool:
+        """Seen by the cameras (at capture time ``stamp``, for the scheduled outages)."""
+        if self.outage or body in self.occluded:
+            return False
+        return stamp is None or not self.outage_windows.covers(body, stamp)
 
     def capture(self, body: str, stamp: float, position: NDArray[np.float64],
                 quaternion: NDArray[np.float64] | None) -> bool:
         """Take one frame of ``body``; True if it will be published (after the latency)."""
         s = self.settings
         dropout = self.body_dropout.get(body, s.dropout_probability)
-        if not self.visible(body) or (dropout > 0 and self.rng.random() < dropout):
+        if self.loss_windows:
+            scheduled = self.loss_windows.value(body, stamp)
+            dropout = dropout if scheduled is None else max(dropout, scheduled)
+        if not self.visible(body, stamp) or (dropout > 0 and self.rng.random() < dropout):
             self.lost += 1
             return False
         noisy_p = position + s.position_std * self.rng.standard_normal(3)

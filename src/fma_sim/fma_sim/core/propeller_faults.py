@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import re
 
+from fma_sim.core.fault_windows import FaultSchedule
+
 _ENTRY = re.compile(r'^([a-z][a-z0-9_]*):([0-9]+)$')
 
 
@@ -39,3 +41,37 @@ def parse_propeller_failures(entries: list[str], propellers: dict[str, int]
             raise ValueError(f'propeller failure: {vehicle} cannot lose all '
                              f'{propellers[vehicle]} propellers')
     return failed
+
+
+class PropellerSchedule:
+    """The arena's failed propellers: the ``propeller_failures`` set and the scheduled
+    ``propeller_failure_windows`` (``'cf1:2@12.0..13.0'``, see :mod:`fma_sim.core.fault_windows`)."""
+
+    def __init__(self, propellers: dict[str, int]) -> None:
+        self.propellers = dict(propellers)
+        self.static: list[str] = []
+        self.windows = FaultSchedule()
+
+    def set(self, failures: list[str], windows: list[str] | None = None) -> None:
+        """Replace the static set and (not None) the windows; ValueError naming the parameter,
+        also when a vehicle would lose every propeller with all of its windows at once."""
+        schedule = self.windows
+        if windows is not None:
+            targets = [f'{v}:{i}' for v, n in self.propellers.items() for i in range(1, n + 1)]
+            schedule = FaultSchedule.parse(windows, targets, what='propeller_failure_windows')
+        try:
+            parse_propeller_failures(failures, self.propellers)
+        except ValueError as exc:
+            raise ValueError(f'propeller_failures: {exc}') from None
+        try:
+            parse_propeller_failures([*failures, *(w.target for w in schedule.windows)],
+                                     self.propellers)
+        except ValueError as exc:
+            raise ValueError(f'propeller_failure_windows: with propeller_failures, {exc}') \
+                from None
+        self.static = [f for f in failures if f]
+        self.windows = schedule.replacing(self.windows)
+
+    def entries(self, t: float) -> list[str]:
+        """Every failed propeller at sim time ``t`` (the static ones and the active windows')."""
+        return self.static + [w.target for w in self.windows.active(t)]

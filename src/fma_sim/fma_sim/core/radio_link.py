@@ -6,7 +6,9 @@ the latency. A channel that is down sends nothing, which is what the vehicle see
 when the radio fails. The data channel works the same way at its own rate and
 carries the offboard state estimate to the vehicle (10 Hz in P4 §5.1). The settings are
 shared by every vehicle's channel; one vehicle's channel can also be down on its own
-(:attr:`RadioChannel.down`) or lose packets at its own rate (:attr:`RadioChannel.loss_probability`).
+(:attr:`RadioChannel.down`) or lose packets at its own rate (:attr:`RadioChannel.loss_probability`),
+and scheduled fault windows (:mod:`fma_sim.core.fault_windows`) take it down or make it lossy
+for the slots inside a window, the slot's time decides.
 """
 from __future__ import annotations
 
@@ -16,6 +18,7 @@ from typing import Generic, TypeVar
 import numpy as np
 
 from fma_sim.core.delay_line import DelayLine
+from fma_sim.core.fault_windows import FaultSchedule
 
 T = TypeVar('T')
 
@@ -40,9 +43,11 @@ class ChannelSettings:
 class RadioChannel(Generic[T]):
     """One slotted, lossy, delayed simplex channel."""
 
-    def __init__(self, name: str, settings: ChannelSettings, rng: np.random.Generator) -> None:
+    def __init__(self, name: str, settings: ChannelSettings, rng: np.random.Generator,
+                 target: str = '') -> None:
         settings.validate(name)
         self.name = name
+        self.target = target                        # the vehicle the windows name
         self.settings = settings
         self.rng = rng
         self._pending: T | None = None
@@ -52,6 +57,8 @@ class RadioChannel(Generic[T]):
         self.lost = 0
         self.down = False                           # this channel only, beside settings.down
         self.loss_probability: float | None = None  # this channel's own; None = the settings'
+        self.down_windows = FaultSchedule()
+        self.loss_windows = FaultSchedule()
 
     def offer(self, item: T) -> None:
         """The newest item to send; replaces an older one not sent yet."""
@@ -66,7 +73,11 @@ class RadioChannel(Generic[T]):
             item, self._pending = self._pending, None
             loss = self.settings.loss_probability if self.loss_probability is None \
                 else self.loss_probability
-            if item is not None and not (self.settings.down or self.down):
+            scheduled = self.loss_windows.value(self.target, now) if self.loss_windows else None
+            loss = loss if scheduled is None else max(loss, scheduled)
+            down = self.settings.down or self.down or (
+                bool(self.down_windows) and self.down_windows.covers(self.target, now))
+            if item is not None and not down:
                 if self.rng.random() < loss:
                     self.lost += 1
                 else:

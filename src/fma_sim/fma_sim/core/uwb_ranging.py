@@ -179,9 +179,10 @@ class TwoWayRanging:
         """Is an exchange due at sim time ``t``?"""
         return t + 1e-9 >= self.next_time
 
-    def exchange(self, t: float, tag_position: ArrayLike) -> RangeSample | None:
+    def exchange(self, t: float, tag_position: ArrayLike, out: bool = False) -> RangeSample | None:
         """Run the exchange of the next anchor in turn at sim time ``t`` with the tag at
-        ``tag_position``; ``None`` when it is lost (dropout, outage). Advances the schedule."""
+        ``tag_position``; ``None`` when it is lost (dropout, outage, ``out``: a scheduled
+        outage window covers ``t``). Advances the schedule."""
         s = self.settings
         anchor = self.anchors[self.next_index]
         self.next_index = (self.next_index + 1) % len(self.anchors)
@@ -193,7 +194,7 @@ class TwoWayRanging:
         a_clock = self.anchor_clocks[anchor.id]
         a_clock.advance(t, self.rng, walk)
         lost = s.dropout_probability + s.anchor_dropout.get(anchor.id, 0.0)
-        if s.outage or (lost > 0.0 and self.rng.random() < lost):
+        if s.outage or out or (lost > 0.0 and self.rng.random() < lost):
             return None
         true_range = float(np.linalg.norm(np.asarray(tag_position, dtype=float)
                                           - np.asarray(anchor.position)))

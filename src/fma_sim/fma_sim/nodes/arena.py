@@ -8,7 +8,9 @@ takes commands from ``/<v>/radio/cmd``. Balls of the world (``balls:``) are thro
 see ``fma throw``); a ball in play publishes ``/<b>/truth/odom``; throws, catches, landings
 are ``arena/throw``, ``arena/catch``, ``arena/ball_landed`` events on /fma/events; two
 vehicles touching is an ``arena/collision`` event (hardware_id ``cf1,cf2``, values
-``relative_speed``, ``normal_speed``, ``position``, ``time``).
+``relative_speed``, ``normal_speed``, ``position``, ``time``). Scheduled propeller failures
+``propeller_failure_windows: ['cf1:2@12.0..13.0']`` (sim s, :mod:`fma_sim.core.fault_windows`)
+take effect at the physics step of their start and end, beside the ``propeller_failures`` set.
 """
 from __future__ import annotations
 
@@ -36,7 +38,8 @@ from fma_msgs_py.node_process import (ParameterError, declare, run_node, runtime
 from fma_msgs_py.records import ArenaEvent
 from fma_sim.core.balls import BallPhase
 from fma_sim.core.ball_bodies import BallEvent
-from fma_sim.core.propeller_faults import parse_propeller_failures
+from fma_sim.core.fault_windows import window_events
+from fma_sim.core.propeller_faults import PropellerSchedule, parse_propeller_failures
 from fma_sim.core.simulation import ArenaSimulation
 from fma_sim.core.throws import ThrowDistribution, check_thrower_settings, plan_throw
 
@@ -119,12 +122,17 @@ class ArenaNode(Node):
                           for b in self.sim.balls.names}
         self.create_service(Trigger, '~/throw', self._on_throw)
 
+        windows = string_list(self, 'propeller_failure_windows', [],
+                              "scheduled propeller failures '<vehicle>:<propeller>@<from>..<until>' "
+                              '(sim s), beside propeller_failures')
+        self.propellers = PropellerSchedule(self.sim.propeller_counts())
         try:
-            self._apply_propeller_failures(failures)
+            self.propellers.set(failures, windows)
+            self._apply_propeller_failures(self.propellers.entries(self.sim.time))
         except ValueError as exc:
-            raise ParameterError(f'parameter arena.propeller_failures: {exc}') from None
+            raise ParameterError(f'parameter arena.{exc}') from None
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        runtime_parameters(self, (*_THROW_PARAMS, 'propeller_failures'))
+        runtime_parameters(self, (*_THROW_PARAMS, 'propeller_failures', 'propeller_failure_windows'))
         self.wall_clock = Clock(clock_type=ClockType.STEADY_TIME)
         self.started = False
         self.wall_start = time.monotonic() + self.start_delay
@@ -255,21 +263,35 @@ class ArenaNode(Node):
                                         if p.name in _THROW_PARAMS})
         except (TypeError, ValueError) as exc:
             return SetParametersResult(successful=False, reason=str(exc))
-        for p in params:
-            if p.name != 'propeller_failures':
-                continue
+        new = {p.name: list(p.value or []) for p in params
+               if p.name in ('propeller_failures', 'propeller_failure_windows')}
+        if new:
             try:
-                changed = self._apply_propeller_failures(list(p.value or []))
+                self.propellers.set(new.get('propeller_failures', self.propellers.static),
+                                    new.get('propeller_failure_windows'))
+                changed = self._apply_propeller_failures(self.propellers.entries(self.sim.time))
             except (TypeError, ValueError) as exc:
                 return SetParametersResult(successful=False, reason=str(exc))
-            for name in changed:
-                lost = self.sim.failed_propellers(name)
-                text = ','.join(map(str, lost)) or 'none'
-                self._event('propeller_failure', body=name, level=2 if lost else 0,
-                            message=f'{name}: lost propellers {text}',
-                            values={'failed': text})
-                self.get_logger().warn(f'{name}: lost propellers {text}')
+            self._announce_propellers(changed)
         return SetParametersResult(successful=True)
+
+    def _scheduled_propellers(self) -> None:
+        """A propeller window started or ended at this step: apply and announce it."""
+        events = window_events('arena', 'propeller_failure_windows', self.propellers.windows,
+                               self.sim.time)
+        for e in events:
+            self.event_pub.publish(event_to_msg(e))
+        if events:
+            self._announce_propellers(self._apply_propeller_failures(
+                self.propellers.entries(self.sim.time)))
+
+    def _announce_propellers(self, changed: list[str]) -> None:
+        for name in changed:
+            lost = self.sim.failed_propellers(name)
+            text = ','.join(map(str, lost)) or 'none'
+            self._event('propeller_failure', body=name, level=2 if lost else 0,
+                        message=f'{name}: lost propellers {text}', values={'failed': text})
+            self.get_logger().warn(f'{name}: lost propellers {text}')
 
     def _on_command(self, name: str, msg: Joy) -> None:
         try:
@@ -323,6 +345,8 @@ class ArenaNode(Node):
         sim = self.sim
         sim.step(1)
         k = sim.steps
+        if self.propellers.windows.watching:
+            self._scheduled_propellers()
         if sim.contacts.events:
             self._publish_collisions()
         truth_due = k % self.truth_every == 0

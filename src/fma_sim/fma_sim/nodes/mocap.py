@@ -5,7 +5,10 @@ publishes ``/mocap/<v>/pose`` (vehicles) and ``/mocap/<b>/point`` (balls), stamp
 at capture time. Faults are parameters, settable while running
 (``ros2 param set /mocap outage true``, ``occluded: [cf1]``, ``dropout_probability``,
 ``dropout_bodies: ['cf2:0.3']`` for one body's own probability); every change is announced
-on /fma/events.
+on /fma/events. Scheduled faults, applied per frame at its capture time (exact in sim time):
+``outage_windows: ['cf1@12.0..13.0', '*@20..21']`` hides a body (``*`` = every body) and
+``loss_windows: ['cf2@12.0..13.0=0.3']`` drops its frames with a probability, inside the
+window; each start and end is announced (kind ``outage_windows`` / ``loss_windows``).
 """
 from __future__ import annotations
 
@@ -25,10 +28,12 @@ from fma_msgs_py.node_process import (ParameterError, declare, run_node, runtime
                                       string_list)
 from fma_msgs_py.records import ArenaEvent
 from fma_sim.core.body_values import parse_body_probabilities
+from fma_sim.core.fault_windows import FaultSchedule, window_events
 from fma_sim.core.mocap_model import MocapModel, MocapSettings
 
+_WINDOWS = {'outage_windows': False, 'loss_windows': True}    # name -> takes a probability
 _FAULT_PARAMS = ('occluded', 'outage', 'dropout_probability', 'dropout_bodies', 'latency',
-                 'position_noise_std', 'attitude_noise_std_deg')
+                 'position_noise_std', 'attitude_noise_std_deg', *_WINDOWS)
 
 
 class MocapNode(Node):
@@ -67,6 +72,13 @@ class MocapNode(Node):
         except ValueError as exc:
             raise ParameterError(f'mocap: {exc}') from None
         self.model.outage = outage
+        for name, valued in _WINDOWS.items():
+            entries = string_list(self, name, [], "scheduled faults '<body>@<from>..<until>"
+                                  f"{'=<p>' if valued else ''}' (sim s; '*' = every body)")
+            try:
+                setattr(self.model, name, FaultSchedule.parse(entries, bodies, valued, name))
+            except ValueError as exc:
+                raise ParameterError(f'mocap: {exc}') from None
         self.next_capture = {b: -math.inf for b in bodies}
         self.pubs = {}
         for name in self.vehicles:
@@ -112,6 +124,11 @@ class MocapNode(Node):
 
     def _release(self) -> None:
         now = self.get_clock().now().nanoseconds * 1e-9
+        for name in _WINDOWS:
+            schedule = getattr(self.model, name)
+            if schedule.watching:
+                for event in window_events('mocap', name, schedule, now):
+                    self.event_pub.publish(event_to_msg(event))
         for sample in self.model.due(now):
             if sample.quaternion is not None:
                 self.pubs[sample.body].publish(pose_stamped(sample.stamp, sample.position,
@@ -133,6 +150,9 @@ class MocapNode(Node):
                 elif p.name == 'outage':
                     if not isinstance(value, bool):
                         raise ParameterError('outage must be true or false')
+                elif p.name in _WINDOWS:
+                    value = FaultSchedule.parse(value or [], self.vehicles + self.points,
+                                                _WINDOWS[p.name], p.name)
                 elif p.name == 'dropout_bodies':
                     value = parse_body_probabilities(value or [], self.vehicles + self.points,
                                                      'dropout_bodies')
@@ -154,6 +174,9 @@ class MocapNode(Node):
             elif name == 'dropout_bodies':
                 self.model.body_dropout = value
                 value = [f'{b}:{q:g}' for b, q in sorted(value.items())]
+            elif name in _WINDOWS:
+                setattr(self.model, name, value.replacing(getattr(self.model, name)))
+                value = value.texts()
             elif name == 'latency':
                 s.latency = float(value)
             elif name == 'position_noise_std':

@@ -6,7 +6,9 @@ onboard failsafe). Faults are parameters settable while running:
 ``command_down`` / ``data_down`` (channel off), ``command_loss_probability``,
 ``data_loss_probability``, latencies; per vehicle ``<channel>_down_vehicles`` (e.g.
 ``command_down_vehicles: [cf2]``) and ``<channel>_loss_vehicles`` (``['cf2:0.3']``, the
-vehicle's own loss probability); every change is announced on /fma/events.
+vehicle's own loss probability); every change is announced on /fma/events. Scheduled faults,
+decided per slot at its sim time: ``<channel>_down_windows: ['cf2@12.0..12.5', '*@20..21']``
+and ``<channel>_loss_windows: ['*@12.0..13.0=0.3']`` (:mod:`fma_sim.core.fault_windows`).
 """
 from __future__ import annotations
 
@@ -21,6 +23,7 @@ from fma_msgs_py.node_process import (ParameterError, declare, run_node, runtime
                                       string_list)
 from fma_msgs_py.records import ArenaEvent
 from fma_sim.core.body_values import parse_body_probabilities
+from fma_sim.core.fault_windows import FaultSchedule, window_events
 from fma_sim.core.radio_link import ChannelSettings, RadioChannel
 
 _CHANNELS = ('command', 'data')
@@ -50,7 +53,7 @@ class RadioNode(Node):
         self.links: dict[str, dict[str, RadioChannel]] = {}
         self.out: dict[str, dict[str, object]] = {}
         for v in self.vehicles:
-            self.links[v] = {ch: RadioChannel(f'{v} {ch}', self.settings[ch], rng)
+            self.links[v] = {ch: RadioChannel(f'{v} {ch}', self.settings[ch], rng, target=v)
                              for ch in _CHANNELS}
             self.out[v] = {
                 'command': topics.create_publisher(self, topics.RADIO_COMMAND, vehicle=v),
@@ -62,6 +65,7 @@ class RadioNode(Node):
             topics.create_subscription(self, topics.ESTIMATE_ODOM,
                                        lambda msg, n=v: self.links[n]['data'].offer(msg),
                                        raw=True, vehicle=v)
+        self.windows: dict[tuple[str, str], FaultSchedule] = {}   # (channel, down|loss)
         for ch in _CHANNELS:
             down = string_list(self, f'{ch}_down_vehicles', [],
                                f'vehicles whose {ch} channel alone is out')
@@ -71,6 +75,12 @@ class RadioNode(Node):
                 self._apply_vehicle_faults(ch, 'down', self._down_set(down))
                 self._apply_vehicle_faults(ch, 'loss', parse_body_probabilities(
                     loss, self.vehicles, f'{ch}_loss_vehicles'))
+                for kind in ('down', 'loss'):
+                    name = f'{ch}_{kind}_windows'
+                    self._set_windows(ch, kind, FaultSchedule.parse(string_list(
+                        self, name, [], f"scheduled {ch} faults '<vehicle>@<from>..<until>"
+                        f"{'=<p>' if kind == 'loss' else ''}' (sim s; '*' = every vehicle)"),
+                        self.vehicles, kind == 'loss', name))
             except ValueError as exc:
                 raise ParameterError(f'radio: {exc}') from None
         self.event_pub = topics.create_publisher(self, topics.EVENTS)
@@ -94,10 +104,21 @@ class RadioNode(Node):
         now = self.get_clock().now().nanoseconds * 1e-9
         if now <= 0.0:
             return
+        for (ch, kind), schedule in self.windows.items():
+            if schedule.watching:
+                for event in window_events('radio', f'{ch}_{kind}_windows', schedule, now):
+                    self.event_pub.publish(event_to_msg(event))
         for v, links in self.links.items():
             for ch, link in links.items():
                 for msg in link.update(now):
                     self.out[v][ch].publish(msg)
+
+    def _set_windows(self, ch: str, kind: str, schedule: FaultSchedule) -> None:
+        if (ch, kind) in self.windows:
+            schedule.replacing(self.windows[(ch, kind)])
+        self.windows[(ch, kind)] = schedule
+        for links in self.links.values():
+            setattr(links[ch], f'{kind}_windows', schedule)
 
     def _down_set(self, names: list[str]) -> set[str]:
         names = [n for n in names if n]
@@ -130,8 +151,17 @@ class RadioNode(Node):
         self.get_logger().info(f'radio {ch}_{kind}_vehicles = [{text}]')
 
     def _on_set_parameters(self, params) -> SetParametersResult:
-        updates, vehicle_updates = [], []
+        updates, vehicle_updates, window_updates = [], [], []
         for p in params:
+            if p.name.endswith(('_down_windows', '_loss_windows')):
+                ch, kind = p.name.split('_')[:2]
+                if ch in _CHANNELS:
+                    try:
+                        window_updates.append((ch, kind, FaultSchedule.parse(
+                            p.value or [], self.vehicles, kind == 'loss', p.name)))
+                    except (TypeError, ValueError) as exc:
+                        return SetParametersResult(successful=False, reason=str(exc))
+                continue
             if p.name.endswith(('_down_vehicles', '_loss_vehicles')):
                 ch, kind = p.name.split('_')[:2]
                 if ch in _CHANNELS:
@@ -163,6 +193,9 @@ class RadioNode(Node):
         for ch, kind, parsed in vehicle_updates:
             self._apply_vehicle_faults(ch, kind, parsed)
             self._announce_vehicle_faults(ch, kind, parsed)
+        for ch, kind, schedule in window_updates:
+            self._set_windows(ch, kind, schedule)
+            self.get_logger().info(f'radio {ch}_{kind}_windows = {schedule.texts()}')
         return SetParametersResult(successful=True)
 
 

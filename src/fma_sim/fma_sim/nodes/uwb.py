@@ -8,7 +8,8 @@ time, ``range`` m, ``variance`` = the nominal line-of-sight variance m^2, radiat
 radio). The anchors go out once, latched, on ``/uwb/anchors`` (MarkerArray, ns
 ``uwb_anchors``, marker id = anchor id). Faults are parameters, settable while running and
 announced on ``/fma/events``: ``outage``, ``nlos_probability``, ``dropout_probability``,
-``anchor_dropout`` (``['<id>:<probability>', ...]``).
+``anchor_dropout`` (``['<id>:<probability>', ...]``); scheduled, decided per exchange at its sim
+time: ``outage_windows: ['cf1@12.0..13.0', '*@20..21']`` (:mod:`fma_sim.core.fault_windows`).
 """
 from __future__ import annotations
 
@@ -27,9 +28,10 @@ from fma_msgs_py.conversions import MessageError, event_to_msg, odometry_to_stat
 from fma_msgs_py.node_process import (ParameterError, declare, run_node, runtime_parameters,
                                       string_list)
 from fma_msgs_py.records import ArenaEvent
+from fma_sim.core.fault_windows import FaultSchedule, window_events
 from fma_sim.core.uwb_ranging import P6_TIMING_NOISE, RangingSettings, TwoWayRanging, load_anchors
 
-_FAULTS = ('outage', 'nlos_probability', 'dropout_probability', 'anchor_dropout')
+_FAULTS = ('outage', 'nlos_probability', 'dropout_probability', 'anchor_dropout', 'outage_windows')
 RADIATION_RADIO = 2
 
 
@@ -96,6 +98,12 @@ class UwbNode(Node):
         except ValueError as exc:
             raise ParameterError(str(exc)) from None
         self.settings = settings
+        try:
+            self.outage_windows = FaultSchedule.parse(string_list(
+                self, 'outage_windows', [], "scheduled outages '<vehicle>@<from>..<until>' (sim s; "
+                "'*' = every tag)"), self.vehicles, what='outage_windows')
+        except ValueError as exc:
+            raise ParameterError(f'uwb: {exc}') from None
         self.pubs = {v: topics.create_publisher(self, topics.UWB_RANGE, vehicle=v) for v in self.vehicles}
         for v in self.vehicles:
             topics.create_subscription(self, topics.TRUTH_ODOM, lambda m, n=v: self._on_truth(n, m), body=v)
@@ -135,7 +143,12 @@ class UwbNode(Node):
         ranging = self.ranging[vehicle]
         if not ranging.due(state.stamp):
             return
-        sample = ranging.exchange(state.stamp, state.position)
+        windows = self.outage_windows
+        if windows.watching:
+            for event in window_events('uwb', 'outage_windows', windows, state.stamp):
+                self.event_pub.publish(event_to_msg(event))
+        sample = ranging.exchange(state.stamp, state.position,
+                                  out=bool(windows) and windows.covers(vehicle, state.stamp))
         if sample is None:
             return
         m = self._msg
@@ -158,6 +171,8 @@ class UwbNode(Node):
                     value = p.value
                 elif p.name == 'anchor_dropout':
                     value = parse_anchor_dropout(list(p.value or []), known)
+                elif p.name == 'outage_windows':
+                    value = FaultSchedule.parse(p.value or [], self.vehicles, what=p.name)
                 else:
                     value = float(p.value)
                     if not 0.0 <= value <= 1.0:
@@ -166,6 +181,10 @@ class UwbNode(Node):
                 return SetParametersResult(successful=False, reason=str(exc))
             changes[p.name] = value
         for name, value in changes.items():
+            if name == 'outage_windows':
+                self.outage_windows = value.replacing(self.outage_windows)
+                self.get_logger().info(f'uwb outage_windows = {value.texts()}')
+                continue
             setattr(self.settings, name, value)
             text = str(value).lower() if not isinstance(value, dict) else \
                 ','.join(f'{k}:{v:g}' for k, v in value.items())
