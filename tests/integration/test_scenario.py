@@ -26,22 +26,19 @@ def test_hover_dropout_scenario_runs_and_summarises(repo_root, tmp_path):
     summary = json.loads((tmp_path / 'run-summary.json').read_text())
     assert summary['launch_exit'] in (0, 130)
     events = summary['events']
-    assert [e['event'] for e in events] == ['setpoint cf1 [0.0, 0.0, 1.0]', 'fault mocap-dropout',
-                                            'fault mocap-dropout end']
+    assert [e['event'] for e in events] == ['setpoint cf1 [0.0, 0.0, 1.0]', 'fault mocap-dropout']
     assert all(e['ok'] for e in events)
-    for e in events:     # on time (sim seconds; a loaded CPU makes the service calls slower)
-        assert 0.0 <= e['applied_s'] - e['at'] < 0.25, e
+    setpoint, fault = events
+    assert setpoint['applied_s'] >= setpoint['at']     # client-timed: late on a loaded CPU
+    # the fault is a window its owner times: handed over ahead of its start, in one call
+    assert fault['window_s'] == [5.0, 5.5] and fault['applied_s'] < 5.0 and 'late_s' not in fault
     metrics = {(m['metric'], m['options'].get('from')): m['result'] for m in summary['metrics']}
     assert metrics[('hover_error', 3.0)]['rms_m'] < 0.1, metrics   # took off, hovers at 1 m
-    # the fault's gap is the long one (a CPU-starved mocap may also miss a few frames)
+    # the fault's gap is the long one (a CPU-starved mocap may also miss a few frames): from
+    # the frame before 5.0 s to the frame at 5.5 s, i.e. exactly 100 lost frames of 5 ms
     gap = max(metrics[('mocap_gaps', None)]['gaps'], key=lambda g: g['length_s'])
-    # mocap stops between the start request and its reply, and comes back between the end
-    # request and its reply (one 5 ms frame of slack each): exactly the window that was set
-    start, end = events[1], events[2]
-    # the requested window: the duration, to the client's scheduling on a loaded CPU
-    assert end['requested_s'] - start['requested_s'] == pytest.approx(0.5, abs=0.05)
-    assert start['requested_s'] - 0.006 <= gap['after_s'] <= start['applied_s']
-    assert end['requested_s'] <= gap['after_s'] + gap['length_s'] <= end['applied_s'] + 0.006
+    assert gap['after_s'] == pytest.approx(4.995, abs=1e-6), gap
+    assert gap['length_s'] == pytest.approx(0.505, abs=1e-6), gap
     names = {(e.source, e.kind) for _, m in read_messages(bag, ['/fma/events'])['/fma/events']
              for e in msg_to_events(m)}
-    assert {('scenario', 'mocap_dropout'), ('mocap', 'occluded')} <= names
+    assert {('scenario', 'mocap_dropout'), ('mocap', 'outage_window')} <= names

@@ -1,6 +1,7 @@
 """The shrinking-horizon MPC loop (P2 §4) without ROS: replans, keeps the previous plan."""
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -12,8 +13,20 @@ from fma_planner.core.interception_mpc.replanner import ReplanConfig, Replanner
 
 LIMITS = InterceptionLimits.from_vehicle(5.0, 20.0, 25.0)
 # No wall-clock deadline in the unit tests: a busy machine must not turn a correct solve into a
-# discarded one. The 15 ms budget is checked in bench/mpc.py; the discard path by timeout=1e-7.
+# discarded one. The 15 ms budget is measured in bench/mpc.py; the deadline logic is tested with
+# the solve times injected (TimedBackend), never with the machine's own clock.
 NO_DEADLINE = math.inf
+
+
+class TimedBackend(PiqpBackend):
+    """The real solver, reporting ``seconds`` per axis as its solve time (the injected clock)."""
+
+    def __init__(self, seconds: float) -> None:
+        super().__init__()
+        self.seconds = seconds
+
+    def solve(self, *args, **kwargs):
+        return dataclasses.replace(super().solve(*args, **kwargs), solve_time=self.seconds)
 
 
 def _target(t_f: float, pos=(1.0, 0.0, 1.0)) -> InterceptionTarget:
@@ -59,11 +72,16 @@ def test_previous_plan_kept_when_infeasible_or_late() -> None:
     bad = r.step(1.5, np.array([3.0, 0.0, 1.0]), np.zeros(3))
     assert bad.outcome == 'infeasible' and bad.trajectory is None and bad.has_fallback
     assert r.plan is not None and r.plan.n == 100                  # still the first plan
-    late = Replanner(ReplanConfig(LIMITS, timeout=1e-7), PiqpBackend())
+    # the default 15 ms deadline: 3 axes x 6 ms = 18 ms is late and discarded, 3 x 4 ms is not
+    late = Replanner(ReplanConfig(LIMITS), TimedBackend(0.006))
     late.set_target(_target(2.0))
     res = late.step(0.0, np.array([0.0, 0.0, 1.0]), np.zeros(3))
     assert res.outcome == 'timeout' and res.trajectory is None and not res.has_fallback
-    assert 'discarded' in res.message
+    assert res.message == 'solved in 18.0 ms > timeout 15.0 ms: discarded'
+    on_time = Replanner(ReplanConfig(LIMITS), TimedBackend(0.004))
+    on_time.set_target(_target(2.0))
+    res = on_time.step(0.0, np.array([0.0, 0.0, 1.0]), np.zeros(3))
+    assert res.outcome == 'solved' and res.solve_time == pytest.approx(0.012)
 
 
 def test_edges_and_bad_input() -> None:

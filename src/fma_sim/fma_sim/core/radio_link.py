@@ -84,3 +84,18 @@ class RadioChannel(Generic[T]):
                     self.queue.push(now + self.settings.latency, item)
                     self.sent += 1
         return self.queue.pop_due(now)
+
+
+_REFUSED_FIELDS = (('command thrust', 'thrust'), ('command rates', 'rates'),
+                   ('command stamp', 'stamp'), ('buttons', 'buttons'), ('command mode', 'mode'),
+                   ('axes', 'axes'), ('relaxed-hover', 'relaxed_hover'))
+
+
+def refusal_kind(reason: str) -> str:
+    """The kind of a refused command from the decoder's reason, for the radio's /diagnostics
+    (``refused_command_<kind>``): the field, and for numbers whether it was non-finite or out of
+    range, e.g. ``thrust_non_finite``, ``rates_range``, ``buttons``."""
+    field = next((kind for text, kind in _REFUSED_FIELDS if text in reason), 'other')
+    if field in ('thrust', 'rates', 'stamp', 'relaxed_hover'):
+        return f'{field}_{"non_finite" if "finite" in reason else "range"}'
+    return field

@@ -6,7 +6,11 @@ onboard failsafe). Faults are parameters settable while running:
 ``command_down`` / ``data_down`` (channel off), ``command_loss_probability``,
 ``data_loss_probability``, latencies; per vehicle ``<channel>_down_vehicles`` (e.g.
 ``command_down_vehicles: [cf2]``) and ``<channel>_loss_vehicles`` (``['cf2:0.3']``, the
-vehicle's own loss probability); every change is announced on /fma/events. Scheduled faults,
+vehicle's own loss probability); every change is announced on /fma/events. A malformed command
+is refused before it goes on air and counted by kind on /diagnostics (1 Hz, status ``radio``:
+``refused_command_<kind>``, e.g. ``refused_command_thrust_non_finite``, and per link ``sent`` /
+``lost``); the command subscription keeps ``command_queue_depth`` messages, so that a flood of
+refused commands cannot push the controller's command out of the queue before it is read. Scheduled faults,
 decided per slot at its sim time: ``<channel>_down_windows: ['cf2@12.0..12.5', '*@20..21']``
 and ``<channel>_loss_windows: ['*@12.0..13.0=0.3']`` (:mod:`fma_sim.core.fault_windows`).
 """
@@ -18,13 +22,14 @@ from rclpy.node import Node
 from sensor_msgs.msg import Joy
 
 from fma_msgs_py import topics
-from fma_msgs_py.conversions import MessageError, event_to_msg, joy_to_command
+from fma_msgs_py.conversions import MessageError, diagnostic_array, event_to_msg, joy_to_command
 from fma_msgs_py.node_process import (ParameterError, declare, run_node, runtime_parameters,
                                       string_list)
 from fma_msgs_py.records import ArenaEvent
+from fma_msgs_py.validation import RefusalCounter
 from fma_sim.core.body_values import parse_body_probabilities
 from fma_sim.core.fault_windows import FaultSchedule, window_events
-from fma_sim.core.radio_link import ChannelSettings, RadioChannel
+from fma_sim.core.radio_link import ChannelSettings, RadioChannel, refusal_kind
 
 _CHANNELS = ('command', 'data')
 
@@ -49,6 +54,12 @@ class RadioNode(Node):
                                          minimum=0.0, maximum=1.0),
                 down=declare(self, f'{ch}_down', False, f'{ch} channel out (nothing arrives)'))
         seed = declare(self, 'seed', 2, 'random seed', minimum=0)
+        depth = declare(self, 'command_queue_depth', 100, 'commands the subscription holds '
+                        'before the radio reads them (a flood of refused ones cannot push the '
+                        'good one out)', minimum=1, maximum=10000, read_only=True)
+        command_qos = topics.qos_profile(topics.COMMAND.qos)
+        command_qos.depth = depth
+        self.refused = RefusalCounter()
         rng = np.random.default_rng(seed)
         self.links: dict[str, dict[str, RadioChannel]] = {}
         self.out: dict[str, dict[str, object]] = {}
@@ -58,8 +69,9 @@ class RadioNode(Node):
             self.out[v] = {
                 'command': topics.create_publisher(self, topics.RADIO_COMMAND, vehicle=v),
                 'data': topics.create_publisher(self, topics.RADIO_DATA, vehicle=v)}
-            topics.create_subscription(self, topics.COMMAND,
-                                       lambda msg, n=v: self._on_command(n, msg), vehicle=v)
+            self.create_subscription(topics.message_class(topics.COMMAND.msg_type),
+                                     topics.COMMAND.name(vehicle=v),
+                                     lambda msg, n=v: self._on_command(n, msg), command_qos)
             # the data channel forwards the newest estimate as it is (10 Hz of 200): raw
             # bytes in, raw bytes out, no Python message built per sample
             topics.create_subscription(self, topics.ESTIMATE_ODOM,
@@ -84,6 +96,8 @@ class RadioNode(Node):
             except ValueError as exc:
                 raise ParameterError(f'radio: {exc}') from None
         self.event_pub = topics.create_publisher(self, topics.EVENTS)
+        self.diag_pub = topics.create_publisher(self, topics.DIAGNOSTICS)
+        self.create_timer(1.0, self._diagnostics)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         runtime_parameters(self, [f'{ch}_*' for ch in _CHANNELS])   # every channel setting
         self.create_timer(0.001, self._update)
@@ -95,6 +109,7 @@ class RadioNode(Node):
         try:
             joy_to_command(msg)        # validate here so a bad packet never goes on air
         except MessageError as exc:
+            self.refused.refuse(f'command_{refusal_kind(str(exc))}')
             self.get_logger().warn(f'{vehicle}: dropping malformed command: {exc}',
                                    throttle_duration_sec=1.0)
             return
@@ -112,6 +127,17 @@ class RadioNode(Node):
             for ch, link in links.items():
                 for msg in link.update(now):
                     self.out[v][ch].publish(msg)
+
+    def _diagnostics(self) -> None:
+        now = self.get_clock().now().nanoseconds * 1e-9
+        values: dict[str, object] = dict(self.refused.values())
+        for v, links in self.links.items():
+            for ch, link in links.items():
+                values[f'{v}.{ch}.sent'], values[f'{v}.{ch}.lost'] = link.sent, link.lost
+        total = self.refused.total
+        self.diag_pub.publish(diagnostic_array(
+            now, 'radio', f'{total} malformed commands refused' if total else 'ok', 'radio',
+            1 if total else 0, values))
 
     def _set_windows(self, ch: str, kind: str, schedule: FaultSchedule) -> None:
         if (ch, kind) in self.windows:
