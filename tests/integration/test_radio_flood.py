@@ -22,9 +22,11 @@ NODES = ['arena', 'mocap', 'radio', 'mocap_estimator', 'controller']
 TARGET = np.array([0.0, 0.0, 1.0])
 
 
-def flood_hover(repo_root, flood_wall_s: float = 3.0, overrides: dict | None = None) -> dict:
-    """Hover at 1 m, flood /cf1/cmd with NaN-thrust commands for ``flood_wall_s`` wall seconds;
-    the figures of the flood window (sim time) and the radio's refusal counts."""
+def flood_hover(repo_root, flood_wall_s: float = 3.0, burst: int = 300, pause: float = 0.03,
+                overrides: dict | None = None) -> dict:
+    """Hover at 1 m, flood /cf1/cmd with NaN-thrust commands for ``flood_wall_s`` wall seconds
+    (bursts of ``burst`` back to back, ``pause`` s apart: the hardening campaign's flood, about
+    6-10 k msg/s); the figures of the flood window (sim time) and the radio's refusal counts."""
     with NodeGraph(NODES, workdir=repo_root, overrides=overrides) as graph:
         probe = Probe('radio_flood_probe')
         try:
@@ -54,9 +56,10 @@ def flood_hover(repo_root, flood_wall_s: float = 3.0, overrides: dict | None = N
             def flood() -> None:
                 bad = Joy(axes=[math.nan, 0.0, 0.0, 0.0], buttons=[1, 0])
                 while not stop.is_set():
-                    for _ in range(100):
+                    for _ in range(burst):
                         command.publish(bad)
-                    sent[0] += 100
+                    sent[0] += burst
+                    time.sleep(pause)
             thread = threading.Thread(target=flood, daemon=True)
             thread.start()
             time.sleep(flood_wall_s)

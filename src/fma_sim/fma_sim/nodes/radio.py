@@ -16,6 +16,8 @@ and ``<channel>_loss_windows: ['*@12.0..13.0=0.3']`` (:mod:`fma_sim.core.fault_w
 """
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
@@ -60,6 +62,7 @@ class RadioNode(Node):
         command_qos = topics.qos_profile(topics.COMMAND.qos)
         command_qos.depth = depth
         self.refused = RefusalCounter()
+        self._next_warning = 0.0
         rng = np.random.default_rng(seed)
         self.links: dict[str, dict[str, RadioChannel]] = {}
         self.out: dict[str, dict[str, object]] = {}
@@ -110,8 +113,11 @@ class RadioNode(Node):
             joy_to_command(msg)        # validate here so a bad packet never goes on air
         except MessageError as exc:
             self.refused.refuse(f'command_{refusal_kind(str(exc))}')
-            self.get_logger().warn(f'{vehicle}: dropping malformed command: {exc}',
-                                   throttle_duration_sec=1.0)
+            now = time.monotonic()
+            if now >= self._next_warning:      # checked here: rclpy's throttle inspects the
+                self._next_warning = now + 1.0  # caller's frame on every call (slow in a flood)
+                self.get_logger().warn(f'{vehicle}: dropping malformed command: {exc} '
+                                       f'({self.refused.total} refused so far)')
             return
         self.links[vehicle]['command'].offer(msg)
 
