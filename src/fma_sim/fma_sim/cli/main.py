@@ -48,7 +48,7 @@ def check_numbers(args: argparse.Namespace) -> None:
 
 
 SUBCOMMANDS = ('launch', 'nodes', 'demo', 'summary', 'inject', 'record', 'replay', 'bag', 'scenario', 'experiment',
-               'throw')
+               'throw', 'campaign')
 
 
 def build_parser() -> argparse.ArgumentParser:
