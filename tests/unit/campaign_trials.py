@@ -9,12 +9,19 @@ import numpy as np
 
 
 def noisy_sum(trial) -> dict:
-    """A result that depends on nothing but the trial's seed and parameters; logs its pid."""
+    """A result that depends on nothing but the trial's seed and parameters; logs its pid.
+    ``gate``: trials from ``gate_from`` on wait until that file exists (the test decides when
+    they may finish, instead of racing them with sleeps)."""
     log = trial.params.get('log')
     if log:
         with open(log, 'a') as f:
             f.write(f'{trial.index} {os.getpid()}\n')
     time.sleep(float(trial.params.get('sleep', 0.0)))
+    gate = trial.params.get('gate')
+    if gate and trial.index >= trial.params.get('gate_from', 0):
+        hang_guard = time.monotonic() + 120          # the test opens the gate long before
+        while not os.path.exists(gate) and time.monotonic() < hang_guard:
+            time.sleep(0.01)
     if trial.index == trial.params.get('fail_at'):
         raise ValueError('this trial fails on purpose')
     x = np.random.default_rng(trial.seed).standard_normal(4)

@@ -90,9 +90,8 @@ def test_catch_and_reset_ensemble_reports_do_not_depend_on_where_trials_run(
 def test_resume_of_a_finished_campaign_runs_nothing_and_reports_the_same(repo_root, tmp_path):
     first = _catch(repo_root, tmp_path / 'c', '--workers', '1')
     lines = (tmp_path / 'c' / 'catch.results.jsonl').read_text()
-    t0 = time.monotonic()
     again = _catch(repo_root, tmp_path / 'c', '--workers', '2', '--resume')
-    assert again == first and time.monotonic() - t0 < 60
+    assert again == first             # and no trial ran again: the results file is unchanged
     assert (tmp_path / 'c' / 'catch.results.jsonl').read_text() == lines
     bad = subprocess.run([str(BIN / 'fma'), 'experiment', 'catch', '--throws', '4', '--seed', '7',
                           '--output', str(tmp_path / 'c'), '--resume'], capture_output=True,

@@ -71,23 +71,29 @@ def test_a_failed_trial_keeps_the_finished_ones_and_resume_runs_only_the_rest(tm
 def test_a_killed_worker_loses_no_trial_and_counts_none_twice(tmp_path):
     log = tmp_path / 'calls.log'
     path = tmp_path / 'k.jsonl'
-    trials = make_trials(7, [{'log': str(log), 'sleep': 0.4}] * 12)
+    gate = tmp_path / 'gate'
+    # trials 0-2 finish at once, the others wait at the gate: when three rows are on disk both
+    # workers are certainly busy, whatever the machine's speed; the gate opens after the kill
+    trials = make_trials(7, [{'log': str(log), 'gate': str(gate), 'gate_from': 3}] * 12)
     killed: list[int] = []
 
     def killer() -> None:
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline:
-            rows = path.read_text().splitlines()[1:] if path.exists() else []
-            if len(rows) >= 3:
+        hang_guard = time.monotonic() + 120
+        try:
+            while time.monotonic() < hang_guard:
+                rows = path.read_text().splitlines()[1:] if path.exists() else []
+                calls = [x.split() for x in log.read_text().splitlines()] if log.exists() else []
+                gated = {int(pid) for index, pid in calls if int(index) >= 3}
                 workers = [p for p in psutil.Process().children()
                            if 'multiprocessing' in ' '.join(p.cmdline())]
-                busy = {int(x.split()[1]) for x in log.read_text().splitlines()}
-                victims = [p for p in workers if p.pid in busy]
-                if victims:
+                victims = [p for p in workers if p.pid in gated]
+                if len(rows) >= 3 and victims:
                     os.kill(victims[0].pid, signal.SIGKILL)
                     killed.append(victims[0].pid)
                     return
-            time.sleep(0.05)
+                time.sleep(0.02)
+        finally:
+            gate.touch()
     thread = threading.Thread(target=killer)
     thread.start()
     rows = run_campaign('k', trials, noisy_sum, path, CampaignOptions(workers=2))
