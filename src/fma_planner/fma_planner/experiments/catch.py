@@ -70,7 +70,7 @@ def register(subparsers) -> None:
     """``fma experiment catch`` (registered by fma_sim.cli.experiment)."""
     p = subparsers.add_parser('catch', help='P1 §9: randomised throws at the ball catcher',
                               description='Throw N balls (default distribution, seeds S, S+1, '
-                              '...) at the hovering catcher; prints the catch rate with its 95 %% '
+                              '...) at the hovering catcher; prints the catch rate with its 95 % '
                               'interval, writes JSON + PNG + JSON lines of the throws. '
                               'Run from the repository root.')
     p.add_argument('--throws', type=int, default=50, help='number of throws (default 50)')
