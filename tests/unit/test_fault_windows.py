@@ -164,6 +164,7 @@ def test_inject_plans_one_call_with_the_window_per_vehicle_or_for_all():
         'propeller_failure_windows': ['cf1:1@4..5', 'cf1:3@4..5']}
     f = fl.plan_fault('uwb-outage', {'vehicles': ['cf1'], 'outage': False}, vehicles=['cf1'])
     assert f.start == {} and f.window_values(4, 5, 3.9) == {'outage_windows': ['cf1@4..5']}
+    assert f.window_values(4, math.inf, 3.9) == {'outage_windows': ['cf1@4..inf']}
     with pytest.raises(fl.FaultError, match='has no window'):
         fl.plan_fault('propeller-restore', {'propeller_failures': []}).window_values(4, 5, 3)
 

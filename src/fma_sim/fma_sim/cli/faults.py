@@ -25,7 +25,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 from fma_sim.core.body_values import format_body_probabilities, parse_body_probabilities
-from fma_sim.core.fault_windows import ALL, FaultWindow, add_windows, to_ns
+from fma_sim.core.fault_windows import ALL, OPEN_END_NS, FaultWindow, add_windows, to_ns
 
 MOCAP, RADIO, ARENA, UWB = 'mocap', 'radio', 'arena', 'uwb'
 CHANNELS = ('command', 'data')
@@ -77,12 +77,13 @@ class Fault:
     current: dict[str, Any] = field(default_factory=dict)       # the owner's values read
 
     def window_values(self, start: float, end: float, now: float) -> dict[str, list[str]]:
-        """The owner's ``*_windows`` parameters with this fault's window ``[start, end)`` (sim s)
-        added and the windows ended before ``now`` dropped: one SetParameters call."""
+        """The owner's ``*_windows`` parameters with this fault's window ``[start, end)`` (sim s;
+        ``end`` may be inf) added and the windows ended before ``now`` dropped: one SetParameters call."""
         if not self.windows:
             raise FaultError(f'{self.name} has no window (it takes no --duration)')
+        end_ns = to_ns(end) if end < float('inf') else OPEN_END_NS    # inf: until changed
         return {param: add_windows(_string_list(self.current.get(param)),
-                                   [FaultWindow(t, to_ns(start), to_ns(end), v) for t, v in targets],
+                                   [FaultWindow(t, to_ns(start), end_ns, v) for t, v in targets],
                                    now)
                 for param, targets in self.windows.items()}
 

@@ -108,7 +108,12 @@ def _event_values(fault: fl.Fault, phase: str, duration: float | None,
 def start_fault(client, fault: fl.Fault, duration: float | None = None,
                 source: str = 'inject') -> float:
     """Apply the fault now (a plain parameter change that stays) and announce it; returns the
-    (sim) time it was requested."""
+    (sim) time it was requested. A fault with no plain parameter (``uwb-outage`` of one tag) is
+    an open window from now on instead."""
+    if not fault.start:
+        t = client.node_time()
+        schedule_fault(client, fault, t, math.inf, source)
+        return t
     t = client.now()
     client.set_parameters(fault.node, fault.start)
     client.publish_event(fault.kind, body=','.join(fault.vehicles), level=1,
