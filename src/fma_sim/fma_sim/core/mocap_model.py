@@ -64,7 +64,8 @@ class MocapModel:
         """Seen by the cameras (at capture time ``stamp``, for the scheduled outages)."""
         if self.outage or body in self.occluded:
             return False
-        return stamp is None or not self.outage_windows.covers(body, stamp)
+        return stamp is None or not self.outage_windows or \
+            not self.outage_windows.covers(body, stamp)
 
     def capture(self, body: str, stamp: float, position: NDArray[np.float64],
                 quaternion: NDArray[np.float64] | None) -> bool:
