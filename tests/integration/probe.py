@@ -38,8 +38,9 @@ class Probe:
         def store(msg: Any) -> None:
             with self.lock:
                 self.records[topic].append((time.monotonic(), msg))
-        self.node.create_subscription(topics.message_class(spec.msg_type), topic, store,
-                                      topics.qos_profile(spec.qos))
+        qos = topics.qos_profile(spec.qos)
+        qos.depth = max(qos.depth, 1000)    # a probe starved of CPU catches up, loses nothing
+        self.node.create_subscription(topics.message_class(spec.msg_type), topic, store, qos)
         return topic
 
     def messages(self, topic: str) -> list[Any]:

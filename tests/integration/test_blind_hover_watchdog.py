@@ -43,9 +43,6 @@ def _mocap_outage(probe: Probe, value: bool, after: float):
             if e.values.get('outage') == text][0]
 
 
-# One rerun: on the 2-core CI machine a best-effort probe starved of CPU can miss the samples
-# this test reads at an edge (seen in fresh-clone runs); the assertions stay as they are.
-@pytest.mark.flaky(reruns=1)
 def test_mocap_outage_recovery_then_crash_landing(repo_root):
     with NodeGraph(NODES, overrides=OVERRIDES, workdir=repo_root) as graph:
         probe = Probe('blind_hover_probe')

@@ -91,9 +91,6 @@ def start_recorder(bag: Path) -> subprocess.Popen:
     raise AssertionError('fma record did not start')
 
 
-# One rerun: on the 2-core CI machine a best-effort probe starved of CPU can miss the samples
-# this test reads at an edge (seen in fresh-clone runs); the assertions stay as they are.
-@pytest.mark.flaky(reruns=1)
 def test_inject_faults_change_what_the_graph_sees_and_land_in_the_bag(repo_root, tmp_path):
     bag = tmp_path / 'bag'
     with NodeGraph(['arena', 'mocap', 'radio'], workdir=repo_root,

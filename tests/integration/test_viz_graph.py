@@ -59,7 +59,6 @@ def _pos(d: dict) -> np.ndarray:
 
 
 @pytest.mark.timeout(300)
-@pytest.mark.flaky(reruns=1)
 def test_foxglove_client_sees_the_live_arena(repo_root, tmp_path):
     port = _free_port()
     launch = _launch_file(tmp_path, repo_root, port)
