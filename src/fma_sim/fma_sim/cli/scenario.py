@@ -46,6 +46,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     r.add_argument('-o', '--output', type=Path, metavar='DIR',
                    help='bag directory (default out/scenarios/<name>-<timestamp>)')
     r.add_argument('--quiet', action='store_true', help="don't echo the nodes' output")
+    r.add_argument('--live', action='store_true',
+                   help='wall-clock paced sim time (default: lockstep, every event at its exact '
+                   'sim time and the run deterministic; docs/lockstep.md)')
     r.set_defaults(func=run)
     c = sub.add_parser('check', help='validate a scenario file without running it')
     c.add_argument('file', type=Path)
@@ -77,9 +80,16 @@ def _absolute(paths: Any, base: Path) -> Any:
     return paths
 
 
-def launch_file_for(s: Scenario, output: Path, tmp: Path) -> Path:
-    """The scenario's launch file with absolute params paths and the recording set."""
+def launch_file_for(s: Scenario, output: Path, tmp: Path, lockstep: bool = False) -> Path:
+    """The scenario's launch file with absolute params paths and the recording set; in
+    lockstep the arena holds sim time at its first quantum until the timeline gates it on."""
     data = yaml.safe_load(s.launch.read_text()) or {}
+    if lockstep:
+        data['lockstep'] = True
+        for node in data.get('nodes') or []:
+            if isinstance(node, dict) and (node.get('package'), node.get('executable')) == \
+                    ('fma_sim', 'arena'):
+                node['parameters'] = {**(node.get('parameters') or {}), 'run_until': 1e-9}
     base = s.launch.parent
     data['params'] = _absolute(data.get('params', []), base)
     for node in (data.get('nodes') or []) + (data.get('per_vehicle') or []):
@@ -141,10 +151,10 @@ class _LaunchProcess:
 class Timeline:
     """Runs the scenario events on the graph client at their sim times."""
 
-    def __init__(self, client, s: Scenario) -> None:
+    def __init__(self, client, s: Scenario, lockstep: bool = False) -> None:
         from fma_msgs_py import topics
 
-        self.client, self.s = client, s
+        self.client, self.s, self.lockstep = client, s, lockstep
         self.log: list[dict] = []
         self.setpoint_pubs = {}
         for e in s.events:
@@ -154,6 +164,10 @@ class Timeline:
                     topics.SETPOINT.name(vehicle=e.spec['vehicle']),
                     topics.qos_profile(topics.SETPOINT.qos))
 
+    def _recorder_subscribed(self, topic: str) -> bool:
+        return any('recorder' in i.node_name
+                   for i in self.client.node.get_subscriptions_info_by_topic(topic))
+
     def _say(self, text: str) -> None:
         print(f'[scenario] t = {self.client.now():7.3f} s  {text}', flush=True)
 
@@ -162,7 +176,13 @@ class Timeline:
         yaw = float(spec['yaw'])
         pub = self.setpoint_pubs[spec['vehicle']]
         end = time.monotonic() + 5.0
-        while pub.get_subscription_count() == 0 and time.monotonic() < end:
+        # every subscriber the graph knows (the controller, the recorder) matched to us: the
+        # recorder finds a new topic only at its next discovery round
+        while time.monotonic() < end and (
+                pub.get_subscription_count() == 0
+                or pub.get_subscription_count() < self.client.node.count_subscribers(
+                    pub.topic_name)
+                or not self._recorder_subscribed(pub.topic_name)):
             self.client.spin_for(0.02)
         pub.publish(pose_stamped(self.client.now(), spec['position'],
                                  [0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)]))
@@ -199,7 +219,7 @@ class Timeline:
         n = len(queue)
         while queue:
             at, _, what, e, fault = heapq.heappop(queue)
-            self.client.sleep_until(at)
+            self.gate(at)
             if what == 'plan':
                 try:
                     fault = self._plan(e)
@@ -232,6 +252,14 @@ class Timeline:
                 entry.update(ok=False, error=str(exc))
             entry['applied_s'] = round(self.client.now(), 4)
             self._record(entry)
+
+    def gate(self, t: float) -> None:
+        """Wait until sim time ``t``. In lockstep the arena holds sim time there
+        (``run_until``) until the next call, so what happens at ``t`` happens at ``t`` exactly,
+        however long it takes."""
+        if self.lockstep and t > self.client.now():
+            self.client.set_parameters('arena', {'run_until': float(t)})
+        self.client.sleep_until(t - 1e-9)
 
     def _schedule(self, e: ScenarioEvent, fault: fl.Fault, schedule_fault) -> None:
         """Hand a fault window to its owner (exact from ``e.at`` for ``duration`` sim s)."""
@@ -275,7 +303,8 @@ def run(args: argparse.Namespace) -> int:
 
     started = time.monotonic()
     with tempfile.TemporaryDirectory(prefix='fma_scenario_') as tmp:
-        launch = launch_file_for(s, output, Path(tmp))
+        lockstep = not getattr(args, 'live', False)
+        launch = launch_file_for(s, output, Path(tmp), lockstep)
         ready_timeout = float((yaml.safe_load(launch.read_text()) or {}).get('ready_timeout', 30))
         graph = _LaunchProcess(launch, args.quiet)
         log: list[dict] = []
@@ -285,12 +314,12 @@ def run(args: argparse.Namespace) -> int:
                 if not client.wait_for_clock(timeout=30.0):
                     raise CliError('no /clock from the scenario graph within 30 s', EXIT_FAILED)
                 client.wait_for_event_subscribers(timeout=5.0)    # the recorder
-                timeline = Timeline(client, s)
+                timeline = Timeline(client, s, lockstep)
                 print(f'[scenario] {s.name}: {len(s.events)} events over {s.duration:g} s of '
                       f'sim time', flush=True)
                 try:
                     timeline.run()
-                    client.sleep_until(s.duration)
+                    timeline.gate(s.duration)
                 finally:
                     log = timeline.log
                     client.flush_events(timeout=1.0)
