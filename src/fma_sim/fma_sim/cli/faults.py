@@ -78,7 +78,8 @@ class Fault:
 
     def window_values(self, start: float, end: float, now: float) -> dict[str, list[str]]:
         """The owner's ``*_windows`` parameters with this fault's window ``[start, end)`` (sim s;
-        ``end`` may be inf) added and the windows ended before ``now`` dropped: one SetParameters call."""
+        ``end`` may be inf) added and the windows ended before ``now`` dropped: one
+        SetParameters call."""
         if not self.windows:
             raise FaultError(f'{self.name} has no window (it takes no --duration)')
         end_ns = to_ns(end) if end < float('inf') else OPEN_END_NS    # inf: until changed

@@ -203,8 +203,9 @@ def add_windows(current: Iterable[str], new: Iterable[FaultWindow], now: float) 
 def window_events(source: str, parameter: str, schedule: FaultSchedule, now: float
                   ) -> list[ArenaEvent]:
     """The owner's announcements of the windows of ``parameter`` that started or ended by
-    ``now``: kind ``<parameter>`` without its ``s`` (``outage_windows`` -> ``outage_window``), stamped at the window's own start
-    or end (the sim time the decision changed), ``noticed_at`` = ``now``."""
+    ``now``: kind ``<parameter>`` without its ``s`` (``outage_windows`` -> ``outage_window``),
+    stamped at the window's own start or end (the sim time the decision changed),
+    ``noticed_at`` = ``now``."""
     out = []
     for w, started in schedule.changes(now):
         edge = w.start if started else w.end
@@ -214,7 +215,8 @@ def window_events(source: str, parameter: str, schedule: FaultSchedule, now: flo
         if w.value is not None:
             values['value'] = f'{w.value:g}'
         out.append(ArenaEvent(stamp=edge if math.isfinite(edge) else now, source=source,
-                              kind=parameter.removesuffix('s'), body='' if w.target == ALL else w.target,
+                              kind=parameter.removesuffix('s'),
+                              body='' if w.target == ALL else w.target,
                               level=1 if started else 0,
                               message=f'{source} {parameter}: {w.text()} {phase}',
                               values=values))

@@ -45,7 +45,7 @@ def parse_propeller_failures(entries: list[str], propellers: dict[str, int]
 
 class PropellerSchedule:
     """The arena's failed propellers: the ``propeller_failures`` set and the scheduled
-    ``propeller_failure_windows`` (``'cf1:2@12.0..13.0'``, see :mod:`fma_sim.core.fault_windows`)."""
+    ``propeller_failure_windows`` (``'cf1:2@12.0..13.0'``, :mod:`fma_sim.core.fault_windows`)."""
 
     def __init__(self, propellers: dict[str, int]) -> None:
         self.propellers = dict(propellers)

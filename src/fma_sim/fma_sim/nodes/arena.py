@@ -123,7 +123,8 @@ class ArenaNode(Node):
         self.create_service(Trigger, '~/throw', self._on_throw)
 
         windows = string_list(self, 'propeller_failure_windows', [],
-                              "scheduled propeller failures '<vehicle>:<propeller>@<from>..<until>' "
+                              "scheduled propeller failures "
+                              "'<vehicle>:<propeller>@<from>..<until>' "
                               '(sim s), beside propeller_failures')
         self.propellers = PropellerSchedule(self.sim.propeller_counts())
         try:
@@ -132,7 +133,8 @@ class ArenaNode(Node):
         except ValueError as exc:
             raise ParameterError(f'parameter arena.{exc}') from None
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        runtime_parameters(self, (*_THROW_PARAMS, 'propeller_failures', 'propeller_failure_windows'))
+        runtime_parameters(self, (*_THROW_PARAMS, 'propeller_failures',
+                                  'propeller_failure_windows'))
         self.wall_clock = Clock(clock_type=ClockType.STEADY_TIME)
         self.started = False
         self.wall_start = time.monotonic() + self.start_delay
