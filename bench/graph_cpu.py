@@ -142,7 +142,7 @@ def _children_cpu(pid: int) -> dict[str, float]:
 
 
 def run_graph(name: str, graph: Graph, duration: float, domain: int, compose: bool,
-              workdir: Path) -> dict:
+              workdir: Path, lockstep: bool = False) -> dict:
     launch = ROOT / graph.launch
     if not launch.is_file():
         return {'graph': name, 'skipped': f'{graph.launch} not found'}
@@ -155,6 +155,8 @@ def run_graph(name: str, graph: Graph, duration: float, domain: int, compose: bo
         cmd += ['--world', str(ROOT / graph.world)]
     if compose:
         cmd += ['--compose']
+    if lockstep:
+        cmd += ['--lockstep']
     if graph.record:
         cmd += ['--record', str(workdir / f'{name}-bag')]
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
@@ -263,6 +265,9 @@ def main() -> int:
                     help='sim seconds per graph (default 20; the demo stops at mission/done)')
     ap.add_argument('--compose', action='store_true',
                     help='run each vehicle\'s nodes in one process (fma launch --compose)')
+    ap.add_argument('--lockstep', action='store_true',
+                    help='lockstep sim time (fma launch --lockstep): as fast as the graph goes; '
+                    'the real-time factor is then its speed-up')
     ap.add_argument('--domain', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', '90')),
                     help='ROS domain of the first graph (each graph takes the next)')
     args = ap.parse_args()
@@ -273,12 +278,13 @@ def main() -> int:
         for i, name in enumerate(args.graphs):
             _say(f'{name} ({i + 1}/{len(args.graphs)}) ...')
             r = run_graph(name, GRAPHS[name], args.duration, args.domain + i % 5,
-                          args.compose, Path(tmp))
+                          args.compose, Path(tmp), args.lockstep)
             results.append(r)
             _say(f'{name}: ' + (r.get('skipped') or r.get('error', '')[:200] or
                                 f"x{r['real_time_factor']:.3f} real time, "
                                 f"{r['total_cpu_per_sim_s']:.3f} cores at 1x"))
     out = {'bench': 'graph_cpu', 'duration_sim_s': args.duration, 'composed': args.compose,
+           'lockstep': args.lockstep,
            'cores': psutil.cpu_count(), 'load_average_1min_at_end': round(os.getloadavg()[0], 2),
            'graphs': results}
     idle = next((r for r in results if r['graph'] == 'idle' and r.get('idle_window')), None)
