@@ -77,7 +77,8 @@ def register(subparsers) -> None:
     p.add_argument('--seed', type=int, default=0, help='seed of the first throw (default 0)')
     p.add_argument('--mode', choices=MODES, default='in-process',
                    help='in-process: the nodes\' parts in one process per worker, no DDS '
-                   '(default); graph: the live node graph at real time')
+                   '(default); graph: the node graph in lockstep sim time '
+                   '(FMA_GRAPH_LOCKSTEP=0: live, at real time)')
     p.add_argument('--output', default='out/catch', help='output directory (default out/catch)')
     p.add_argument('--launch', default='config/launch/catch.yaml',
                    help='launch file whose parameters both modes use '
