@@ -29,6 +29,16 @@ $(RAY_STAMP): $(STAMP) requirements-ray.txt
 	$(PY) -m pip install -q -c constraints.txt -r requirements-ray.txt
 	@touch $(RAY_STAMP)
 
+# ruff alone (pinned in requirements-dev.txt and constraints.txt): lint needs no ROS install
+LINT_STAMP := $(VENV)/.fma-lint-installed
+$(LINT_STAMP): requirements-dev.txt constraints.txt
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q -c constraints.txt $$(grep -E '^ruff==' requirements-dev.txt | cut -d' ' -f1)
+	@touch $(LINT_STAMP)
+
+lint: $(LINT_STAMP)  ## ruff: pyflakes and pycodestyle over the whole tree (config in ruff.toml)
+	$(VENV)/bin/ruff check .
+
 test: $(STAMP) $(RAY_STAMP)  ## run the whole test suite: unit tests on 2 workers, then the node graphs alone
 	-$(VENV)/bin/fastdds shm clean >/dev/null 2>&1
 	$(VENV)/bin/pytest -n 2 tests/unit

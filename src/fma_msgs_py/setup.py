@@ -15,7 +15,8 @@ setup(
     zip_safe=True,
     maintainer='fma maintainers',
     maintainer_email='fma@example.org',
-    description='Shared vocabulary of fma: topic names and QoS, frames, typed records, message conversions, config schema.',
+    description=('Shared vocabulary of fma: topic names and QoS, frames, '
+                 'typed records, message conversions, config schema.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -15,7 +15,8 @@ setup(
     zip_safe=True,
     maintainer='fma maintainers',
     maintainer_email='fma@example.org',
-    description='Planning and control of fma: tracking controller, mission runner, motion primitives (P1), interception MPC (P2).',
+    description=('Planning and control of fma: tracking controller, mission runner, '
+                 'motion primitives (P1), interception MPC (P2).'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

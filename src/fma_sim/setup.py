@@ -34,7 +34,8 @@ setup(
     zip_safe=True,
     maintainer='fma maintainers',
     maintainer_email='fma@example.org',
-    description='MuJoCo arena of fma: vehicles, onboard firmware, IMU, motion capture, command radio, clock; and the fma command-line tool.',
+    description=('MuJoCo arena of fma: vehicles, onboard firmware, IMU, motion capture, command radio, '
+                 'clock; and the fma command-line tool.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -111,7 +111,8 @@ def run(args: argparse.Namespace) -> int:
                 r = runs.drag(**over)
                 for k in ('with_drag_model', 'without_drag_model'):
                     say(f"  {k}: rectangle error norm mean {r[k]['rectangle']['norm_mean_mm']} mm, std "
-                        f"{r[k]['rectangle']['norm_std_mm']} mm, yaw error std {r[k]['rectangle']['yaw_error_std_deg']} deg")
+                        f"{r[k]['rectangle']['norm_std_mm']} mm, yaw error std "
+                        f"{r[k]['rectangle']['yaw_error_std_deg']} deg")
             else:
                 from fma_estimator.experiments.uwb_graph import graph_hover
                 r, tr = graph_hover(duration=args.duration, progress=say)

@@ -8,14 +8,14 @@ and 3.5 m/s at floor impact from 8 m/s; plus a command-radio loss run and a reco
 (mocap back after 1 s). Runs in one process (:mod:`.blind_hover_loop`); ``--graph`` also
 flies the given v0 once each on the real node graph. Above 5 m/s the run flies the arena
 diagonal (the straight run does not fit in the 10 m arena; see
-:class:`.blind_hover_scenarios.RunUp`, recorded per run as ``run_up`` in the JSON). Writes ``<output>.json`` and ``<output>.png``.
+:class:`.blind_hover_scenarios.RunUp`, recorded per run as ``run_up`` in the JSON).
+Writes ``<output>.json`` and ``<output>.png``.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import sys
-import time
 from dataclasses import replace
 from pathlib import Path
 

@@ -8,9 +8,10 @@ propellers; from then on the node stops forwarding and sends relaxed-hover comma
 (``buttons[2] = 1``; axes f_Sigma/m, n_des^E, the estimate's attitude; lost-propeller mask), from
 the position loop (:mod:`fma_failsafe.core.position_loop`, omega_n 1.5, zeta 0.7, averaged over
 one rotation) on ``/<v>/estimate/odom``. After a single loss it first flies the two-opposing
-hover (entry, see :mod:`fma_failsafe.core.relaxed_hover_design`) until it spins, holding the controller's last reference (or, without
-one, the position at detection). The vehicle's firmware runs the attitude LQR on board. Events
-``relaxed_hover/engaged`` and ``relaxed_hover/entry_done`` on ``/fma/events``; state on ``/<v>/failsafe/state`` (10 Hz).
+hover (entry, see :mod:`fma_failsafe.core.relaxed_hover_design`) until it spins, holding the controller's
+last reference (or, without one, the position at detection). The vehicle's firmware runs the
+attitude LQR on board. Events ``relaxed_hover/engaged`` and ``relaxed_hover/entry_done`` on
+``/fma/events``; state on ``/<v>/failsafe/state`` (10 Hz).
 """
 from __future__ import annotations
 

@@ -7,7 +7,6 @@ and the loop runs to the catch or landing plus ``EXCURSION_AFTER`` s of the stop
 """
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 

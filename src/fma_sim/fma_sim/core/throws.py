@@ -12,7 +12,8 @@ The *default throw distribution* (:class:`ThrowDistribution`, all draws from one
   gravity and the ball's quadratic drag is found by shooting on :func:`integrate_flight`.
 
 Over 500 seeds (vehicle hovering at 1 m): launch speeds 5.5-7.6 m/s (median 6.6), balls
-arriving at the aim point falling at 5.2-7.0 m/s, flights of 1.1-1.5 s to the floor. :func:`explicit_throw` is the option of a given position and velocity.
+arriving at the aim point falling at 5.2-7.0 m/s, flights of 1.1-1.5 s to the floor.
+:func:`explicit_throw` is the option of a given position and velocity.
 """
 from __future__ import annotations
 

@@ -3,8 +3,8 @@
 The vehicle frames are MuJoCo boxes (``collision_half_size`` of the vehicle file) that collide
 with the floor, the nets, the balls and each other; the propellers and arms are visual only.
 After every physics step :meth:`VehicleContacts.after_step` looks for contacts whose two geoms
-belong to two different vehicles; a pair that starts touching gives one :class:`Collision` with the relative speed of the
-two frames at the contact point (linear plus angular velocity, world frame, taken at the first
+belong to two different vehicles; a pair that starts touching gives one :class:`Collision` with the relative
+speed of the two frames at the contact point (linear plus angular velocity, world frame, taken at the first
 step of the contact: MuJoCo's soft contact has hardly slowed them yet). The pair may collide
 again once it has been apart for ``rearm_s``.
 

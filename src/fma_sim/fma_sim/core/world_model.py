@@ -105,10 +105,14 @@ def build_world_xml(world: WorldConfig) -> str:
     <light pos="0 0 {sz:.3g}" dir="0 0 -1" directional="true"/>
     <geom name="floor" type="plane" size="{sx / 2:.6g} {sy / 2:.6g} 0.1" rgba="0.35 0.35 0.4 1"
           friction="0.8 0.01 0.001"/>
-    <geom name="net_px" type="box" pos="{sx / 2 + 0.01:.6g} 0 {sz / 2:.6g}" size="0.01 {sy / 2:.6g} {sz / 2:.6g}" {wall}/>
-    <geom name="net_nx" type="box" pos="{-sx / 2 - 0.01:.6g} 0 {sz / 2:.6g}" size="0.01 {sy / 2:.6g} {sz / 2:.6g}" {wall}/>
-    <geom name="net_py" type="box" pos="0 {sy / 2 + 0.01:.6g} {sz / 2:.6g}" size="{sx / 2:.6g} 0.01 {sz / 2:.6g}" {wall}/>
-    <geom name="net_ny" type="box" pos="0 {-sy / 2 - 0.01:.6g} {sz / 2:.6g}" size="{sx / 2:.6g} 0.01 {sz / 2:.6g}" {wall}/>
+    <geom name="net_px" type="box" pos="{sx / 2 + 0.01:.6g} 0 {sz / 2:.6g}"
+          size="0.01 {sy / 2:.6g} {sz / 2:.6g}" {wall}/>
+    <geom name="net_nx" type="box" pos="{-sx / 2 - 0.01:.6g} 0 {sz / 2:.6g}"
+          size="0.01 {sy / 2:.6g} {sz / 2:.6g}" {wall}/>
+    <geom name="net_py" type="box" pos="0 {sy / 2 + 0.01:.6g} {sz / 2:.6g}"
+          size="{sx / 2:.6g} 0.01 {sz / 2:.6g}" {wall}/>
+    <geom name="net_ny" type="box" pos="0 {-sy / 2 - 0.01:.6g} {sz / 2:.6g}"
+          size="{sx / 2:.6g} 0.01 {sz / 2:.6g}" {wall}/>
     <geom name="net_top" type="box" pos="0 0 {sz + 0.01:.6g}" size="{sx / 2:.6g} {sy / 2:.6g} 0.01" {wall}/>
     {"".join(bodies)}
   </worldbody>
