@@ -23,7 +23,8 @@ import time
 import numpy as np
 
 from fma_estimator.core.uwb import EstimatorSettings, UwbEstimator, VehicleParams
-from fma_sim.core.uwb_ranging import RangingSettings, TwoWayRanging, load_anchors
+from fma_msgs_py.anchors import load_anchors
+from fma_sim.core.uwb_ranging import RangingSettings, TwoWayRanging
 
 ANCHORS = 'config/uwb/p6_default.yaml'
 DT = 1.0 / 800.0

@@ -22,5 +22,14 @@ setup(
             'mocap_estimator=fma_estimator.nodes.mocap_estimator:main',
             'uwb_ekf=fma_estimator.nodes.uwb_ekf:main',
         ],
+        # `fma experiment <name>`: modules with register(subparsers) (fma_sim.cli.experiment)
+        # the mocap_estimator node's in-process twin (fma_sim.closed_loop.parts.node_part)
+        'fma_sim.closed_loop_parts': [
+            'mocap_estimator=fma_estimator.experiments.closed_loop_parts:MocapFilterEstimator',
+        ],
+        'fma.experiments': [
+            'attitude-nees=fma_estimator.experiments.consistency',   # + reset-ensemble
+            'uwb=fma_estimator.experiments.uwb',
+        ],
     },
 )

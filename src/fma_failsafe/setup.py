@@ -26,5 +26,10 @@ setup(
         'fma_sim.onboard_controllers': [
             'relaxed_hover=fma_failsafe.core.onboard_relaxed_hover:create',
         ],
+        # `fma experiment <name>`: modules with register(subparsers) (fma_sim.cli.experiment)
+        'fma.experiments': [
+            'blind-hover=fma_failsafe.experiments.blind_hover',
+            'relaxed-hover=fma_failsafe.experiments.relaxed_hover',
+        ],
     },
 )

@@ -8,6 +8,9 @@
   <license>Apache-2.0</license>
 
   <exec_depend>fma_msgs_py</exec_depend>
+  <!-- experiments/ only (the in-process arena, campaigns, the flight parts they fly with);
+       the flight software itself imports fma_msgs_py alone (tests/unit/test_package_layers.py) -->
+  <exec_depend>fma_sim</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

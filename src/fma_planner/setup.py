@@ -25,5 +25,14 @@ setup(
             'catcher=fma_planner.nodes.catcher:main',
             'mpc=fma_planner.nodes.mpc:main',
         ],
+        # `fma experiment <name>`: modules with register(subparsers) (fma_sim.cli.experiment)
+        # the controller node's in-process twin (fma_sim.closed_loop.parts.node_part)
+        'fma_sim.closed_loop_parts': [
+            'controller=fma_planner.experiments.closed_loop_parts:FlightManagerController',
+        ],
+        'fma.experiments': [
+            'catch=fma_planner.experiments.catch',
+            'mpc-completeness=fma_planner.experiments.mpc_completeness',
+        ],
     },
 )

@@ -167,7 +167,7 @@ def test_unscented_reset_does_not_depend_on_how_the_body_axes_are_labelled():
 
 def test_unscented_ensemble_p95_at_rho_5_and_10():
     """Fig. 5.2 ensembles, exact truth (no particle noise). 1e4-instance reference values
-    (``python -m fma_estimator.consistency reset-ensemble --instances 10000``): p95 eps_Sigma
+    (``python -m fma_estimator.experiments.consistency reset-ensemble --instances 10000``): p95 eps_Sigma
     0.0027 (rho 5) / 0.029 (rho 10) with principal-axis points, 0.0044 / 0.045 with Cholesky.
     400 instances here: the p95 scatters by ~±14 %, so ±25 % is ~3.5 of its standard deviations."""
     for rho, target in ((5.0, 0.0027), (10.0, 0.029)):

@@ -60,8 +60,9 @@ def test_reset_without_covariance_rotation_is_measurably_inconsistent(spinning):
 
 def test_cli_filters_writes_json_and_png(tmp_path):
     png = tmp_path / 'f.png'
-    out = subprocess.run([sys.executable, '-m', 'fma_estimator.consistency', 'filters', '--runs', '2', '--steps',
-                          '15', '--skip', '2', '--filters', 'ekf_first_order', 'mekf', '--png', str(png)],
+    out = subprocess.run([sys.executable, '-m', 'fma_estimator.experiments.consistency', 'filters',
+                          '--runs', '2', '--steps', '15', '--skip', '2', '--filters', 'ekf_first_order',
+                          'mekf', '--png', str(png)],
                          capture_output=True, text=True, timeout=120, check=True)
     data = json.loads(out.stdout)
     assert set(data['filters']) == {'ekf_first_order', 'mekf'}
@@ -69,6 +70,6 @@ def test_cli_filters_writes_json_and_png(tmp_path):
     assert png.stat().st_size > 10_000 and 'monte carlo runs' not in out.stderr   # no tty: quiet
     rows = png.with_suffix('.results.jsonl').read_text().splitlines()
     assert len(rows) == 1 + 2                                    # campaign header + one per run
-    bad = subprocess.run([sys.executable, '-m', 'fma_estimator.consistency', 'filters', '--runs', '1'],
+    bad = subprocess.run([sys.executable, '-m', 'fma_estimator.experiments.consistency', 'filters', '--runs', '1'],
                          capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and '--runs must be at least 2' in bad.stderr

@@ -4,9 +4,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from fma_msgs_py.anchors import load_anchors, parse_anchors
 from fma_msgs_py.config import ConfigError
-from fma_sim.core.uwb_ranging import (SPEED_OF_LIGHT, RangingSettings, TwoWayRanging, load_anchors,
-                                      parse_anchors)
+from fma_sim.core.uwb_ranging import SPEED_OF_LIGHT, RangingSettings, TwoWayRanging
 
 ANCHORS = load_anchors('config/uwb/p6_default.yaml')
 

@@ -1,8 +1,8 @@
 """The P5 Monte Carlo studies as campaigns (:mod:`fma_sim.campaign`): the reset ensembles of
 Fig. 5.1 / 5.2 in chunks of instances, the spinning-body NEES / NIS study one truth run per
 trial. Each trial draws from its own seed (campaign seed + index), so the reports are the same
-for any ``--workers`` / ``--ray``; ``python -m fma_estimator.consistency`` and
-``fma experiment reset-ensemble | attitude-nees`` run them.
+for any ``--workers`` / ``--ray``; :mod:`.consistency` runs them (``python -m
+fma_estimator.experiments.consistency`` and ``fma experiment reset-ensemble | attitude-nees``).
 """
 from __future__ import annotations
 
@@ -83,24 +83,6 @@ def nees_runs(args: argparse.Namespace):
     runs = [{n: (r['result'][n]['nees'], r['result'][n]['nis']) for n in args.filters}
             for r in rows]
     return collect(list(args.filters), runs)
-
-
-# --- fma experiment reset-ensemble | attitude-nees -----------------------------------------
-def register(subparsers) -> None:
-    """``fma experiment reset-ensemble`` and ``attitude-nees`` (same options as
-    ``python -m fma_estimator.consistency reset-ensemble | filters``)."""
-    from fma_estimator import consistency
-    for name, command, add, help_text in (
-            ('reset-ensemble', 'reset-ensemble', consistency.add_reset_ensemble_arguments,
-             'P5 Fig. 5.1/5.2: the attitude reset ensembles'),
-            ('attitude-nees', 'filters', consistency.add_filters_arguments,
-             'P5 §7: NEES/NIS Monte Carlo of the attitude filters on a spinning body')):
-        p = subparsers.add_parser(name, help=help_text, description=help_text +
-                                  ' (JSON on stdout, PNG, results JSON lines beside it)')
-        p.add_argument('--seed', type=int, default=0, help='random seed (default 0)')
-        p.add_argument('--quiet', action='store_true', help='no progress on stderr')
-        add(p)
-        p.set_defaults(func=lambda args, command=command: consistency.main_with(command, args))
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -20,12 +20,13 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from fma_estimator.core.uwb import EstimatorSettings, UwbEstimator
+from fma_msgs_py.anchors import Anchor
 from fma_msgs_py.config import load_world
 from fma_msgs_py.records import RadioCommand, Trajectory
 from fma_planner.core.flight_manager import FlightManager
 from fma_sim.core.radio_link import ChannelSettings, RadioChannel
 from fma_sim.core.simulation import ArenaSimulation
-from fma_sim.core.uwb_ranging import Anchor, RangingSettings, TwoWayRanging
+from fma_sim.core.uwb_ranging import RangingSettings, TwoWayRanging
 
 VEHICLE = 'cf1'
 COLUMNS = ('t', 'x', 'y', 'z', 'ex', 'ey', 'ez', 'yaw', 'eyaw', 'sx', 'sy', 'sz', 'syaw', 'nees',

@@ -15,7 +15,8 @@ from fma_estimator.experiments.uwb_loop import UwbClosedLoop
 from fma_msgs_py.config import ConfigError, load_yaml
 from fma_msgs_py.records import Trajectory, TrajectoryPoint
 from fma_planner.core.primitives import generate
-from fma_sim.core.uwb_ranging import RangingSettings, load_anchors
+from fma_msgs_py.anchors import load_anchors
+from fma_sim.core.uwb_ranging import RangingSettings
 
 WORLD = 'config/worlds/single.yaml'
 PARAMS = 'config/params/uwb.yaml'

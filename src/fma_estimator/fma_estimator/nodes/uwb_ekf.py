@@ -28,6 +28,7 @@ from visualization_msgs.msg import MarkerArray
 
 from fma_estimator.core.uwb import EstimatorSettings, UwbEstimator, VehicleParams
 from fma_msgs_py import topics
+from fma_msgs_py.anchors import load_anchors
 from fma_msgs_py.conversions import (MessageError, diagnostic_array, msg_to_imu, seconds,
                                      state_to_odometry)
 from fma_msgs_py.namespaces import declare_vehicle
@@ -120,7 +121,6 @@ class UwbEkfNode(Node):
         except ValueError as exc:
             raise ParameterError(str(exc)) from None
         if anchors_file:
-            from fma_sim.core.uwb_ranging import load_anchors
             self.est.set_anchors({a.id: a.position for a in load_anchors(anchors_file)})
         v = self.vehicle
         self.odom_pub = topics.create_publisher(self, topics.UWB_ESTIMATE, vehicle=v)

@@ -1,15 +1,16 @@
 """One throw of ``fma experiment catch`` in one process (no DDS): the arena, mocap, radio,
 mocap estimator and controller of ``config/launch/catch.yaml`` on the closed-loop harness
-(:mod:`fma_sim.closed_loop`), plus the catcher's supervisor at its 50 Hz, as the node graph
-runs them. The vehicle starts hovering at the catcher's home point, hovers ``SETTLE`` s, the
-arena's thrower launches a ball from the same distribution and seed as ``fma throw --seed``,
-and the loop runs to the catch or landing plus ``EXCURSION_AFTER`` s of the stop.
+(:mod:`fma_sim.closed_loop`), plus the catcher's
+supervisor at its 50 Hz, as the node graph runs them. The vehicle starts hovering at the
+catcher's home point, hovers ``SETTLE`` s, the arena's thrower launches a ball from the same
+distribution and seed as ``fma throw --seed``, and the loop runs to the catch or
+landing plus ``EXCURSION_AFTER`` s of the stop.
 """
 from __future__ import annotations
 
-
 import numpy as np
 
+from fma_msgs_py.dataclass_params import dataclass_from_params
 from fma_msgs_py.quaternion import yaw_from_quaternion_xyzw
 from fma_planner.experiments.catch_report import EXCURSION_AFTER, throw_result
 from fma_sim.campaign import Trial
@@ -26,11 +27,12 @@ class CatcherPart:
     def __init__(self, params: dict, manager) -> None:
         from fma_planner.core.catcher import BallEstimatorConfig, CatcherConfig
         from fma_planner.core.catcher.supervisor import CatcherSupervisor, SupervisorParams
-        from fma_sim.closed_loop.parts import _fields
-        config = _fields(CatcherConfig, params)
-        ball = _fields(BallEstimatorConfig, params, prefix='ball_', gravity=config.gravity)
-        sup = _fields(SupervisorParams, {k: v for k, v in params.items() if k != 'home'},
-                      home=tuple(params['home']) if params.get('fly_home', True) else None)
+        config = dataclass_from_params(CatcherConfig, params)
+        ball = dataclass_from_params(BallEstimatorConfig, params, prefix='ball_',
+                                     gravity=config.gravity)
+        sup = dataclass_from_params(SupervisorParams,
+                                    {k: v for k, v in params.items() if k != 'home'},
+                                    home=tuple(params['home']) if params.get('fly_home', True) else None)
         self.sup = CatcherSupervisor(config, ball, sup)
         self.manager = manager
         self.rate_hz = float(params.get('rate_hz', 50.0))

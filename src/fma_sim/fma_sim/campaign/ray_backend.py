@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from fma_sim.campaign.trials import Trial
+from fma_sim.campaign.trials import CampaignError, Trial, execute_trial
 
 MAX_RETRIES = 3
 
@@ -17,7 +17,6 @@ def _ray():
     try:
         import ray
     except ImportError:
-        from fma_sim.campaign.runner import CampaignError
         raise CampaignError('--ray needs the ray package: pip install -r requirements-ray.txt '
                             '(or pip install "fma_sim[ray]")') from None
     return ray
@@ -26,7 +25,6 @@ def _ray():
 def run_on_ray(address: str, trials: list[Trial], fn: Callable[[Trial], dict],
                finished: Callable[[Trial, dict], None], domains: tuple[int, int] | None,
                graph: bool) -> None:
-    from fma_sim.campaign.runner import CampaignError, execute_trial
     ray = _ray()
     try:
         ray.init(address=address, ignore_reinit_error=True, log_to_driver=False,

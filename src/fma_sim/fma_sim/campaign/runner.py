@@ -20,23 +20,10 @@ from pathlib import Path
 from fma_sim.campaign.options import CampaignOptions
 from fma_sim.campaign.progress import CampaignProgress
 from fma_sim.campaign.results_file import ResultsFileError, ResultsWriter, header, read_results
-from fma_sim.campaign.trials import Trial
+from fma_sim.campaign.trials import CampaignError, Trial, execute_trial
 
 TrialFunction = Callable[[Trial], dict]
 MAX_POOL_RESTARTS = 3            # worker deaths in a row without any trial finishing
-
-
-class CampaignError(RuntimeError):
-    """A campaign that cannot go on; the message is one line and says what was kept."""
-
-
-def execute_trial(fn: TrialFunction, trial: Trial, domains: tuple[int, int] | None,
-                  graph: bool) -> dict:
-    """What a worker runs: claim a ROS domain for a graph trial (once per process), run."""
-    if graph:
-        from fma_sim.campaign.worker_domains import claim_domain
-        claim_domain(domains)
-    return fn(trial)
 
 
 def run_campaign(name: str, trials: list[Trial], fn: TrialFunction, results_path: Path,

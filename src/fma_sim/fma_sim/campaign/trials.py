@@ -1,10 +1,14 @@
-"""Trials of a campaign and their seeds."""
+"""Trials of a campaign, their seeds, and what a worker runs of one."""
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
 import numpy as np
+
+
+class CampaignError(RuntimeError):
+    """A campaign that cannot go on; the message is one line and says what was kept."""
 
 
 @dataclass(frozen=True)
@@ -29,3 +33,12 @@ def trial_seed(campaign_seed: int, index: int) -> int:
 def make_trials(campaign_seed: int, params: Iterable[dict]) -> list[Trial]:
     """One trial per parameter set, seeded by :func:`trial_seed`."""
     return [Trial(i, trial_seed(campaign_seed, i), dict(p)) for i, p in enumerate(params)]
+
+
+def execute_trial(fn: Callable[[Trial], dict], trial: Trial, domains: tuple[int, int] | None,
+                  graph: bool) -> dict:
+    """What a worker runs: claim a ROS domain for a graph trial (once per process), run."""
+    if graph:
+        from fma_sim.campaign.worker_domains import claim_domain
+        claim_domain(domains)
+    return fn(trial)

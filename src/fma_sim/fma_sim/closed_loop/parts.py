@@ -1,31 +1,38 @@
-"""The node graph's default parts for :class:`.harness.ClosedLoopHarness`, configured from the
-same ROS parameters the nodes read (see :mod:`.parameters`): mocap model, command radio, mocap
-filter (``mocap_estimator``), flight manager (``controller``)."""
+"""The node graph's parts for :class:`.harness.ClosedLoopHarness`, configured from the same ROS
+parameters the nodes read (see :mod:`.parameters`): the simulated world's (mocap model, command
+radio) built here, the flight software's (estimator, controller) found by their node's executable
+name in the entry-point group ``fma_sim.closed_loop_parts``, which the flight packages fill (as
+the firmware finds the onboard controllers), so that ``fma_sim`` imports none of them."""
 from __future__ import annotations
 
 import copy
-import dataclasses
 import functools
 import math
+from importlib.metadata import entry_points
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from fma_msgs_py.config import load_world
-from fma_msgs_py.records import RadioCommand
+from fma_msgs_py.config import WorldConfig, load_world
 from fma_sim.closed_loop.harness import ClosedLoopHarness
 from fma_sim.closed_loop.parameters import launch_parameters
-from fma_sim.core.mocap_model import MocapModel, MocapSample, MocapSettings
+from fma_sim.core.mocap_model import MocapModel, MocapSettings
 from fma_sim.core.radio_link import ChannelSettings, RadioChannel
 from fma_sim.core.simulation import ArenaSimulation
 
+CLOSED_LOOP_PART_GROUP = 'fma_sim.closed_loop_parts'
 
-def _fields(cls, params: dict, prefix: str = '', **extra):
-    """``cls`` built from the parameters named like its fields (lists become tuples)."""
-    names = {f.name for f in dataclasses.fields(cls)}
-    values = {n: params[prefix + n] for n in names if prefix + n in params}
-    values = {n: tuple(v) if isinstance(v, list) else v for n, v in values.items()}
-    return cls(**(values | extra))
+
+def node_part(executable: str, params: dict) -> Any:
+    """The in-process twin of node ``executable`` (``mocap_estimator``, ``controller``), built from
+    that node's parameters; a clear error when no installed package provides it."""
+    found = [ep for ep in entry_points(group=CLOSED_LOOP_PART_GROUP) if ep.name == executable]
+    if not found:
+        known = sorted(ep.name for ep in entry_points(group=CLOSED_LOOP_PART_GROUP))
+        raise LookupError(f'no closed-loop part for node {executable!r} '
+                          f'(entry points {CLOSED_LOOP_PART_GROUP}: {", ".join(known) or "none"})')
+    return found[0].load()(params)
 
 
 def mocap_model(params: dict, rng: np.random.Generator) -> MocapModel:
@@ -46,40 +53,6 @@ def command_link(params: dict, rng: np.random.Generator) -> RadioChannel:
         down=bool(params.get('command_down', False))), rng)
 
 
-class MocapFilterEstimator:
-    """The ``mocap_estimator`` node: one pose in, maybe one estimate out."""
-
-    def __init__(self, params: dict) -> None:
-        from fma_estimator.core.mocap_filter import MocapFilter, MocapFilterParams
-        self.filter = MocapFilter(_fields(MocapFilterParams, params))
-
-    def update(self, sample: MocapSample):
-        return self.filter.update(sample.stamp, sample.position, sample.quaternion)[1]
-
-
-class FlightManagerController:
-    """The ``controller`` node: estimates in, 50 Hz rate commands out (float32 on the wire,
-    as the node's Joy message carries them)."""
-
-    def __init__(self, params: dict) -> None:
-        from fma_planner.core.flight_manager import FlightManager, FlightParams
-        from fma_planner.core.reference_shaper import ShaperLimits
-        from fma_planner.core.tracking_controller import ControllerGains
-        extra = {'max_tilt': math.radians(params['max_tilt_deg'])} if 'max_tilt_deg' in params \
-            else {}
-        self.manager = FlightManager(_fields(ControllerGains, params, **extra),
-                                     _fields(ShaperLimits, params), _fields(FlightParams, params))
-
-    def on_estimate(self, t: float, est) -> None:
-        self.manager.set_estimate(t, est.position, est.velocity, est.quaternion, stamp=est.stamp)
-
-    def command(self, t: float) -> RadioCommand:
-        c = self.manager.step(t)
-        f32 = lambda x: float(np.float32(x))                    # noqa: E731
-        return RadioCommand(stamp=t, thrust=f32(c.thrust), rates=tuple(map(f32, c.rates)),
-                            armed=c.armed, mocap_lost=c.mocap_lost)
-
-
 def hover_rotor_speeds(sim: ArenaSimulation, vehicle: str) -> np.ndarray:
     """Rotor speeds that carry the vehicle's weight (to start a trial in hover)."""
     from fma_sim.core.propulsion import Propulsion
@@ -89,8 +62,9 @@ def hover_rotor_speeds(sim: ArenaSimulation, vehicle: str) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=8)
-def _launch_config(launch_file: str, workdir: str) -> tuple[dict, object]:
-    """Parameters and world of a launch file, read once per process (trials reuse them)."""
+def launch_config(launch_file: str, workdir: str) -> tuple[dict, WorldConfig]:
+    """Parameters of every node and the arena's world of a launch file, read once per process
+    (trials reuse them: copy the parameters before changing them)."""
     params = launch_parameters(launch_file)
     world_file = Path(params.get('arena', {}).get('world_file', 'config/worlds/single.yaml'))
     return params, load_world(world_file if world_file.is_absolute() else Path(workdir) / world_file)
@@ -102,8 +76,8 @@ def harness_from_launch(launch_file: str | Path, seed: int, vehicle: str = 'cf1'
     """The arena, mocap, radio, mocap_estimator and controller of ``launch_file`` in one
     process; the simulation, mocap and radio noise drawn from ``seed``. Returns the harness
     and every node's parameters (for the parts a caller adds, e.g. the catcher)."""
-    cached, world = _launch_config(str(Path(launch_file).resolve()),
-                                   str(Path.cwd() if workdir is None else Path(workdir)))
+    cached, world = launch_config(str(Path(launch_file).resolve()),
+                                  str(Path.cwd() if workdir is None else Path(workdir)))
     params = copy.deepcopy(cached)
     mocap = params.get('mocap', {})
     seeds = np.random.SeedSequence(seed).spawn(3)
@@ -111,8 +85,8 @@ def harness_from_launch(launch_file: str | Path, seed: int, vehicle: str = 'cf1'
     harness = ClosedLoopHarness(
         sim, vehicle, mocap_model(mocap, np.random.default_rng(seeds[1])),
         command_link(params.get('radio', {}), np.random.default_rng(seeds[2])),
-        MocapFilterEstimator(params.get('mocap_estimator', {})),
-        FlightManagerController(params.get('controller', {})),
+        node_part('mocap_estimator', params.get('mocap_estimator', {})),
+        node_part('controller', params.get('controller', {})),
         mocap_rate_hz=float(mocap.get('rate_hz', 200.0)),
         controller_rate_hz=float(params.get('controller', {}).get('rate_hz', 50.0)),
         points=tuple(mocap.get('points', [])))

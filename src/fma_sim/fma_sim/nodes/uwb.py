@@ -23,11 +23,12 @@ from sensor_msgs.msg import Range
 from visualization_msgs.msg import Marker, MarkerArray
 
 from fma_msgs_py import frames, topics
+from fma_msgs_py.anchors import load_anchors
 from fma_msgs_py.conversions import MessageError, event_to_msg, odometry_to_state, time_msg
 from fma_msgs_py.node_process import (ParameterError, declare, run_node, runtime_parameters,
                                       string_list)
 from fma_msgs_py.records import ArenaEvent
-from fma_sim.core.uwb_ranging import P6_TIMING_NOISE, RangingSettings, TwoWayRanging, load_anchors
+from fma_sim.core.uwb_ranging import P6_TIMING_NOISE, RangingSettings, TwoWayRanging
 
 _FAULTS = ('outage', 'nlos_probability', 'dropout_probability', 'anchor_dropout')
 RADIATION_RADIO = 2

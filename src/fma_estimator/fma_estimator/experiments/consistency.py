@@ -1,4 +1,4 @@
-"""Consistency toolkit of the attitude filters (P5): ``python -m fma_estimator.consistency``.
+"""Consistency toolkit of the attitude filters (P5): ``python -m fma_estimator.experiments.consistency``.
 
 Subcommands (each prints one JSON object on stdout, progress on stderr, and writes a PNG):
 
@@ -192,8 +192,8 @@ def add_filters_arguments(f: argparse.ArgumentParser) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog='python -m fma_estimator.consistency', description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(prog='python -m fma_estimator.experiments.consistency',
+                                description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest='command', required=True)
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument('--seed', type=int, default=0, help='random seed (default 0)')
@@ -235,6 +235,23 @@ def main_with(command: str, args: argparse.Namespace) -> int:
         print(f'error: {exc}', file=sys.stderr)
         return 2
     return 0
+
+
+# --- fma experiment reset-ensemble | attitude-nees -----------------------------------------
+def register(subparsers) -> None:
+    """``fma experiment reset-ensemble`` and ``attitude-nees`` (same options as
+    ``python -m fma_estimator.experiments.consistency reset-ensemble | filters``)."""
+    for name, command, add, help_text in (
+            ('reset-ensemble', 'reset-ensemble', add_reset_ensemble_arguments,
+             'P5 Fig. 5.1/5.2: the attitude reset ensembles'),
+            ('attitude-nees', 'filters', add_filters_arguments,
+             'P5 §7: NEES/NIS Monte Carlo of the attitude filters on a spinning body')):
+        p = subparsers.add_parser(name, help=help_text, description=help_text +
+                                  ' (JSON on stdout, PNG, results JSON lines beside it)')
+        p.add_argument('--seed', type=int, default=0, help='random seed (default 0)')
+        p.add_argument('--quiet', action='store_true', help='no progress on stderr')
+        add(p)
+        p.set_defaults(func=lambda args, command=command: main_with(command, args))
 
 
 if __name__ == '__main__':
