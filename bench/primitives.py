@@ -117,14 +117,14 @@ def run(count: int, batch: int, seed: int, moving: bool, backend: str) -> dict:
 
 def first_calls() -> dict:
     """Time the first call of every kernel (compile, or load from the cache)."""
-    from fma_planner.core.primitives import generate, kernels
+    from fma_planner.core.primitives import generate, jit
 
-    cache_dir = os.environ.get('NUMBA_CACHE_DIR') or str(Path(kernels.__file__).parent
+    cache_dir = os.environ.get('NUMBA_CACHE_DIR') or str(Path(jit.__file__).parent
                                                          / '__pycache__')
-    cached = sorted(Path(cache_dir).glob('kernels.*.nbi')) if Path(cache_dir).exists() else []
-    out = {'numba': kernels.HAVE_NUMBA, 'cache_enabled': kernels.CACHE, 'cache_dir': cache_dir,
+    cached = sorted(Path(cache_dir).glob('*.nbi')) if Path(cache_dir).exists() else []
+    out = {'numba': jit.HAVE_NUMBA, 'cache_enabled': jit.CACHE, 'cache_dir': cache_dir,
            'cache_index_files_before': len(cached)}
-    if not kernels.HAVE_NUMBA:
+    if not jit.HAVE_NUMBA:
         return out
     import numba
     out['numba_version'] = numba.__version__
@@ -183,8 +183,8 @@ def main() -> None:
         print('  cold compile in a child process ...', file=sys.stderr)
         result['compile']['cold'] = cold_compile()
     result['limits'] = LIMITS
-    from fma_planner.core.primitives import kernels
-    if kernels.HAVE_NUMBA:
+    from fma_planner.core.primitives import jit
+    if jit.HAVE_NUMBA:
         result['numba'] = {'rest': run(a.count, a.batch, a.seed, False, 'numba'),
                            'moving': run(a.count, a.batch, a.seed + 1, True, 'numba')}
     if a.numpy_count:

@@ -1,4 +1,5 @@
-"""Compile (and cache) the numba kernels of fma_planner.core.primitives once, at install time.
+"""Compile (and cache) the numba kernels of fma_planner.core.primitives once, at install time
+(generation, input_feasibility, position_feasibility, polynomials).
 
 Without this the first test or experiment that generates primitives compiles them (4-13 s of
 CPU), which on a 2-core machine starves whatever node graph runs beside it.

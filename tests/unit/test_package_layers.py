@@ -8,7 +8,7 @@
 * every package's imports of fma packages are declared in its ``package.xml``, and those
   declarations form no cycle;
 * no module imports itself back through others (no circular import, whether at import time or
-  inside a function).
+  inside a function; imports under ``if TYPE_CHECKING:`` never run and do not count).
 """
 from __future__ import annotations
 
@@ -27,10 +27,7 @@ FLIGHT = ('fma_estimator', 'fma_planner', 'fma_failsafe')
 PACKAGES = (BOTTOM, SIMULATOR) + FLIGHT
 # the one loop left: launch_file dispatches to ros_launch_file inside a function, which builds on
 # launch_file's records (issue 16 owns both files; break it there by a leaf module of records)
-KNOWN_CYCLES = [['fma_planner.core.primitives.input_feasibility',
-                 'fma_planner.core.primitives.position_feasibility',
-                 'fma_planner.core.primitives.primitive'],
-                ['fma_sim.cli.launch_file', 'fma_sim.cli.ros_launch_file']]
+KNOWN_CYCLES = [['fma_sim.cli.launch_file', 'fma_sim.cli.ros_launch_file']]
 
 
 def source_modules(root: Path = ROOT) -> dict[str, tuple[Path, bool]]:
@@ -45,11 +42,23 @@ def source_modules(root: Path = ROOT) -> dict[str, tuple[Path, bool]]:
     return out
 
 
+def _runtime_nodes(tree: ast.AST):
+    """Every node of ``tree`` except those under ``if TYPE_CHECKING:`` (annotations only)."""
+    todo = [tree]
+    while todo:
+        node = todo.pop()
+        yield node
+        if isinstance(node, ast.If) and getattr(node.test, 'id', None) == 'TYPE_CHECKING':
+            todo.extend(node.orelse)
+        else:
+            todo.extend(ast.iter_child_nodes(node))
+
+
 def _imported_names(tree: ast.AST, module: str, is_package: bool):
-    """(name, line) of every import of ``tree``, relative ones made absolute; ``from a import b``
-    gives ``a.b`` (a module or a name in ``a``) and literal ``importlib.import_module('x')``
-    calls count too."""
-    for node in ast.walk(tree):
+    """(name, line) of every import of ``tree`` that runs, relative ones made absolute;
+    ``from a import b`` gives ``a.b`` (a module or a name in ``a``) and literal
+    ``importlib.import_module('x')`` calls count too."""
+    for node in _runtime_nodes(tree):
         if isinstance(node, ast.Import):
             for alias in node.names:
                 yield alias.name, node.lineno

@@ -13,7 +13,7 @@ from fma_msgs_py.records import Trajectory
 from fma_planner.core.primitives import (InputFeasibility, generate, guaranteed_end_time,
                                          peak_speed, to_trajectory)
 from fma_planner.core.primitives import rest_to_rest
-from fma_planner.core.primitives.kernels import HAVE_NUMBA
+from fma_planner.core.primitives.jit import HAVE_NUMBA
 
 BACKENDS = ['numpy'] + (['numba'] if HAVE_NUMBA else [])
 G = np.array([0.0, 0.0, -9.81])

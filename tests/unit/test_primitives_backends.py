@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from fma_planner.core.primitives import generate
-from fma_planner.core.primitives.kernels import HAVE_NUMBA, use_numba
+from fma_planner.core.primitives.jit import HAVE_NUMBA, use_numba
 
 pytestmark = pytest.mark.skipif(not HAVE_NUMBA, reason='numba not installed')
 

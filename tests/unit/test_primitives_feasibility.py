@@ -7,8 +7,8 @@ import pytest
 
 from fma_planner.core.primitives import (InfeasibilityReason, InputFeasibility, generate,
                                          polynomial_range)
-from fma_planner.core.primitives.input_feasibility import _quadratic_roots
-from fma_planner.core.primitives.kernels import HAVE_NUMBA
+from fma_planner.core.primitives.polynomials import quadratic_roots
+from fma_planner.core.primitives.jit import HAVE_NUMBA
 
 BACKENDS = ['numpy'] + (['numba'] if HAVE_NUMBA else [])
 LIMITS = dict(f_min=5.0, f_max=25.0, w_max=20.0)
@@ -39,7 +39,7 @@ def sample_times(P, dt_min: float) -> np.ndarray:
     xi = np.unique(np.concatenate([np.linspace(0, 1, 1001),
                                    np.arange(2 ** levels + 1) / 2 ** levels]))
     t = xi[None, :] * P.T[:, None]
-    r1, r2 = _quadratic_roots(0.5 * P.alpha, P.beta, P.gamma)
+    r1, r2 = quadratic_roots(0.5 * P.alpha, P.beta, P.gamma)
     roots = np.concatenate([r1, r2], axis=1)
     roots = np.where((roots > 0) & (roots < P.T[:, None]), roots, 0.0)
     return np.concatenate([t, roots], axis=1)

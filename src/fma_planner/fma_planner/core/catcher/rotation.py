@@ -7,10 +7,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from fma_planner.core.primitives import kernels
+from fma_planner.core.primitives import jit
 
-if kernels.HAVE_NUMBA:
-    @kernels.numba.njit(cache=kernels.CACHE, nogil=True)
+if jit.HAVE_NUMBA:
+    @jit.numba.njit(cache=jit.CACHE, nogil=True)
     def _rotate_kernel(R, k, x, transpose):   # pragma: no cover - compiled
         n = x.shape[0]
         out = np.empty((n, 3))
@@ -31,7 +31,7 @@ def rotate_rows(R: NDArray, k: NDArray, x: NDArray, transpose: bool = False,
     R = np.ascontiguousarray(R, dtype=float)
     k = np.ascontiguousarray(k, dtype=np.int64)
     x = np.ascontiguousarray(x, dtype=float)
-    if kernels.use_numba(backend):
+    if jit.use_numba(backend):
         return _rotate_kernel(R, k, x, bool(transpose))
     sub = "nji,nj->ni" if transpose else "nij,nj->ni"
     return np.einsum(sub, R[k], x)

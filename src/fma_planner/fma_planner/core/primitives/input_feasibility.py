@@ -20,31 +20,21 @@ smaller ``dt_min`` or wider limits never turn a feasible primitive into anything
 from __future__ import annotations
 
 import math
-from enum import IntEnum, IntFlag
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
-from fma_planner.core.primitives import kernels
-from fma_planner.core.primitives.primitive import Primitives
+from fma_planner.core.primitives.jit import compact, jit, row, use_numba
+from fma_planner.core.primitives.polynomials import quadratic_roots, quadratic_roots_scalar
+from fma_planner.core.primitives.verdicts import (BODY_RATE, FEASIBLE, INDETERMINABLE, INFEASIBLE,
+                                                  THRUST_HIGH, THRUST_LOW, UNDECIDED,
+                                                  InfeasibilityReason, InputFeasibility)
 
+if TYPE_CHECKING:
+    from fma_planner.core.primitives.primitive import Primitives
 
-class InputFeasibility(IntEnum):
-    """Verdict of the input test; INDETERMINABLE must be treated like INFEASIBLE."""
-
-    FEASIBLE = kernels.FEASIBLE
-    INDETERMINABLE = kernels.INDETERMINABLE
-    INFEASIBLE = kernels.INFEASIBLE
-
-
-class InfeasibilityReason(IntFlag):
-    """Why a primitive is not feasible: for INFEASIBLE the violated limit(s), for
-    INDETERMINABLE the bounds that could not be proven on the deciding section."""
-
-    NONE = 0
-    THRUST_HIGH = kernels.THRUST_HIGH
-    THRUST_LOW = kernels.THRUST_LOW
-    BODY_RATE = kernels.BODY_RATE
+__all__ = ['InfeasibilityReason', 'InputFeasibility', 'input_feasibility']
 
 
 ORDERS = ('depth', 'breadth')
@@ -73,27 +63,14 @@ def input_feasibility(P: Primitives, f_min: float, f_max: float, w_max: float,
     ``reasons=True`` a tuple (codes, reason flags (N,) int8)."""
     _check_limits(f_min, f_max, w_max, dt_min, order)
     f_min, f_max, w_max, dt_min = float(f_min), float(f_max), float(w_max), float(dt_min)
-    if kernels.use_numba(backend):
-        codes, flags = kernels.input_test(P, f_min, f_max, w_max, dt_min, order == 'breadth')
+    if use_numba(backend):
+        codes, flags = input_test_numba(P, f_min, f_max, w_max, dt_min, order == 'breadth')
     else:
         codes, flags = _input_numpy(P, f_min, f_max, w_max, dt_min, order == 'breadth')
     return (codes, flags) if reasons else codes
 
 
 # ------------------------------------------------------------------ numpy reference
-def _quadratic_roots(a: NDArray, b: NDArray, c: NDArray) -> tuple[NDArray, NDArray]:
-    """Vectorised :func:`kernels.quadratic_roots` (same arithmetic, NaN where missing)."""
-    with np.errstate(divide='ignore', invalid='ignore'):
-        disc = b * b - 4.0 * a * c
-        q = -0.5 * (b + np.copysign(np.sqrt(np.maximum(disc, 0.0)), b))
-        r1 = np.where(q == 0.0, 0.0, q / a)
-        r2 = np.where(q == 0.0, 0.0, c / q)
-        quad = a != 0.0
-        r1 = np.where(quad, np.where(disc < 0.0, np.nan, r1), np.where(b != 0.0, -c / b, np.nan))
-        r2 = np.where(quad & (disc >= 0.0), r2, np.nan)
-    return r1, r2
-
-
 class _Precomputed:
     """Section-independent values of every primitive (per axis)."""
 
@@ -101,7 +78,7 @@ class _Precomputed:
         al, be, ga = P.alpha, P.beta, P.gamma
         self.A = [al / 6.0, be / 2.0, ga, P.a0 - P.gravity]      # u = x'' - g, highest first
         self.J = [0.5 * al, be, ga]
-        r1, r2 = _quadratic_roots(self.J[0], be, ga)
+        r1, r2 = quadratic_roots(self.J[0], be, ga)
         self.rt = [r1, r2]
         self.ur = [self._u(r) for r in self.rt]
         with np.errstate(divide='ignore', invalid='ignore'):
@@ -117,7 +94,7 @@ class _Precomputed:
 
 def _sections(pre: _Precomputed, idx: NDArray, t1: NDArray, t2: NDArray, fmin2: float,
               fmax2: float, wmax2: float) -> tuple[NDArray, NDArray]:
-    """Vectorised :func:`kernels._section`: verdicts (FEASIBLE/INFEASIBLE/undecided), flags."""
+    """Vectorised :func:`_section`: verdicts (FEASIBLE/INFEASIBLE/undecided), flags."""
     n = idx.shape[0]
     smax, smin, sj, f1, f2 = (np.zeros(n) for _ in range(5))
     high = np.zeros(n, dtype=bool)
@@ -150,11 +127,11 @@ def _sections(pre: _Precomputed, idx: NDArray, t1: NDArray, t2: NDArray, fmin2: 
     high |= (f1 > fmax2) | (f2 > fmax2)
     low = (f1 < fmin2) | (f2 < fmin2)
     infeasible = high | low
-    flags = np.where(infeasible, kernels.THRUST_HIGH * high + kernels.THRUST_LOW * low,
-                     kernels.THRUST_HIGH * (smax > fmax2) + kernels.THRUST_LOW * (smin < fmin2)
-                     + kernels.BODY_RATE * ~((smin > 0.0) & (sj <= wmax2 * smin)))
-    verdict = np.where(infeasible, kernels.INFEASIBLE,
-                       np.where(flags == 0, kernels.FEASIBLE, kernels._UNDECIDED))
+    flags = np.where(infeasible, THRUST_HIGH * high + THRUST_LOW * low,
+                     THRUST_HIGH * (smax > fmax2) + THRUST_LOW * (smin < fmin2)
+                     + BODY_RATE * ~((smin > 0.0) & (sj <= wmax2 * smin)))
+    verdict = np.where(infeasible, INFEASIBLE,
+                       np.where(flags == 0, FEASIBLE, UNDECIDED))
     return verdict, flags.astype(np.int8)
 
 
@@ -179,10 +156,10 @@ def _input_numpy(P: Primitives, f_min: float, f_max: float, w_max: float, dt_min
     idx, t1, t2 = np.arange(n), np.zeros(n), P.T.copy()
     while idx.size:
         verdict, flags = _sections(pre, idx, t1, t2, fmin2, fmax2, wmax2)
-        bad = verdict == kernels.INFEASIBLE
+        bad = verdict == INFEASIBLE
         _record_leftmost(t_inf, f_inf, idx[bad], t1[bad], flags[bad])
         half = 0.5 * (t1 + t2)
-        undecided = verdict == kernels._UNDECIDED
+        undecided = verdict == UNDECIDED
         leaf = undecided & (half - t1 < dt_min)
         _record_leftmost(t_ind, f_ind, idx[leaf], t1[leaf], flags[leaf])
         split = undecided & ~leaf
@@ -193,7 +170,143 @@ def _input_numpy(P: Primitives, f_min: float, f_max: float, w_max: float, dt_min
         idx, t1, t2 = idx[keep], t1[keep], t2[keep]
     has_inf, has_ind = np.isfinite(t_inf), np.isfinite(t_ind)
     infeasible = has_inf if breadth else has_inf & (t_inf < t_ind)
-    codes = np.where(infeasible, kernels.INFEASIBLE,
-                     np.where(has_ind, kernels.INDETERMINABLE, kernels.FEASIBLE)).astype(np.int8)
+    codes = np.where(infeasible, INFEASIBLE,
+                     np.where(has_ind, INDETERMINABLE, FEASIBLE)).astype(np.int8)
     flags = np.where(infeasible, f_inf, np.where(has_ind, f_ind, 0)).astype(np.int8)
     return codes, flags
+
+
+# ------------------------------------------------------------------ numba kernel
+@jit
+def _section(t1, t2, A, J, rt, ur, tv, jv2, fmin2, fmax2, wmax2):
+    """Thrust and rate tests on [t1, t2]: (verdict, reason flags). A[k] = (A3, A2, A1, A0) of
+    u_k = x_k'' - g_k, J[k] = jerk coefficients (J2, J1, J0); roots/values precomputed."""
+    smax = 0.0
+    smin = 0.0
+    sj = 0.0
+    f1 = 0.0
+    f2 = 0.0
+    high = False
+    for k in range(3):
+        u1 = ((A[k, 0] * t1 + A[k, 1]) * t1 + A[k, 2]) * t1 + A[k, 3]
+        u2 = ((A[k, 0] * t2 + A[k, 1]) * t2 + A[k, 2]) * t2 + A[k, 3]
+        f1 += u1 * u1
+        f2 += u2 * u2
+        hi = max(u1, u2)
+        lo = min(u1, u2)
+        for m in range(2):
+            tr = rt[k, m]
+            if tr > t1 and tr < t2:
+                hi = max(hi, ur[k, m])
+                lo = min(lo, ur[k, m])
+        mx = max(hi * hi, lo * lo)                             # (1.33)
+        if mx > fmax2:                                         # (1.35)
+            high = True
+        mn = 0.0 if hi * lo < 0.0 else min(hi * hi, lo * lo)   # (1.34)
+        smax += mx
+        smin += mn
+        j1 = (J[k, 0] * t1 + J[k, 1]) * t1 + J[k, 2]
+        j2 = (J[k, 0] * t2 + J[k, 1]) * t2 + J[k, 2]
+        jm = max(j1 * j1, j2 * j2)
+        if tv[k] > t1 and tv[k] < t2:
+            jm = max(jm, jv2[k])
+        sj += jm
+    if f1 > fmax2 or f2 > fmax2:
+        high = True
+    low = f1 < fmin2 or f2 < fmin2
+    if high or low:
+        return INFEASIBLE, (THRUST_HIGH if high else 0) | (THRUST_LOW if low else 0)
+    flags = 0
+    if smax > fmax2:                                           # (1.36)
+        flags |= THRUST_HIGH
+    if smin < fmin2:                                           # (1.37)
+        flags |= THRUST_LOW
+    if not (smin > 0.0 and sj <= wmax2 * smin):                # (1.40)
+        flags |= BODY_RATE
+    return (FEASIBLE if flags == 0 else UNDECIDED), flags
+
+
+@jit
+def _input_kernel(alpha, beta, gamma, a0, T, g, fmin2, fmax2, wmax2, dt_min, breadth,
+                  depth, codes, reasons):
+    A = np.empty((3, 4))
+    J = np.empty((3, 3))
+    rt = np.empty((3, 2))
+    ur = np.empty((3, 2))
+    tv = np.empty(3)
+    jv2 = np.empty(3)
+    s1 = np.empty(depth + 2)
+    s2 = np.empty(depth + 2)
+    for i in range(T.shape[0]):
+        ia = row(a0, i)
+        for k in range(3):
+            al, be, ga = alpha[i, k], beta[i, k], gamma[i, k]
+            A[k, 0] = al / 6.0
+            A[k, 1] = be / 2.0
+            A[k, 2] = ga
+            A[k, 3] = a0[ia, k] - g[k]
+            J[k, 0] = 0.5 * al
+            J[k, 1] = be
+            J[k, 2] = ga
+            r1, r2 = quadratic_roots_scalar(J[k, 0], be, ga)
+            rt[k, 0] = r1
+            rt[k, 1] = r2
+            for m in range(2):
+                x = rt[k, m]
+                ur[k, m] = ((A[k, 0] * x + A[k, 1]) * x + A[k, 2]) * x + A[k, 3]
+            if al != 0.0:
+                x = -be / al
+                jv = (J[k, 0] * x + be) * x + ga
+                tv[k] = x
+                jv2[k] = jv * jv
+            else:
+                tv[k] = math.nan
+                jv2[k] = 0.0
+        top = 1
+        s1[0] = 0.0
+        s2[0] = T[i]
+        verdict = FEASIBLE
+        flags = 0
+        ind_flags = -1
+        while top > 0:
+            top -= 1
+            t1 = s1[top]
+            t2 = s2[top]
+            res, fl = _section(t1, t2, A, J, rt, ur, tv, jv2, fmin2, fmax2, wmax2)
+            if res == FEASIBLE:
+                continue
+            if res == INFEASIBLE:
+                verdict = INFEASIBLE
+                flags = fl
+                break
+            half = 0.5 * (t1 + t2)                                 # (1.41)
+            if half - t1 < dt_min:
+                if not breadth:
+                    verdict = INDETERMINABLE
+                    flags = fl
+                    break
+                if ind_flags < 0:
+                    ind_flags = fl
+                continue
+            s1[top] = half                                         # right half, later
+            s2[top] = t2
+            s1[top + 1] = t1                                       # left half first (1.42)
+            s2[top + 1] = half
+            top += 2
+        if verdict == FEASIBLE and ind_flags >= 0:
+            verdict = INDETERMINABLE
+            flags = ind_flags
+        codes[i] = verdict
+        reasons[i] = flags
+
+
+def input_test_numba(P, f_min, f_max, w_max, dt_min, breadth):
+    n = len(P)
+    codes = np.empty(n, dtype=np.int8)
+    reasons = np.empty(n, dtype=np.int8)
+    if n == 0:
+        return codes, reasons
+    depth = int(math.ceil(math.log2(max(float(P.T.max()) / dt_min, 1.0)))) + 2
+    _input_kernel(P.alpha, P.beta, P.gamma, compact(P.a0), P.T, P.gravity, f_min * f_min,
+                  f_max * f_max, w_max * w_max, dt_min, breadth, depth, codes, reasons)
+    return codes, reasons

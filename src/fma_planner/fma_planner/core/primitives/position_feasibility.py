@@ -16,12 +16,20 @@ faces (one root set per axis).
 """
 from __future__ import annotations
 
+import math
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fma_planner.core.primitives import kernels
-from fma_planner.core.primitives.input_feasibility import _quadratic_roots
-from fma_planner.core.primitives.primitive import Primitives
+from fma_planner.core.primitives.jit import compact, jit, row, use_numba
+from fma_planner.core.primitives.polynomials import (bernstein, bernstein_scalar, bernstein_within,
+                                                     horner, polynomial_range, quintic_range)
+
+if TYPE_CHECKING:
+    from fma_planner.core.primitives.primitive import Primitives
+
+_SUBDIVISIONS = 4          # Bernstein halvings before the exact root chain of a position test
 
 
 def _where(P: Primitives, where: ArrayLike | None) -> NDArray:
@@ -54,8 +62,8 @@ def plane_feasible(P: Primitives, point: ArrayLike, normal: ArrayLike,
     if not np.any(normal):
         raise ValueError('normal: must not be the zero vector')
     w = _where(P, where)
-    if kernels.use_numba(backend):
-        return kernels.plane(P, point, normal, w)
+    if use_numba(backend):
+        return plane_numba(P, point, normal, w)
     out = np.zeros(len(P), dtype=bool)
     c = np.einsum('k,nkm->nm', normal, position_coefficients(P)[w])
     c[:, 0] -= normal @ point
@@ -70,8 +78,8 @@ def box_feasible(P: Primitives, lower: ArrayLike, upper: ArrayLike,
     if np.any(lower > upper):
         raise ValueError(f'box: lower {lower.tolist()} must be <= upper {upper.tolist()}')
     w = _where(P, where)
-    if kernels.use_numba(backend):
-        return kernels.box(P, lower, upper, w)
+    if use_numba(backend):
+        return box_numba(P, lower, upper, w)
     out = np.zeros(len(P), dtype=bool)
     c = position_coefficients(P)[w]                             # (S, 3, 6)
     T = np.repeat(P.T[w], 3)
@@ -81,27 +89,13 @@ def box_feasible(P: Primitives, lower: ArrayLike, upper: ArrayLike,
     return out
 
 
-def bernstein(c: NDArray, T: NDArray) -> NDArray:
-    """Bernstein coefficients (S, 6) on [0, T] of the quintics c (S, 6); they bound the range
-    (convex hull) and the first and last are the end values."""
-    a = c * T[:, None] ** np.arange(6)
-    b = np.empty_like(a)
-    b[:, 0] = a[:, 0]
-    b[:, 1] = a[:, 0] + a[:, 1] / 5.0
-    b[:, 2] = a[:, 0] + 0.4 * a[:, 1] + a[:, 2] / 10.0
-    b[:, 3] = a[:, 0] + 0.6 * a[:, 1] + 0.3 * a[:, 2] + a[:, 3] / 10.0
-    b[:, 4] = a[:, 0] + 0.8 * a[:, 1] + 0.6 * a[:, 2] + 0.4 * a[:, 3] + a[:, 4] / 5.0
-    b[:, 5] = a.sum(axis=1)
-    return b
-
-
 def _within(c: NDArray, T: NDArray, lo, hi) -> NDArray:
     """lo <= poly(t) <= hi on [0, T] for every row: ends and Bernstein hull first, the exact
     range only where those do not decide."""
     lo = np.broadcast_to(lo, T.shape)
     hi = np.broadcast_to(hi, T.shape)
     b = bernstein(c, T)
-    end = _horner(c, T)
+    end = horner(c, T)
     ends_in = (c[:, 0] >= lo) & (c[:, 0] <= hi) & (end >= lo) & (end <= hi)
     hull_in = (b.min(axis=1) >= lo) & (b.max(axis=1) <= hi)
     result = ends_in & hull_in
@@ -112,73 +106,83 @@ def _within(c: NDArray, T: NDArray, lo, hi) -> NDArray:
     return result
 
 
-def _horner(c: NDArray, t: NDArray) -> NDArray:
-    """sum_m c[..., m] t^m with c (S, d+1) and t (S,) or (S, K)."""
-    if t.ndim == 2:
-        c = c[:, None, :]
-    v = c[..., -1]
-    for m in range(c.shape[-1] - 2, -1, -1):
-        v = v * t + c[..., m]
-    return v
+# ------------------------------------------------------------------ numba kernels
+@jit
+def _axis_position_coeffs(c, p0, v0, a0, al, be, ga):
+    c[0] = p0
+    c[1] = v0
+    c[2] = a0 / 2.0
+    c[3] = ga / 6.0
+    c[4] = be / 24.0
+    c[5] = al / 120.0
 
 
-def _derivative(c: NDArray) -> NDArray:
-    return c[:, 1:] * np.arange(1, c.shape[1])
+@jit
+def _plane_kernel(p0, v0, a0, alpha, beta, gamma, T, point, normal, where, out):
+    c = np.empty(6)
+    b = np.empty(6)
+    stack = np.empty((_SUBDIVISIONS + 2, 7))
+    work = np.empty((5, 16))
+    offset = normal[0] * point[0] + normal[1] * point[1] + normal[2] * point[2]
+    for i in range(T.shape[0]):
+        if not where[i]:
+            out[i] = False
+            continue
+        ip, iv, ia = row(p0, i), row(v0, i), row(a0, i)
+        n0, n1, n2 = normal[0], normal[1], normal[2]
+        c[0] = n0 * p0[ip, 0] + n1 * p0[ip, 1] + n2 * p0[ip, 2] - offset
+        c[1] = n0 * v0[iv, 0] + n1 * v0[iv, 1] + n2 * v0[iv, 2]
+        c[2] = (n0 * a0[ia, 0] + n1 * a0[ia, 1] + n2 * a0[ia, 2]) / 2.0
+        c[3] = (n0 * gamma[i, 0] + n1 * gamma[i, 1] + n2 * gamma[i, 2]) / 6.0
+        c[4] = (n0 * beta[i, 0] + n1 * beta[i, 1] + n2 * beta[i, 2]) / 24.0
+        c[5] = (n0 * alpha[i, 0] + n1 * alpha[i, 1] + n2 * alpha[i, 2]) / 120.0
+        t = T[i]
+        bernstein_scalar(c, t, b)
+        verdict = bernstein_within(b, 0.0, math.inf, stack, _SUBDIVISIONS)
+        if verdict < 0:
+            dmin, _ = quintic_range(c, t, work)
+            out[i] = dmin >= 0.0
+        else:
+            out[i] = verdict == 1
 
 
-def _bracketed_roots(c: NDArray, lo: NDArray, hi: NDArray, T: NDArray) -> NDArray:
-    """Root of the polynomial c (S, d+1) in every interval [lo, hi] (S, K) where it is monotone
-    and changes sign (safeguarded Newton); NaN elsewhere."""
-    flo, fhi = _horner(c, lo), _horner(c, hi)
-    roots = np.full(lo.shape, np.nan)
-    rows, cols = np.nonzero(flo * fhi < 0.0)
-    if rows.size == 0:
-        return roots
-    cc, dc = c[rows], _derivative(c)[rows]
-    a, b, fa, fb = lo[rows, cols], hi[rows, cols], flo[rows, cols], fhi[rows, cols]
-    tol = 1e-14 * T[rows]
-    x = a - fa * (b - a) / (fb - fa)
-    x = np.where((x > a) & (x < b), x, 0.5 * (a + b))
-    result = x.copy()
-    act = np.arange(rows.size)                # still iterating (indices into the roots)
-    for _ in range(100):
-        fx = _horner(cc, x)
-        left = (fx < 0.0) == (fa < 0.0)
-        a, fa = np.where(left, x, a), np.where(left, fx, fa)
-        b = np.where(left, b, x)
-        d = _horner(dc, x)
-        with np.errstate(divide='ignore', invalid='ignore'):
-            xn = np.where(d != 0.0, x - fx / d, 0.5 * (a + b))
-        xn = np.where((xn > a) & (xn < b), xn, 0.5 * (a + b))
-        xn = np.where(fx == 0.0, x, xn)
-        done = (np.abs(xn - x) <= tol) | (b - a <= tol) | (fx == 0.0)
-        result[act] = xn
-        keep = ~done
-        if not keep.any():
-            break
-        act, x, a, b, fa, tol = act[keep], xn[keep], a[keep], b[keep], fa[keep], tol[keep]
-        cc, dc = cc[keep], dc[keep]
-    roots[rows, cols] = result
-    return roots
+@jit
+def _box_kernel(p0, v0, a0, alpha, beta, gamma, T, lower, upper, where, out):
+    c = np.empty(6)
+    b = np.empty(6)
+    stack = np.empty((_SUBDIVISIONS + 2, 7))
+    work = np.empty((5, 16))
+    for i in range(T.shape[0]):
+        if not where[i]:
+            out[i] = False
+            continue
+        ok = True
+        t = T[i]
+        ip, iv, ia = row(p0, i), row(v0, i), row(a0, i)
+        for k in range(3):
+            lo, hi = lower[k], upper[k]
+            _axis_position_coeffs(c, p0[ip, k], v0[iv, k], a0[ia, k],
+                                  alpha[i, k], beta[i, k], gamma[i, k])
+            bernstein_scalar(c, t, b)
+            verdict = bernstein_within(b, lo, hi, stack, _SUBDIVISIONS)
+            if verdict < 0:
+                pmin, pmax = quintic_range(c, t, work)      # one root set for both faces
+                verdict = 1 if (pmin >= lo and pmax <= hi) else 0
+            if verdict == 0:
+                ok = False
+                break
+        out[i] = ok
 
 
-def polynomial_range(c: NDArray, T: NDArray) -> tuple[NDArray, NDArray]:
-    """Exact min and max over [0, T] of polynomials of degree <= 5 (ascending coefficients
-    (S, 6), any actual degree), by the derivative chain of the module docstring."""
-    c = np.asarray(c, dtype=float)
-    S = c.shape[0]
-    q = _derivative(c)                       # quartic
-    r = _derivative(q)                       # cubic
-    s = _derivative(r)                       # quadratic
-    zero, end = np.zeros((S, 1)), T[:, None]
-    x1, x2 = _quadratic_roots(s[:, 2], s[:, 1], s[:, 0])
-    inner = np.stack([x1, x2], axis=1)
-    inner = np.where((inner > 0.0) & (inner < end), inner, end)
-    brk = np.sort(np.concatenate([zero, inner, end], axis=1), axis=1)          # (S, 4)
-    r_roots = _bracketed_roots(r, brk[:, :-1], brk[:, 1:], T)
-    r_roots = np.where(np.isnan(r_roots), end, r_roots)
-    pts = np.sort(np.concatenate([brk, r_roots], axis=1), axis=1)             # (S, 7)
-    q_roots = _bracketed_roots(q, pts[:, :-1], pts[:, 1:], T)
-    q_roots = np.where(np.isnan(q_roots), 0.0, q_roots)
-    values = _horner(c, np.concatenate([pts, q_roots], axis=1))
-    return values.min(axis=1), values.max(axis=1)
+def plane_numba(P, point, normal, where):
+    out = np.empty(len(P), dtype=np.bool_)
+    _plane_kernel(compact(P.p0), compact(P.v0), compact(P.a0), P.alpha, P.beta, P.gamma, P.T,
+                  compact(point), compact(normal), compact(where), out)
+    return out
+
+
+def box_numba(P, lower, upper, where):
+    out = np.empty(len(P), dtype=np.bool_)
+    _box_kernel(compact(P.p0), compact(P.v0), compact(P.a0), P.alpha, P.beta, P.gamma, P.T,
+                compact(lower), compact(upper), compact(where), out)
+    return out
