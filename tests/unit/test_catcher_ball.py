@@ -65,10 +65,11 @@ def test_estimator_rejects_bad_points_and_keeps_its_state():
     for ti, pi in zip(t, p):
         est.add(ti, pi)
     before = est.estimate
-    assert 'not finite' in est.add(t[-1] + 0.005, [np.nan, 0, 1])
-    assert 'out of order' in est.add(t[-1], p[-1])
-    assert 'stale' in est.add(t[-1] + 0.01, p[-1], now=t[-1] + 0.5)
-    assert 'jumps' in est.add(t[-1] + 0.005, p[-1] + [1.0, 0, 0])
+    refused = [est.add(t[-1] + 0.005, [np.nan, 0, 1]), est.add(t[-1], p[-1]),
+               est.add(t[-1] + 0.01, p[-1], now=t[-1] + 0.5), est.add(t[-1] + 0.005, p[-1] + [1.0, 0, 0])]
+    for problem, text in zip(refused, ('not finite', 'out of order', 'stale', 'jumps')):
+        assert text in problem
+    assert [r.kind for r in refused] == ['not_finite', 'out_of_order', 'stale', 'jump']
     assert est.estimate is before and est.rejected == 4
 
 

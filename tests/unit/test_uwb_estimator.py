@@ -136,6 +136,7 @@ def test_bad_ranges_are_rejected_with_a_reason(args, counter, text) -> None:
     x = est.ekf.x.copy()
     problem = est.range(*args)
     assert text in problem and est.counters[counter] == 1
+    assert problem.kind == counter                          # a node counts and throttles by it
     assert np.array_equal(est.ekf.x, x)
     assert est.range(0.0, 1, float(np.linalg.norm(np.array(ANCHORS[1])))) is None
 

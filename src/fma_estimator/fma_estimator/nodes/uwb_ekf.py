@@ -19,7 +19,6 @@ continues on them (``imu_stamp_restarts``).
 from __future__ import annotations
 
 import math
-import re
 
 from diagnostic_msgs.msg import KeyValue
 from rclpy.node import Node
@@ -33,6 +32,7 @@ from fma_msgs_py.conversions import (MessageError, diagnostic_array, msg_to_imu,
                                      state_to_odometry)
 from fma_msgs_py.namespaces import declare_vehicle
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
+from fma_msgs_py.problems import Problem, problem_kind
 from fma_msgs_py.records import BodyState
 from fma_msgs_py.validation import StampSequence
 
@@ -157,12 +157,12 @@ class UwbEkfNode(Node):
             sample = msg_to_imu(msg)
         except MessageError as exc:
             self.est.counters['imu_rejected'] += 1
-            self._report('imu', f'IMU sample rejected: {exc}')
+            self._report('imu', Problem('message', f'IMU sample rejected: {exc}'))
             return
         problem = self.imu_stamps.check(sample.stamp)
         if problem:
             self.est.counters['imu_rejected'] += 1
-            self._report('imu', f'IMU sample rejected: {problem}')
+            self._report('imu', Problem('stamp', f'IMU sample rejected: {problem}'))
             return
         if self.imu_stamps.restarted:
             self.est.counters['imu_stamp_restarts'] = self.imu_stamps.restarts
@@ -180,18 +180,17 @@ class UwbEkfNode(Node):
         if ident is None:
             self.est.counters['ranges'] += 1
             self.est.counters['range_unknown_anchor'] += 1
-            self._report('range', f"range rejected: frame_id '{msg.header.frame_id}' is not "
-                                  f"'{ANCHOR_PREFIX}<id>'")
+            self._report('range', Problem('range_unknown_anchor', "range rejected: frame_id "
+                                          f"'{msg.header.frame_id}' is not '{ANCHOR_PREFIX}<id>'"))
             return
         self._report('range', self.est.range(seconds(msg.header.stamp), ident, float(msg.range),
                                              float(msg.variance)))
 
-    def _report(self, key: str, problem: str | None) -> None:
+    def _report(self, key: str, problem: Problem | None) -> None:
         if not problem:
             return
         self._problem = problem
-        key = f'{key}:{re.sub(r"[-+0-9.e]+|nan|inf", "#", problem)[:48]}'   # throttle per kind of problem
-        if self._warnings.warn(key, problem, 1.0):
+        if self._warnings.warn(f'{key}:{problem_kind(problem)}', problem, 1.0):   # per kind
             self._publish_diagnostics(self.get_clock().now().nanoseconds * 1e-9)
 
     # --- output ---------------------------------------------------------------------------

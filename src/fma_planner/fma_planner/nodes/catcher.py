@@ -23,7 +23,6 @@ warning; the node keeps its state.
 from __future__ import annotations
 
 import math
-import re
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, KeyValue
@@ -233,8 +232,7 @@ class CatcherNode(Node):
             self.get_logger().info(f'{self.ball_name}: new track at {stamp:.3f} s '
                                    f'({self.sup.ball.reset_reason})')
         if problem:
-            kind = re.sub(r'[-+\d.]+', '#', problem.split(':')[0])   # one throttle per kind
-            self._warnings.warn(f'ball {kind}', f'{self.ball_name}: {problem}')
+            self._warnings.warn(f'ball {problem.kind}', f'{self.ball_name}: {problem}')
             return
         est = self.sup.ball.estimate
         if est is not None:

@@ -31,6 +31,7 @@ from fma_estimator.core.attitude.rotations import rot
 from fma_estimator.core.uwb.mm_accelerometer import AccelerometerAxis
 from fma_estimator.core.uwb.mm_range import RangeModel
 from fma_estimator.core.uwb.process_model import UwbProcess, VehicleParams
+from fma_msgs_py.problems import Problem
 
 Array = NDArray[np.float64]
 
@@ -131,33 +132,37 @@ class UwbEstimator:
     def set_anchors(self, anchors: dict[int, tuple[float, float, float]]) -> None:
         self.anchors = {int(k): tuple(float(c) for c in v) for k, v in anchors.items()}
 
-    def rotors(self, t: float, speeds: ArrayLike) -> str | None:
+    def rotors(self, t: float, speeds: ArrayLike) -> Problem | None:
         """Motor speeds (rad/s) -> thrust ``kappa sum theta^2 / m`` (6.4) and ``sum |theta|``."""
         w = np.asarray(speeds, dtype=float).reshape(-1)
         if w.size == 0 or not np.all(np.isfinite(w)) or not math.isfinite(t):
             self.counters['rotors_rejected'] += 1
-            return f'rotor speeds not finite or empty: {w.tolist()}'
+            return Problem('rotors_rejected', f'rotor speeds not finite or empty: {w.tolist()}')
         if np.any(np.abs(w) > MAX_ROTOR_SPEED):
             self.counters['rotors_rejected'] += 1
-            return f'rotor speeds {w.tolist()} out of range (|speed| <= {MAX_ROTOR_SPEED:g} rad/s)'
+            return Problem('rotors_rejected', f'rotor speeds {w.tolist()} out of range '
+                           f'(|speed| <= {MAX_ROTOR_SPEED:g} rad/s)')
         v = self.s.vehicle
         self.thrust = v.thrust_coefficient * float(w @ w) / v.mass
         self.theta_sum = float(np.abs(w).sum())
         self.rotor_time = t
         return None
 
-    def imu(self, t: float, gyro: ArrayLike, accel: ArrayLike) -> str | None:
+    def imu(self, t: float, gyro: ArrayLike, accel: ArrayLike) -> Problem | None:
         """One IMU sample: the prediction (Steps 1-2 of EKF-A) over the time since the last
-        one, then the accelerometer update. Returns a problem line or ``None``."""
+        one, then the accelerometer update. Returns a :class:`Problem` (kind ``imu_rejected`` or
+        ``imu_gap``, as the counters) or ``None``."""
         try:
             gx, gy, gz = (float(v) for v in gyro)
             ax, ay, az = (float(v) for v in accel)
         except (TypeError, ValueError):
             self.counters['imu_rejected'] += 1
-            return f'IMU sample rejected: need 3 gyro and 3 accelerometer values, got {gyro!r}, {accel!r}'
+            return Problem('imu_rejected', 'IMU sample rejected: need 3 gyro and 3 accelerometer '
+                           f'values, got {gyro!r}, {accel!r}')
         if not math.isfinite(gx + gy + gz + ax + ay + az + t):
             self.counters['imu_rejected'] += 1
-            return f'IMU sample rejected: not finite (gyro {[gx, gy, gz]}, accel {[ax, ay, az]}, t {t})'
+            return Problem('imu_rejected', f'IMU sample rejected: not finite (gyro {[gx, gy, gz]}, '
+                           f'accel {[ax, ay, az]}, t {t})')
         g = (gx, gy, gz)
         a = (ax, ay, az)
         if self.ekf is None:
@@ -167,13 +172,14 @@ class UwbEstimator:
         dt = t - self.time
         if dt <= 0.0:
             self.counters['imu_rejected'] += 1
-            return f'IMU sample rejected: stamp {t:.4f} not after the last one ({self.time:.4f})'
+            return Problem('imu_rejected', f'IMU sample rejected: stamp {t:.4f} not after the last '
+                           f'one ({self.time:.4f})')
         problem = None
         if dt > self.s.max_imu_gap:
             self.counters['imu_gaps'] += 1
             self.last_gap = dt
-            problem = f'IMU gap of {dt * 1e3:.1f} ms (> {self.s.max_imu_gap * 1e3:.0f} ms): bridged ' \
-                      f'on the last gyro sample, covariance grown'
+            problem = Problem('imu_gap', f'IMU gap of {dt * 1e3:.1f} ms (> {self.s.max_imu_gap * 1e3:.0f} '
+                              'ms): bridged on the last gyro sample, covariance grown')
         c = self.thrust
         if (c is None or t - self.rotor_time > self.s.rotor_timeout
                 or c < self.s.ground_thrust_fraction * self.s.vehicle.gravity):
@@ -213,30 +219,32 @@ class UwbEstimator:
                 self.counters['accel_updates'] += 1
 
     def range(self, t: float, anchor_id: int, distance: float, variance: float = float('nan')
-              ) -> str | None:
+              ) -> Problem | None:
         """One range (6.10) to anchor ``anchor_id``: the gated scalar update (Steps 3-4)."""
         self.counters['ranges'] += 1
         if not (math.isfinite(distance) and math.isfinite(t)):
             self.counters['range_nan'] += 1
-            return f'range from anchor {anchor_id} rejected: not finite ({distance})'
+            return Problem('range_nan', f'range from anchor {anchor_id} rejected: not finite ({distance})')
         if distance < 0.0 or distance > self.s.max_range:
             self.counters['range_negative'] += 1
-            return f'range from anchor {anchor_id} rejected: {distance:.3f} m outside [0, {self.s.max_range:g}] m'
+            return Problem('range_negative', f'range from anchor {anchor_id} rejected: {distance:.3f} m '
+                           f'outside [0, {self.s.max_range:g}] m')
         anchor = self.anchors.get(anchor_id)
         if anchor is None:
             self.counters['range_unknown_anchor'] += 1
-            return (f'range rejected: unknown anchor id {anchor_id} (known: '
-                    f'{", ".join(map(str, sorted(self.anchors))) or "none yet"})')
+            return Problem('range_unknown_anchor', f'range rejected: unknown anchor id {anchor_id} '
+                           f'(known: {", ".join(map(str, sorted(self.anchors))) or "none yet"})')
         if self.ekf is None:
             self.counters['range_before_start'] += 1
-            return 'range ignored: no IMU sample yet'
+            return Problem('range_before_start', 'range ignored: no IMU sample yet')
         if self.time - t > self.s.max_range_age:
             self.counters['range_stale'] += 1
-            return f'range from anchor {anchor_id} rejected: {self.time - t:.3f} s old'
+            return Problem('range_stale', f'range from anchor {anchor_id} rejected: {self.time - t:.3f} s old')
         var = self.s.range_variance if self.s.range_variance > 0.0 else variance
         if not (math.isfinite(var) and var > 0.0):
             self.counters['range_nan'] += 1
-            return f'range from anchor {anchor_id} rejected: variance {variance} unusable'
+            return Problem('range_nan', f'range from anchor {anchor_id} rejected: variance {variance} '
+                           'unusable')
         gate = self.s.gate_threshold if self.s.gate_squared else self.s.gate_threshold ** 2
         ok = self.ekf.update(self.range_model.set(anchor, var), float(distance), max_nis=gate)
         self.last_nis = self.ekf.last_nis

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fma_msgs_py.problems import Problem
 from fma_planner.core.catcher.ball_model import GRAVITY, BallModel
 
 
@@ -100,22 +101,22 @@ class BallEstimator:
     def last_stamp(self) -> float | None:
         return self._times[-1] if self._times else None
 
-    def add(self, stamp: float, position: ArrayLike, now: float | None = None) -> str | None:
+    def add(self, stamp: float, position: ArrayLike, now: float | None = None) -> Problem | None:
         """Take one mocap point (capture ``stamp``, arrival ``now``); returns why it was
-        refused, or None."""
+        refused (kinds ``not_finite``, ``stale``, ``out_of_order``, ``jump``), or None."""
         p = np.asarray(position, dtype=float)
         if p.shape != (3,) or not np.all(np.isfinite(p)) or not math.isfinite(stamp):
             self.rejected += 1
-            return f'ball point is not finite: stamp={stamp} position={p.tolist()}'
+            return Problem('not_finite', f'ball point is not finite: stamp={stamp} position={p.tolist()}')
         c = self.config
         if now is not None and now - stamp > c.stale_after:
             self.rejected += 1
-            return (f'ball point is stale: captured {now - stamp:.3f} s ago '
-                    f'(limit {c.stale_after:g} s)')
+            return Problem('stale', f'ball point is stale: captured {now - stamp:.3f} s ago '
+                                    f'(limit {c.stale_after:g} s)')
         if self._times and stamp <= self._times[-1]:
             self.rejected += 1
-            return (f'ball point out of order: stamp {stamp:.4f} s is not after the last '
-                    f'{self._times[-1]:.4f} s')
+            return Problem('out_of_order', f'ball point out of order: stamp {stamp:.4f} s is not '
+                                           f'after the last {self._times[-1]:.4f} s')
         if self._times and stamp - self._times[-1] > c.reset_gap:
             self.reset(f'gap of {stamp - self._times[-1]:.3f} s')
         if self.estimate is not None and self._times:
@@ -127,8 +128,8 @@ class BallEstimator:
                 self.rejected += 1
                 self._jumps += 1
                 if self._jumps < c.jumps_to_reset:
-                    return (f'ball point jumps {jump:.3f} m from the prediction '
-                            f'(limit {c.max_jump:g} m)')
+                    return Problem('jump', f'ball point jumps {jump:.3f} m from the prediction '
+                                           f'(limit {c.max_jump:g} m)')
                 self.reset(f'{self._jumps} jumps in a row')   # the ball was moved: start over
         self._jumps = 0
         if self.track_start is None:

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fma_msgs_py.problems import Problem
 from fma_planner.core.catcher.ball_estimator import BallEstimator, BallEstimatorConfig
 from fma_planner.core.catcher.ball_model import BallFlight, predict_flight
 from fma_planner.core.catcher.config import CatcherConfig
@@ -102,19 +103,19 @@ class CatcherSupervisor:
         self._home_started = False
 
     # --- inputs ---------------------------------------------------------------------------
-    def add_ball_point(self, stamp: float, position: ArrayLike, now: float) -> str | None:
+    def add_ball_point(self, stamp: float, position: ArrayLike, now: float) -> Problem | None:
         problem = self.ball.add(stamp, position, now=now)
         if problem is None:
             self._last_ball_rx = now
         return problem
 
     def set_vehicle(self, now: float, stamp: float, position: ArrayLike, velocity: ArrayLike,
-                    yaw: float) -> str | None:
+                    yaw: float) -> Problem | None:
         p, v = np.asarray(position, dtype=float), np.asarray(velocity, dtype=float)
         if (p.shape != (3,) or v.shape != (3,) or not np.all(np.isfinite(p))
                 or not np.all(np.isfinite(v)) or not math.isfinite(yaw)
                 or not math.isfinite(stamp)):
-            return 'vehicle estimate is not finite: ignored'
+            return Problem('not_finite', 'vehicle estimate is not finite: ignored')
         self.vehicle = _Vehicle(float(stamp), float(now), p, v, float(yaw))
         return None
 
