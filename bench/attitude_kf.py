@@ -2,7 +2,7 @@
 
 The filter is EKF-A with the 9-state IMU model of ``core/attitude/inertial_model.py``
 (position, velocity, attitude error; gyro + accelerometer input at 1 kHz) and the scalar
-range measurement of ``core/attitude/mm_template.py`` (a UWB-like range to one of five
+range measurement of ``core/uwb/mm_range.py`` (a UWB-like range to one of five
 anchors) -- the structure of the P6 estimator.
 
 * ``predict_us``: one EKF-A prediction incl. the first-order prediction reset (Steps 1-2);
@@ -26,8 +26,8 @@ import numpy as np
 
 from fma_estimator.core.attitude import EKFA, UKFA
 from fma_estimator.core.attitude.inertial_model import InertialProcess
-from fma_estimator.core.attitude.mm_template import RangeMeasurement
 from fma_estimator.core.attitude.rotations import exp_rotvec
+from fma_estimator.core.uwb.mm_range import RangeModel
 
 ANCHORS = [(-4.0, -3.0, 0.0), (4.0, -3.0, 0.0), (0.0, 4.0, 0.0), (-4.0, 3.0, 1.7), (4.0, 3.0, 1.7)]
 DT = 0.001
@@ -35,7 +35,7 @@ DT = 0.001
 
 def _setup(kind: str, reset_mode: str):
     process = InertialProcess(gyro_var=0.01, accel_var=9.0, dt=DT)
-    ranges = [RangeMeasurement(a, 0.25, 9) for a in ANCHORS]
+    ranges = [RangeModel(9, a, 0.25 ** 2) for a in ANCHORS]
     x0 = np.r_[0.1, 0.2, 1.0, 0.05, -0.02, 0.0, 0.0, 0.0, 0.0]
     P0 = np.diag([0.01] * 3 + [0.04] * 3 + [1e-3] * 3)
     cls = EKFA if kind == 'ekf' else UKFA

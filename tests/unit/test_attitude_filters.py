@@ -7,10 +7,10 @@ import pytest
 from fma_estimator.core.attitude import EKFA, MEKF, UKFA, MeasurementModel, ProcessModel, numerical_jacobian
 from fma_estimator.core.attitude.inertial_model import InertialProcess
 from fma_estimator.core.attitude.mekf import GyroBiasProcess, mekf_transition
-from fma_estimator.core.attitude.mm_template import RangeMeasurement
 from fma_estimator.core.attitude.reset import reset_unscented
 from fma_estimator.core.attitude.rotations import attitude_error, compose_rodrigues, exp_rotvec, rot
-from fma_estimator.core.attitude.spinning_body import DirectionMeasurement, SpinningBodyProcess
+from fma_estimator.experiments.spinning_body import DirectionMeasurement, SpinningBodyProcess
+from fma_estimator.core.uwb.mm_range import RangeModel
 
 R0 = exp_rotvec([0.4, -0.3, 1.2])
 
@@ -58,8 +58,8 @@ def test_model_jacobians_against_finite_differences():
     assert np.allclose(ip.step_points(X, R0, u), [ip.step(xx, R0, u) for xx in X])
     assert np.allclose(ip.linearize(X[0], R0, u)[1], numerical_jacobian(lambda x: ip.step(x, R0, u), X[0]),
                        atol=1e-6)                                              # delta != 0: numerical fallback
-    rm = RangeMeasurement([1.0, -1.0, 0.5], 0.1, 9)
-    r, H, var = rm.linearize(x9, R0)
+    rm = RangeModel(9, (1.0, -1.0, 0.5), 0.1 ** 2)
+    r, H, var = rm.linearize_scalar(x9, R0)
     assert np.isclose(r, rm.predict(x9, R0)[0]) and var == pytest.approx(0.01)
     assert np.allclose(H, numerical_jacobian(lambda x: rm.predict(x, R0), x9), atol=1e-8)
     assert np.allclose(rm.predict_points(np.array([x9]), R0), r)
@@ -157,7 +157,7 @@ def test_reset_leaves_the_attitude_unchanged_and_unscented_reset_matches_first_o
 
 def test_scalar_update_equals_the_matrix_update_and_gate_rejects_outliers():
     ip = InertialProcess(0.01, 9.0, 0.01)
-    rm = RangeMeasurement([1.0, -1.0, 0.5], 0.1, 9)
+    rm = RangeModel(9, (1.0, -1.0, 0.5), 0.1 ** 2)
     P0 = np.diag([0.1] * 3 + [0.2] * 3 + [0.01] * 3)
     x0 = np.r_[0.5, 1.0, 2.0, 0.3, -0.1, 0.2, 0, 0, 0]
     a, b = EKFA(x0, P0, R0), EKFA(x0, P0, R0)
@@ -167,7 +167,7 @@ def test_scalar_update_equals_the_matrix_update_and_gate_rejects_outliers():
 
     class AsVector(MeasurementModel):
         def linearize(self, x, R_ref):
-            r, H, var = rm.linearize(x, R_ref)
+            r, H, var = rm.linearize_scalar(x, R_ref)
             return np.array([r, 0.0]), np.vstack([H, np.eye(9)[0]]), np.diag([var, 1e12])
 
     assert a.update(rm, 2.5)
@@ -212,4 +212,4 @@ def test_bad_input_is_refused_with_a_reason():
     with pytest.raises(ValueError, match='unknown reset mode'):
         EKFA(np.zeros(6), np.eye(6), reset_mode='exact')
     with pytest.raises(ValueError, match='position_index'):
-        RangeMeasurement([0, 0, 0], 0.1, 6, position_index=2)
+        RangeModel(6, (0, 0, 0), 0.01, position_index=2)

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fma_estimator.core.attitude import reset_validation as rv
+from fma_estimator.experiments import reset_validation as rv
 from fma_estimator.core.attitude.reset import (ResetMode, reset, reset_first_order, unscented_reset_points)
 from fma_estimator.core.attitude.rotations import compose_rodrigues, rot, rot_inv
 from fma_estimator.core.attitude.sigma_points import generate_sigma_points, sigma_cov, sigma_mean

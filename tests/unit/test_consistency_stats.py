@@ -8,9 +8,9 @@ import sys
 import numpy as np
 import pytest
 
-from fma_estimator.core.attitude.consistency_stats import chi2_band, nees, nis, summarize
-from fma_estimator.core.attitude.spinning_body import SpinningScenario
-from fma_estimator.core.attitude.spinning_monte_carlo import run_monte_carlo
+from fma_estimator.experiments.consistency_stats import chi2_band, nees, nis, summarize
+from fma_estimator.experiments.spinning_body import SpinningScenario
+from fma_estimator.experiments.spinning_monte_carlo import run_monte_carlo
 
 
 def test_chi2_band_covers_95_percent_of_simulated_averages():

@@ -1,4 +1,4 @@
-"""Entry into the relaxed hover from a level hover (fma_failsafe.core.spin_up_reachability /
+"""Entry into the relaxed hover from a level hover (fma_failsafe.experiments.spin_up_reachability /
 spin_up_study): model consistency, the analytic yaw-rate bound, the LQR's region of
 attraction, and the profile search (a positive control with two opposing propellers lost, the
 negative result with three lost)."""
@@ -13,11 +13,11 @@ import pytest
 from fma_failsafe.core.attitude_lqr import control_frame
 from fma_failsafe.core.multicopter import Multicopter
 from fma_failsafe.core.relaxed_hover_design import RelaxedHoverPlanner
-from fma_failsafe.core.spin_up_reachability import (EntryState, SpinUpModel, detection_state,
+from fma_failsafe.experiments.spin_up_reachability import (EntryState, SpinUpModel, detection_state,
                                                      lqr_region_of_attraction, recovery_cost,
                                                      search_profiles, spin_branch,
                                                      yaw_rate_cost)
-from fma_failsafe.core.spin_up_study import (time_to_yaw_rate, yaw_rate_bound,
+from fma_failsafe.experiments.spin_up_study import (time_to_yaw_rate, yaw_rate_bound,
                                              yaw_rate_reachable_grid)
 from fma_msgs_py.config import load_world
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from fma_estimator.core.attitude.models import numerical_jacobian
+from fma_estimator.core.attitude.interfaces import numerical_jacobian
 from fma_estimator.core.uwb import EstimatorSettings, UwbEstimator, UwbProcess, VehicleParams
 from fma_estimator.core.uwb.mm_accelerometer import AccelerometerAxis
 from fma_estimator.core.uwb.mm_range import RangeModel

@@ -31,7 +31,7 @@ def results_path(args: argparse.Namespace, name: str) -> Path:
 # --- reset ensembles (P5 §4.2(2), §5.2(2)) ------------------------------------------------
 def ensemble_chunk(trial: Trial) -> dict:
     """``params['instances']`` instances at ``params['rho']`` degrees, per-instance errors."""
-    from fma_estimator.core.attitude import reset_validation as rv
+    from fma_estimator.experiments import reset_validation as rv
     from fma_estimator.core.attitude.reset import UnscentedResetSettings
     p = trial.params
     e = rv.ensemble_errors(p['rho'], p['instances'], np.random.default_rng(trial.seed),
@@ -44,7 +44,7 @@ def ensemble_chunk(trial: Trial) -> dict:
 
 def reset_ensembles(args: argparse.Namespace):
     """One :class:`EnsembleErrors` per ``args.rho``, instances in chunks of ``args.chunk``."""
-    from fma_estimator.core.attitude.reset_validation import EnsembleErrors
+    from fma_estimator.experiments.reset_validation import EnsembleErrors
     chunks = [(rho, min(args.chunk, args.instances - start))
               for rho in args.rho for start in range(0, args.instances, args.chunk)]
     common = {'particles': args.particles, 'method': args.method, 'nodes': args.nodes,
@@ -66,8 +66,8 @@ def reset_ensembles(args: argparse.Namespace):
 # --- NEES / NIS on the spinning body (P5 §7) -------------------------------------------------
 def nees_run(trial: Trial) -> dict:
     """One truth run, every filter of ``params['filters']`` on it."""
-    from fma_estimator.core.attitude.spinning_body import SpinningScenario
-    from fma_estimator.core.attitude.spinning_monte_carlo import run_once
+    from fma_estimator.experiments.spinning_body import SpinningScenario
+    from fma_estimator.experiments.spinning_monte_carlo import run_once
     p = trial.params
     res = run_once(p['filters'], SpinningScenario(dt=p['dt'], steps=p['steps']),
                    np.random.default_rng(trial.seed))
@@ -75,7 +75,7 @@ def nees_run(trial: Trial) -> dict:
 
 
 def nees_runs(args: argparse.Namespace):
-    from fma_estimator.core.attitude.spinning_monte_carlo import collect
+    from fma_estimator.experiments.spinning_monte_carlo import collect
     trials = make_trials(args.seed, [{'filters': list(args.filters), 'dt': args.dt,
                                       'steps': args.steps}] * args.runs)
     rows = run_campaign('monte carlo runs', trials, nees_run, results_path(args, 'filters'),

@@ -8,7 +8,7 @@ Subcommands (each prints one JSON object on stdout, progress on stderr, and writ
   the paper if you have the minute).
 * ``reset-ensemble``: the ensembles of Fig. 5.1 / 5.2 (``--rho``, ``--instances``,
   ``--particles``; ``--method particles`` draws every particle, ``wishart`` draws the sample
-  statistics in sampling-equivalent form, see ``core/attitude/reset_validation.py``).
+  statistics in sampling-equivalent form, see :mod:`.reset_validation`).
 * ``filters``: Monte Carlo NEES / NIS of EKF-A (resets none / first_order / unscented),
   UKF-A and the MEKF on a spinning rigid body with direction measurements, against the 95 %
   chi-square band.
@@ -23,12 +23,12 @@ from pathlib import Path
 
 import numpy as np
 
-from fma_estimator.core.attitude import reset_validation as rv
+from fma_estimator.experiments import reset_validation as rv
 from fma_estimator.core.attitude.reset import UnscentedResetSettings
 from fma_estimator.core.attitude.sigma_points import SQUARE_ROOTS
-from fma_estimator.core.attitude.consistency_stats import summarize
-from fma_estimator.core.attitude.spinning_body import SpinningScenario
-from fma_estimator.core.attitude.spinning_monte_carlo import FILTERS
+from fma_estimator.experiments.consistency_stats import summarize
+from fma_estimator.experiments.spinning_body import SpinningScenario
+from fma_estimator.experiments.spinning_monte_carlo import FILTERS
 from fma_estimator.experiments import attitude_campaigns as campaigns
 
 

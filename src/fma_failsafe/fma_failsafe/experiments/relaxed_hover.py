@@ -8,7 +8,7 @@
    20 s. The three-propeller flights use motors of 10 N (one propeller has to carry 7.4 N; the
    real 3.8 N motors cannot, which is why P3 only simulates that case); their cut from a level
    hover starts at 7 m (``HIGH_HOVER_POINT``) to leave room for the fall.
-3. Entry from a level hover with one propeller left (:mod:`fma_failsafe.core.spin_up_study`):
+3. Entry from a level hover with one propeller left (:mod:`fma_failsafe.experiments.spin_up_study`):
    yaw-rate bound, LQR region of attraction, search over thrust profiles.
 
 Writes ``relaxed_hover.json``, ``relaxed_hover.png`` and ``relaxed_hover_entry.png``.
@@ -27,7 +27,7 @@ from fma_failsafe.core.attitude_lqr import design_lqr, linearise
 from fma_failsafe.core.hover_solution import solve_hover
 from fma_failsafe.core.multicopter import Multicopter
 from fma_failsafe.core.relaxed_hover_design import RelaxedHoverPlanner
-from fma_failsafe.core.spin_up_study import entry_study, yaw_rate_bound
+from fma_failsafe.experiments.spin_up_study import entry_study, yaw_rate_bound
 from fma_failsafe.experiments.flight import FlightResult, fly_propeller_cut, strong_world
 from fma_msgs_py.config import load_world
 

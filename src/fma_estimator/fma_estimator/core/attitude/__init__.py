@@ -6,17 +6,17 @@ Conventions (see :mod:`.rotations`): ``R`` maps body to world coordinates (scipy
 
 Modules: :mod:`.rotations` (operators of §2), :mod:`.sigma_points` ((5.58)-(5.61)),
 :mod:`.reset` (Theorem 1, Procedures 1 and 2, modes ``none`` / ``first_order`` /
-``unscented``), :mod:`.models` (the model interface), :mod:`.ekf_attitude` (§6.2),
-:mod:`.ukf_attitude` (§6.3), :mod:`.mekf` (Appendix A), :mod:`.mm_template` (how to add a
-measurement model), :mod:`.inertial_model` (9-state IMU model), :mod:`.spinning_body`,
-:mod:`.spinning_monte_carlo`, :mod:`.consistency_stats` and :mod:`.reset_validation`
-(the validation experiments).
+``unscented``), :mod:`.interfaces` (the model contract), :mod:`.ekf_attitude` (§6.2),
+:mod:`.ukf_attitude` (§6.3), :mod:`.mekf` (Appendix A), :mod:`.mm_template` (the skeleton of
+a new measurement model), :mod:`.inertial_model` (9-state IMU model). The validation
+experiments (spinning body, reset ensembles, NEES/NIS) are in :mod:`fma_estimator.experiments`.
 """
 from .ekf_attitude import EKFA
 from .mekf import MEKF
-from .models import MeasurementModel, ProcessModel, numerical_jacobian
+from .interfaces import (MeasurementModel, ProcessModel, ScalarLinearization, ScalarMeasurementModel,
+                         numerical_jacobian)
 from .reset import ResetMode, UnscentedResetSettings
 from .ukf_attitude import UKFA
 
-__all__ = ['EKFA', 'UKFA', 'MEKF', 'ProcessModel', 'MeasurementModel', 'numerical_jacobian', 'ResetMode',
-           'UnscentedResetSettings']
+__all__ = ['EKFA', 'UKFA', 'MEKF', 'ProcessModel', 'MeasurementModel', 'ScalarMeasurementModel',
+           'ScalarLinearization', 'numerical_jacobian', 'ResetMode', 'UnscentedResetSettings']

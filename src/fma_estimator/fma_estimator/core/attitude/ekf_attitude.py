@@ -13,7 +13,8 @@ the paper's EKF-A), ``'unscented'`` (Procedure 2 inside the EKF, §6.4) or ``'no
 are taken at the prior (``delta = 0``), see the notes' errata for (5.99)-(5.100).
 
 Several independent measurements may be fused with ``update(..., reset=False)`` followed by
-one :meth:`reset`. Scalar measurements (``m = 1``) take a fast path without matrix inverse.
+one :meth:`reset`. Scalar measurements (a :class:`~.interfaces.ScalarMeasurementModel`)
+take :meth:`EKFA.scalar_update`, without matrix inverse.
 Written for numpy's per-call overhead on 9-state problems: in-place slices, no scipy
 ``Rotation`` objects, the 3x3 rotations built from Python floats.
 """
@@ -24,14 +25,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .models import MeasurementModel, ProcessModel
+from .interfaces import MeasurementModel, ProcessModel, ScalarMeasurementModel
 from .reset import ResetMode, UnscentedResetSettings, reset_unscented
-from .rotations import _rot_floats, orthonormalize, rot
+from .rotations import rot_floats, orthonormalize, rot
 
 Array = NDArray[np.float64]
 
 
-def _validated_state(x0: ArrayLike, P0: ArrayLike, R_ref0: ArrayLike) -> tuple[Array, Array, Array]:
+def validated_state(x0: ArrayLike, P0: ArrayLike, R_ref0: ArrayLike) -> tuple[Array, Array, Array]:
     """Checked copies of an initial state, covariance and reference attitude."""
     x = np.array(x0, dtype=float).reshape(-1)
     n = x.size
@@ -62,7 +63,7 @@ class EKFA:
                  unscented: UnscentedResetSettings = UnscentedResetSettings()) -> None:
         """Step 0 (5.82)-(5.84). ``x0`` should carry ``delta = 0``; a nonzero error is reset
         into ``R_ref0`` at once."""
-        self.x, self.P, self.R_ref = _validated_state(x0, P0, R_ref0)
+        self.x, self.P, self.R_ref = validated_state(x0, P0, R_ref0)
         self.n = self.x.size
         self.reset_mode = ResetMode.parse(reset_mode)
         self.unscented = unscented
@@ -110,43 +111,55 @@ class EKFA:
         ``max_nis``: reject the measurement (return False, state untouched) when the
         normalised innovation squared ``y^T S^-1 y`` exceeds it (outlier gate). The innovation,
         its covariance and the NIS are kept in ``last_innovation`` / ``last_innovation_cov``
-        / ``last_nis`` for consistency checks (floats for a scalar measurement, whose model
-        may return ``z_hat`` and the noise variance as floats and ``H`` as a 1-D row)."""
+        / ``last_nis`` for consistency checks (floats for a :class:`ScalarMeasurementModel`,
+        which goes through :meth:`scalar_update`)."""
+        if isinstance(model, ScalarMeasurementModel):
+            value, row, variance = model.linearize_scalar(self.x, self.R_ref)
+            zs = z if isinstance(z, float) else float(np.asarray(z, dtype=float).reshape(-1)[0])
+            return self.scalar_update(row, float(model.innovation(zs, float(value))),
+                                      float(variance), reset, max_nis)
         z_hat, H, Rz = model.linearize(self.x, self.R_ref)
         H = np.asarray(H, dtype=float)
-        if H.ndim == 1 or H.shape[0] == 1:                      # scalar fast path
-            zs = z if isinstance(z, float) else float(np.asarray(z, dtype=float).reshape(-1)[0])
-            zh = z_hat if isinstance(z_hat, float) else float(np.asarray(z_hat).reshape(-1)[0])
-            r = Rz if isinstance(Rz, float) else float(np.asarray(Rz).reshape(-1)[0])
-            y = float(model.innovation(zs, zh))
-            h = H.reshape(-1)
-            ph = self.P @ h
-            s = float(h @ ph) + r
-            nis = y * y / s
-            self.last_innovation, self.last_innovation_cov, self.last_nis = y, s, nis
-            if max_nis is not None and nis > max_nis:
-                return False
-            self.x += ph * (y / s)                            # (5.95)-(5.96), L = P h / s
-            self.P -= np.outer(ph, ph) * (1.0 / s)            # (5.97), symmetric rank-1 downdate
-        else:
-            y = model.innovation(np.asarray(z, dtype=float).reshape(-1), np.asarray(z_hat, dtype=float).reshape(-1))
-            PHt = self.P @ H.T
-            S = H @ PHt + Rz
-            S = 0.5 * (S + S.T)
-            K = np.linalg.solve(S, PHt.T).T                    # (5.95)
-            nis = float(y @ np.linalg.solve(S, y))
-            self.last_innovation, self.last_innovation_cov, self.last_nis = y, S, nis
-            if max_nis is not None and nis > max_nis:
-                return False
-            self.x += K @ y                                    # (5.96)
-            IKH = np.eye(self.n) - K @ H                       # (5.97) in Joseph form
-            P = IKH @ self.P @ IKH.T + K @ Rz @ K.T
-            self.P = 0.5 * (P + P.T)
+        y = model.innovation(np.asarray(z, dtype=float).reshape(-1),
+                             np.asarray(z_hat, dtype=float).reshape(-1))
+        PHt = self.P @ H.T
+        S = H @ PHt + Rz
+        S = 0.5 * (S + S.T)
+        K = np.linalg.solve(S, PHt.T).T                    # (5.95)
+        nis = float(y @ np.linalg.solve(S, y))
+        self.last_innovation, self.last_innovation_cov, self.last_nis = y, S, nis
+        if max_nis is not None and nis > max_nis:
+            return False
+        self.x += K @ y                                    # (5.96)
+        IKH = np.eye(self.n) - K @ H                       # (5.97) in Joseph form
+        P = IKH @ self.P @ IKH.T + K @ Rz @ K.T
+        self.P = 0.5 * (P + P.T)
+        self._after_update(reset)
+        return True
+
+    def scalar_update(self, h: Array, innovation: float, variance: float, reset: bool = True,
+                      max_nis: float | None = None) -> bool:
+        """Step 3 for one scalar measurement (Crazyflie's ``kalmanCoreScalarUpdate``): the row
+        ``h`` (n,) of ``H``, the innovation ``y = z - h(x)`` and its noise variance; gain
+        ``L = P h / s`` with ``s = h P h^T + variance`` and the symmetric rank-1 downdate of
+        ``P`` (5.95)-(5.97). Then Step 4 as :meth:`update`."""
+        h = h.reshape(-1)
+        ph = self.P @ h
+        s = float(h @ ph) + variance
+        nis = innovation * innovation / s
+        self.last_innovation, self.last_innovation_cov, self.last_nis = innovation, s, nis
+        if max_nis is not None and nis > max_nis:
+            return False
+        self.x += ph * (innovation / s)                   # (5.95)-(5.96), L = P h / s
+        self.P -= np.outer(ph, ph) * (1.0 / s)            # (5.97), symmetric rank-1 downdate
+        self._after_update(reset)
+        return True
+
+    def _after_update(self, reset: bool) -> None:
         if reset:
             self.reset()
         else:
             self._reset_pending = True
-        return True
 
     def reset(self) -> None:
         """Move the attitude-error mean into ``R_ref`` (Steps 2 and 4) with ``reset_mode``."""
@@ -158,10 +171,10 @@ class EKFA:
             dx, dy, dz = self.x[-3:].tolist()
             if dx == 0.0 and dy == 0.0 and dz == 0.0:
                 return
-            self.R_ref = self.R_ref @ _rot_floats(dx, dy, dz)          # (5.93) / (5.104)
+            self.R_ref = self.R_ref @ rot_floats(dx, dy, dz)          # (5.93) / (5.104)
             self.x[-3:] = 0.0                                           # (5.91) / (5.102)
             if self.reset_mode is ResetMode.FIRST_ORDER:                # (5.92) / (5.103)
-                T = _rot_floats(-0.5 * dx, -0.5 * dy, -0.5 * dz)
+                T = rot_floats(-0.5 * dx, -0.5 * dy, -0.5 * dz)
                 P = self.P
                 P[-3:, :] = T @ P[-3:, :]
                 P[:, -3:] = P[:, -3:] @ T.T

@@ -24,8 +24,8 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from .models import ProcessModel
-from .rotations import _rot_floats, compose_rodrigues, rodrigues_from_rotvec, rot_batch
+from .interfaces import ProcessModel
+from .rotations import rot_floats, compose_rodrigues, rodrigues_from_rotvec, rot_batch
 
 Array = NDArray[np.float64]
 GRAVITY = np.array([0.0, 0.0, -9.81])
@@ -46,7 +46,7 @@ class InertialProcess(ProcessModel):
         gyro, accel, dt = u
         out = np.empty(9)
         out[:3] = x[:3] + x[3:6] * dt
-        out[3:6] = x[3:6] + (R_ref @ (_rot_floats(*x[6:9]) @ np.asarray(accel, float)) + GRAVITY) * dt
+        out[3:6] = x[3:6] + (R_ref @ (rot_floats(*x[6:9]) @ np.asarray(accel, float)) + GRAVITY) * dt
         out[6:9] = compose_rodrigues(x[6:9], rodrigues_from_rotvec(np.asarray(gyro, float) * dt))
         return out
 

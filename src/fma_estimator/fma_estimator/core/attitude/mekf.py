@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .ekf_attitude import EKFA
-from .models import ProcessModel
+from .interfaces import ProcessModel
 from .reset import ResetMode
 from .rotations import compose_rodrigues, exp_rotvec, rodrigues_from_rotvec, skew
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .rotations import _rot_floats, compose_rodrigues
+from .rotations import rot_floats, compose_rodrigues
 from .sigma_points import SQUARE_ROOTS, generate_sigma_points, sigma_cov, sigma_mean
 
 Array = NDArray[np.float64]
@@ -67,7 +67,7 @@ class UnscentedResetSettings:
 def first_order_covariance_rotation(mu: ArrayLike) -> Array:
     """``rot(-mu/2)``, the rotation of the error covariance in Theorem 1 (5.29)."""
     x, y, z = (float(c) for c in np.asarray(mu, dtype=float).reshape(3))
-    return _rot_floats(-0.5 * x, -0.5 * y, -0.5 * z)
+    return rot_floats(-0.5 * x, -0.5 * y, -0.5 * z)
 
 
 def reset_first_order(x: ArrayLike, P: ArrayLike, R_ref: ArrayLike,
@@ -77,7 +77,7 @@ def reset_first_order(x: ArrayLike, P: ArrayLike, R_ref: ArrayLike,
     x = np.array(x, dtype=float)
     P = np.array(P, dtype=float)
     mu = x[-3:].copy()
-    R_post = np.asarray(R_ref, dtype=float) @ _rot_floats(*mu)          # (5.57)
+    R_post = np.asarray(R_ref, dtype=float) @ rot_floats(*mu)          # (5.57)
     x[-3:] = 0.0                                                       # (5.55)
     if rotate_covariance:                                              # (5.56)
         T = first_order_covariance_rotation(mu)
@@ -134,7 +134,7 @@ def reset_unscented(x: ArrayLike, P: ArrayLike, R_ref: ArrayLike,
     invariant of EKF-A / UKF-A (§6.1), and models may linearise at ``delta = 0``."""
     pts, g = unscented_reset_sigma_points(generate_sigma_points(x, P, settings.square_root), settings)
     mean = sigma_mean(pts)
-    return clear_residual(mean, sigma_cov(pts, mean), np.asarray(R_ref, dtype=float) @ _rot_floats(*g))
+    return clear_residual(mean, sigma_cov(pts, mean), np.asarray(R_ref, dtype=float) @ rot_floats(*g))
 
 
 def clear_residual(x: Array, P: Array, R_ref: Array) -> tuple[Array, Array, Array]:

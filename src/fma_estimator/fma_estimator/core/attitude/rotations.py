@@ -65,10 +65,10 @@ def rot(delta: ArrayLike) -> Array:
     """Cayley transform ``rot(delta) = (I + S)(I - S)^-1`` (5.5), in the closed form
     ``I + 2/(1 + |delta|^2) (S + S^2)`` (the sum (5.7) summed up)."""
     x, y, z = (float(c) for c in np.asarray(delta, dtype=float).reshape(3))
-    return _rot_floats(x, y, z)
+    return rot_floats(x, y, z)
 
 
-def _rot_floats(x: float, y: float, z: float) -> Array:
+def rot_floats(x: float, y: float, z: float) -> Array:
     """:func:`rot` from three floats (the per-step fast path)."""
     c = 2.0 / (1.0 + x * x + y * y + z * z)
     return np.array([

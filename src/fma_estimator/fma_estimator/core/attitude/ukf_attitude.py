@@ -19,10 +19,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .ekf_attitude import _validated_state
-from .models import MeasurementModel, ProcessModel
+from .ekf_attitude import validated_state
+from .interfaces import MeasurementModel, ProcessModel
 from .reset import ResetMode, UnscentedResetSettings, clear_residual, reset_first_order, unscented_reset_sigma_points
-from .rotations import _rot_floats, orthonormalize, rot
+from .rotations import rot_floats, orthonormalize, rot
 from .sigma_points import generate_sigma_points, sigma_cov, sigma_cross_cov, sigma_mean
 
 Array = NDArray[np.float64]
@@ -37,7 +37,7 @@ class UKFA:
                  redraw_for_update: bool = True) -> None:
         """Step 0 (5.105)-(5.107). ``redraw_for_update=False`` reuses the predicted points in
         the update instead of drawing new ones (5.116) (allowed, but worse, says the paper)."""
-        self.x, self.P, self.R_ref = _validated_state(x0, P0, R_ref0)
+        self.x, self.P, self.R_ref = validated_state(x0, P0, R_ref0)
         self.n = self.x.size
         self.reset_mode = ResetMode.parse(reset_mode)
         self.unscented = unscented
@@ -58,7 +58,7 @@ class UKFA:
         """Reset of a point set by ``reset_mode``; updates ``R_ref``, returns the new points."""
         if self.reset_mode is ResetMode.UNSCENTED:
             post, g = unscented_reset_sigma_points(points, self.unscented)      # Procedure 2
-            self.R_ref = self.R_ref @ _rot_floats(*g)
+            self.R_ref = self.R_ref @ rot_floats(*g)
             self._count_reset()
             return post
         x, P, self.R_ref = reset_first_order(sigma_mean(points), sigma_cov(points), self.R_ref,

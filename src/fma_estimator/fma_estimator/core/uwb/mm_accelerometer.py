@@ -16,12 +16,12 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from fma_estimator.core.attitude.models import MeasurementModel
+from fma_estimator.core.attitude.interfaces import ScalarLinearization, ScalarMeasurementModel
 
 Array = NDArray[np.float64]
 
 
-class AccelerometerAxis(MeasurementModel):
+class AccelerometerAxis(ScalarMeasurementModel):
     """One body axis of (6.18); :meth:`set` loads the drag gain ``C_i`` and the variance."""
 
     def __init__(self, axis: int, n_states: int = 9) -> None:
@@ -37,14 +37,6 @@ class AccelerometerAxis(MeasurementModel):
         self._H[self.i] = self.gain
         return self
 
-    def predict(self, x: Array, R_ref: Array) -> Array:
-        return np.array([self.gain * x[self.i]])
-
-    def jacobian(self, x: Array, R_ref: Array) -> Array:
-        return self._H.reshape(1, -1).copy()
-
-    def noise(self, x: Array, R_ref: Array) -> Array:
-        return np.array([[self.var]])
-
-    def linearize(self, x: Array, R_ref: Array) -> tuple[float, Array, float]:
-        return self.gain * float(x[self.i]), self._H, self.var
+    def linearize_scalar(self, x: Array, R_ref: Array) -> ScalarLinearization:
+        """``(C_i rho_i, H row, variance)`` (6.18)."""
+        return ScalarLinearization(self.gain * float(x[self.i]), self._H, self.var)

@@ -1,9 +1,10 @@
-"""UWB range measurement model (6.10), after the template ``attitude/mm_template.py``.
+"""The range measurement model (P6 (6.10)), the one of fma (the EKF-A bench and tests use it too).
 
-``h = |p - p_anchor|`` with the world position ``p = x[0:3]``;
-``H = [(p - p_anchor)^T / |p - p_anchor|, 0, 0]`` (notes §3.6). The attitude does not enter.
-One instance serves every anchor: :meth:`RangeModel.set` loads the anchor and the noise of
-the measurement at hand (the range message carries its own variance).
+``h = |p - p_anchor|`` with the world position ``p = x[i:i+3]`` (``i = position_index``, 0 in
+P6's 9-state filter); ``H = [(p - p_anchor)^T / |p - p_anchor|, 0, ...]`` (notes §3.6). The
+attitude does not enter; at ``p = p_anchor`` the direction is undefined and ``(1, 0, 0)`` is
+used, like the Crazyflie. One instance serves every anchor: :meth:`RangeModel.set` loads the
+anchor and the noise of the measurement at hand (the range message carries its own variance).
 """
 from __future__ import annotations
 
@@ -12,45 +13,44 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from fma_estimator.core.attitude.models import MeasurementModel
+from fma_estimator.core.attitude.interfaces import ScalarLinearization, ScalarMeasurementModel
 
 Array = NDArray[np.float64]
 
 
-class RangeModel(MeasurementModel):
+class RangeModel(ScalarMeasurementModel):
     """Scalar range from the tag (at the vehicle's centre) to one anchor."""
 
-    def __init__(self, n_states: int = 9) -> None:
+    def __init__(self, n_states: int = 9, anchor: tuple[float, float, float] = (0.0, 0.0, 0.0),
+                 variance: float = 1.0, position_index: int = 0) -> None:
+        self.i = int(position_index)
+        if not 0 <= self.i <= n_states - 6:
+            raise ValueError(f'position_index {position_index} does not fit a {n_states}-state '
+                             'filter (the last 3 entries are the attitude error)')
+        if not variance > 0.0:
+            raise ValueError(f'range variance must be > 0, got {variance}')
         self._H = np.zeros(n_states)
-        self.anchor = (0.0, 0.0, 0.0)
-        self.var = 1.0
+        self.set(tuple(float(a) for a in anchor), variance)
 
     def set(self, anchor: tuple[float, float, float], variance: float) -> 'RangeModel':
-        """Use anchor position ``anchor`` (m) and measurement variance ``variance`` (m^2)."""
+        """Use anchor position ``anchor`` (m, floats) and measurement variance ``variance``
+        (m^2, > 0: the caller checks, this is the filter's inner loop)."""
         self.anchor = anchor
         self.var = float(variance)
         return self
 
-    def predict(self, x: Array, R_ref: Array) -> Array:
-        return np.array([self.linearize(x, R_ref)[0]])
-
-    def jacobian(self, x: Array, R_ref: Array) -> Array:
-        return self.linearize(x, R_ref)[1].reshape(1, -1).copy()
-
-    def noise(self, x: Array, R_ref: Array) -> Array:
-        return np.array([[self.var]])
-
     def predict_points(self, X: Array, R_ref: Array) -> Array:
-        return np.linalg.norm(X[:, 0:3] - np.asarray(self.anchor), axis=1)[:, None]
+        return np.linalg.norm(X[:, self.i:self.i + 3] - np.asarray(self.anchor), axis=1)[:, None]
 
-    def linearize(self, x: Array, R_ref: Array) -> tuple[float, Array, float]:
-        """``(h, H, variance)``: floats and a 1-D row, the EKF-A scalar fast path."""
+    def linearize_scalar(self, x: Array, R_ref: Array) -> ScalarLinearization:
+        """``(h, H row, variance)`` (6.10), the row in this model's buffer."""
         ax, ay, az = self.anchor
-        dx, dy, dz = x[0] - ax, x[1] - ay, x[2] - az
+        i = self.i
+        dx, dy, dz = x[i] - ax, x[i + 1] - ay, x[i + 2] - az
         r = math.sqrt(dx * dx + dy * dy + dz * dz)
         H = self._H
         if r < 1e-9:
-            H[0], H[1], H[2] = 1.0, 0.0, 0.0          # direction undefined on the anchor
+            H[i], H[i + 1], H[i + 2] = 1.0, 0.0, 0.0          # direction undefined on the anchor
         else:
-            H[0], H[1], H[2] = dx / r, dy / r, dz / r
-        return r, H, self.var
+            H[i], H[i + 1], H[i + 2] = dx / r, dy / r, dz / r
+        return ScalarLinearization(r, H, self.var)

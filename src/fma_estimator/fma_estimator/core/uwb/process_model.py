@@ -26,8 +26,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from fma_estimator.core.attitude.models import ProcessModel
-from fma_estimator.core.attitude.rotations import _rot_floats, compose_rodrigues, rodrigues_from_rotvec
+from fma_estimator.core.attitude.interfaces import ProcessModel
+from fma_estimator.core.attitude.rotations import rot_floats, compose_rodrigues, rodrigues_from_rotvec
 
 Array = NDArray[np.float64]
 
@@ -79,7 +79,7 @@ class UwbProcess(ProcessModel):
         """The Euler step of the module docstring at any ``delta``."""
         gyro, c, theta_sum, dt = u
         w = np.asarray(gyro, dtype=float)
-        R = R_ref @ _rot_floats(*x[6:9])
+        R = R_ref @ rot_floats(*x[6:9])
         rho = x[3:6]
         drag = np.array([self._kp, self._kp, self._kz]) * theta_sum * rho
         out = np.empty(9)

@@ -30,9 +30,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .reset import ResetMode, UnscentedResetSettings, first_order_covariance_rotation, unscented_reset_points
-from .rotations import compose_rodrigues
-from .sigma_points import generate_sigma_points, sigma_cov
+from fma_estimator.core.attitude.reset import (ResetMode, UnscentedResetSettings,
+                                              first_order_covariance_rotation, unscented_reset_points)
+from fma_estimator.core.attitude.rotations import compose_rodrigues
+from fma_estimator.core.attitude.sigma_points import generate_sigma_points, sigma_cov
 
 Array = NDArray[np.float64]
 ALL_MODES = (ResetMode.NONE, ResetMode.FIRST_ORDER, ResetMode.UNSCENTED)

@@ -22,11 +22,18 @@ method                 meaning                                                 u
 Measurement models mirror this with ``predict`` (``h(x, R_ref, zeta=0)``), ``jacobian``
 (``H = dh/dx`` (5.99)), ``noise`` (``M Sigma_zeta M^T`` (5.95)), ``linearize`` and
 ``predict_points``. ``innovation(z, z_hat)`` defaults to ``z - z_hat`` (override for angles).
-See ``mm_template.py`` for a complete measurement model.
+``linearize`` returns arrays: ``h`` (m,), ``H`` (m, n), the noise (m, m).
+
+A scalar measurement (m = 1, the common case: a range, one accelerometer axis) subclasses
+:class:`ScalarMeasurementModel` instead and implements one method, ``linearize_scalar`` ->
+:class:`ScalarLinearization` (value, row of H, variance; floats and a 1-D row): EKF-A then takes
+the scalar update (:meth:`~.ekf_attitude.EKFA.scalar_update`, no matrix inverse) and the array
+methods above follow from it. ``mm_template.py`` is the skeleton to copy, ``uwb/mm_range.py`` a
+complete one; ``tests/unit/test_measurement_models.py`` finds every model and checks it.
 """
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -97,3 +104,35 @@ class MeasurementModel:
     def innovation(self, z: Array, z_hat: Array) -> Array:
         """``z - z_hat`` (5.96); override for wrapped quantities."""
         return z - z_hat
+
+
+class ScalarLinearization(NamedTuple):
+    """A scalar measurement linearised at the prior: ``h(x)``, the row ``H`` (n,) and the noise
+    variance ``M Sigma_zeta M^T`` (5.99)-(5.101). ``row`` may be the model's own buffer: use
+    it before the model's next call."""
+
+    value: float
+    row: Array
+    variance: float
+
+
+class ScalarMeasurementModel(MeasurementModel):
+    """A measurement with m = 1: implement :meth:`linearize_scalar`; the array interface of
+    :class:`MeasurementModel` (and so the UKF-A) follows from it."""
+
+    def linearize_scalar(self, x: Array, R_ref: Array) -> ScalarLinearization:
+        """``(h, H row, variance)`` at ``(x, R_ref, zeta=0)``."""
+        raise NotImplementedError
+
+    def predict(self, x: Array, R_ref: Array) -> Array:
+        return np.array([self.linearize_scalar(x, R_ref).value])
+
+    def jacobian(self, x: Array, R_ref: Array) -> Array:
+        return self.linearize_scalar(x, R_ref).row.reshape(1, -1).copy()
+
+    def noise(self, x: Array, R_ref: Array) -> Array:
+        return np.array([[self.linearize_scalar(x, R_ref).variance]])
+
+    def linearize(self, x: Array, R_ref: Array) -> tuple[Array, Array, Array]:
+        value, row, variance = self.linearize_scalar(x, R_ref)
+        return np.array([value]), row.reshape(1, -1).copy(), np.array([[variance]])

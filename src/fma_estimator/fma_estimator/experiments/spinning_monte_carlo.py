@@ -12,12 +12,12 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .consistency_stats import nees
-from .ekf_attitude import EKFA
-from .mekf import MEKF
-from .spinning_body import (DirectionMeasurement, SpinningBodyProcess, SpinningScenario, estimation_error,
-                            initial_covariance, simulate_truth)
-from .ukf_attitude import UKFA
+from fma_estimator.experiments.consistency_stats import nees
+from fma_estimator.core.attitude.ekf_attitude import EKFA
+from fma_estimator.core.attitude.mekf import MEKF
+from fma_estimator.core.attitude.ukf_attitude import UKFA
+from fma_estimator.experiments.spinning_body import (DirectionMeasurement, SpinningBodyProcess, SpinningScenario,
+                                                     estimation_error, initial_covariance, simulate_truth)
 
 Array = NDArray[np.float64]
 

@@ -1,6 +1,6 @@
 """Can the relaxed hover be entered from a level hover? The evidence, as numbers [ours].
 
-Three parts, all on the nonlinear model of :mod:`fma_failsafe.core.spin_up_reachability`:
+Three parts, all on the nonlinear model of :mod:`fma_failsafe.experiments.spin_up_reachability`:
 
 1. **Yaw-rate bound** (analytic, holds for every admissible thrust profile): the yaw angular
    momentum H = I_zz r + I_P sum Omega changes only by the reaction torques (3.5) and the yaw
@@ -34,7 +34,7 @@ import numpy as np
 
 from fma_failsafe.core.attitude_lqr import AttitudeDesign
 from fma_failsafe.core.multicopter import Multicopter
-from fma_failsafe.core.spin_up_reachability import (SpinUpModel, detection_state,
+from fma_failsafe.experiments.spin_up_reachability import (SpinUpModel, detection_state,
                                                      lqr_region_of_attraction, recovery_cost,
                                                      search_profiles,
                                                      smallest_recovered_yaw_rate, spin_branch,

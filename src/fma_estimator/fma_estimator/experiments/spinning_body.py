@@ -21,9 +21,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .models import MeasurementModel, ProcessModel
-from .rotations import (_rot_floats, attitude_error, compose_rodrigues, exp_rotvec, rodrigues_from_rotvec,
-                        skew)
+from fma_estimator.core.attitude.interfaces import MeasurementModel, ProcessModel
+from fma_estimator.core.attitude.rotations import (attitude_error, compose_rodrigues, exp_rotvec,
+                                                  rodrigues_from_rotvec, rot_floats, skew)
 
 Array = NDArray[np.float64]
 
@@ -98,7 +98,7 @@ class DirectionMeasurement(MeasurementModel):
 
     def predict(self, x: Array, R_ref: Array) -> Array:
         """``h = R^T u`` with ``R = R_ref rot(delta)`` (5.21), (5.23)."""
-        return _rot_floats(*x[-3:]).T @ (R_ref.T @ self.u)
+        return rot_floats(*x[-3:]).T @ (R_ref.T @ self.u)
 
     def predict_points(self, X: Array, R_ref: Array) -> Array:
         """:meth:`predict` of every sigma point (5.117)."""
@@ -169,7 +169,7 @@ def simulate_truth(sc: SpinningScenario, rng: np.random.Generator) -> tuple[Trut
     omega = np.empty((sc.steps + 1, 3))
     R = np.empty((sc.steps + 1, 3, 3))
     omega[0] = omega_hat0 + sc.rate_sd0 * rng.standard_normal(3)
-    R[0] = R_hat0 @ _rot_floats(*(sc.attitude_sd0 * rng.standard_normal(3)))
+    R[0] = R_hat0 @ rot_floats(*(sc.attitude_sd0 * rng.standard_normal(3)))
     run = TruthRun(omega, R)
     for k in range(1, sc.steps + 1):
         R[k] = R[k - 1] @ exp_rotvec(omega[k - 1] * sc.dt)
