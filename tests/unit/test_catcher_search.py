@@ -9,7 +9,7 @@ import pytest
 from fma_planner.core.catcher import (BallModel, CatcherConfig, build_candidates, catch_times,
                                       end_normals, plan_catch, predict_flight, search_stops)
 from fma_planner.core.catcher.reference import candidate_paths, plan_to_trajectory
-from fma_planner.core.catcher.supervisor import CatcherSupervisor, Mode
+from fma_planner.core.catcher.catch_supervisor import CatcherSupervisor, Mode
 from fma_planner.core.primitives import InputFeasibility
 from fma_sim.core.throws import ThrowDistribution
 

@@ -168,5 +168,5 @@ def test_estimate_covariance_conventions() -> None:
     assert e.pose_covariance.shape == (6, 6) and np.allclose(e.pose_covariance, e.pose_covariance.T)
     assert e.yaw_std == pytest.approx(math.radians(10.0), rel=1e-6)   # the initial yaw std
     assert not est.yaw_weakly_observable()                             # 10 deg is not above 10 deg
-    est.s.yaw_warn_std = math.radians(5.0)
+    est.settings.yaw_warn_std = math.radians(5.0)
     assert est.yaw_weakly_observable()

@@ -254,7 +254,7 @@ def nees_runs(repo='.', runs: int = 6, duration: float = 20.0, reset_modes=('fir
         for r in range(runs):
             rng = np.random.default_rng(100 + r)
             loop = _loop(repo, 100 + r, reset_mode=mode, **over)
-            loop.estimator.s.initial_yaw = float(rng.normal(0.0, math.radians(yaw_error_std_deg)))
+            loop.estimator.settings.initial_yaw = float(rng.normal(0.0, math.radians(yaw_error_std_deg)))
             loop.run_for(0.5)
             loop.flight.set_setpoint(loop.time, np.array([0.5, 0.5, 1.0]), 0.0)
             for k, corner in enumerate([(0.5, -0.5, 1.0), (-0.5, -0.5, 1.0), (-0.5, 0.5, 1.0), (0.5, 0.5, 1.0)]):

@@ -168,7 +168,7 @@ class UwbEkfNode(Node):
             self.est.counters['imu_stamp_restarts'] = self.imu_stamps.restarts
             self.get_logger().warning(f'IMU stamps continue at {sample.stamp:.4f} s after '
                                       f'refused ones: filter re-timed there')
-            self.est.retime(sample.stamp - self.est.s.nominal_imu_dt)
+            self.est.retime(sample.stamp - self.est.settings.nominal_imu_dt)
         problem = self.est.imu(sample.stamp, sample.gyro, sample.accel)
         self._report('imu', problem)
         self._n_imu += 1
@@ -206,7 +206,7 @@ class UwbEkfNode(Node):
         if weak != self._weak_yaw:
             self._weak_yaw = weak
             text = (f'yaw weakly observable: yaw std {math.degrees(e.yaw_std):.1f} deg > '
-                    f'{math.degrees(self.est.s.yaw_warn_std):g} deg (fly some motion to observe it)'
+                    f'{math.degrees(self.est.settings.yaw_warn_std):g} deg (fly some motion to observe it)'
                     if weak else f'yaw observable again: std {math.degrees(e.yaw_std):.1f} deg')
             if weak:                  # rclpy: one severity per call site
                 self.get_logger().warning(text)

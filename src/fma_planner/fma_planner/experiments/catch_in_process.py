@@ -26,7 +26,7 @@ class CatcherPart:
 
     def __init__(self, params: dict, manager) -> None:
         from fma_planner.core.catcher import BallEstimatorConfig, CatcherConfig
-        from fma_planner.core.catcher.supervisor import CatcherSupervisor, SupervisorParams
+        from fma_planner.core.catcher.catch_supervisor import CatcherSupervisor, SupervisorParams
         config = dataclass_from_params(CatcherConfig, params)
         ball = dataclass_from_params(BallEstimatorConfig, params, prefix='ball_',
                                      gravity=config.gravity)

@@ -2,7 +2,7 @@
 
 Subscribes ``/mocap/<ball>/point`` (PointStamped, 200 Hz), ``/<v>/estimate/odom`` and
 ``/fma/events`` (``arena/throw`` of the ball, ``arena/catch`` by the vehicle). At ``rate_hz``
-(50 Hz, sim time) it runs one cycle of :class:`fma_planner.core.catcher.supervisor.CatcherSupervisor`
+(50 Hz, sim time) it runs one cycle of :class:`fma_planner.core.catcher.catch_supervisor.CatcherSupervisor`
 and publishes:
 
 * ``/<v>/trajectory`` (MultiDOFJointTrajectory): catching primitive + stopping primitive of a
@@ -44,7 +44,7 @@ from fma_msgs_py.validation import check_position, check_stamp_value
 from fma_planner.core.catcher import (BallEstimatorConfig, BallModel, CatcherConfig,
                                       plan_catch, predict_flight)
 from fma_planner.core.catcher.reference import candidate_paths, plan_to_trajectory
-from fma_planner.core.catcher.supervisor import (CatcherSupervisor, CycleOutput, Mode,
+from fma_planner.core.catcher.catch_supervisor import (CatcherSupervisor, SupervisorOutput, Mode,
                                                  SupervisorParams)
 
 PLANNERS = ('primitive', 'mpc')
@@ -290,7 +290,7 @@ class CatcherNode(Node):
             self._last_viz = now
             self._publish_candidates(out)
 
-    def _publish_plan(self, out: CycleOutput) -> None:
+    def _publish_plan(self, out: SupervisorOutput) -> None:
         plan = out.new_plan
         if self.planner == 'primitive':
             traj = plan_to_trajectory(plan, self.traj_rate, yaw=self.sup.yaw,
@@ -304,7 +304,7 @@ class CatcherNode(Node):
                                     acceleration=tuple(map(float, a)))
         self.plan_pub.publish(target_to_msg(target, self.vehicle))
 
-    def _announce(self, out: CycleOutput) -> None:
+    def _announce(self, out: SupervisorOutput) -> None:
         if out.mode is not self._last_mode:
             if out.mode is Mode.TRACKING:
                 self._reported_infeasible = False
@@ -329,7 +329,7 @@ class CatcherNode(Node):
             self._event('no_feasible_catch', 'no feasible catch: holding hover',
                         {'evaluated': str(stats.evaluated)}, level=1)
 
-    def _publish_status(self, out: CycleOutput) -> None:
+    def _publish_status(self, out: SupervisorOutput) -> None:
         s = out.stats
         values = [KeyValue(key='mode', value=out.mode.value),
                   KeyValue(key='outcome', value=out.status),
@@ -349,7 +349,7 @@ class CatcherNode(Node):
         self.status_pub.publish(diagnostic_array(out.time, f'catcher/{self.vehicle}', out.status,
                                                  self.vehicle, level, values))
 
-    def _publish_prediction(self, out: CycleOutput) -> None:
+    def _publish_prediction(self, out: SupervisorOutput) -> None:
         path = Path()
         path.header.stamp = time_msg(out.time)
         path.header.frame_id = frames.WORLD
@@ -364,7 +364,7 @@ class CatcherNode(Node):
             path.poses.append(pose)
         self.pred_pub.publish(path)
 
-    def _publish_candidates(self, out: CycleOutput) -> None:
+    def _publish_candidates(self, out: SupervisorOutput) -> None:
         msg = MarkerArray()
         clear = Marker(action=Marker.DELETEALL)
         clear.header.frame_id = frames.WORLD

@@ -103,11 +103,11 @@ class UwbEstimator:
 
     def __init__(self, settings: EstimatorSettings | None = None,
                  anchors: dict[int, tuple[float, float, float]] | None = None) -> None:
-        self.s = settings or EstimatorSettings()
-        self.s.check()
+        self.settings = settings or EstimatorSettings()
+        self.settings.check()
         self.anchors: dict[int, tuple[float, float, float]] = dict(anchors or {})
-        self.process = UwbProcess(self.s.vehicle, self.s.gyro_var, self.s.accel_process_var,
-                                  self.s.exact_error_kinematics)
+        self.process = UwbProcess(self.settings.vehicle, self.settings.gyro_var, self.settings.accel_process_var,
+                                  self.settings.exact_error_kinematics)
         self.range_model = RangeModel()
         self.accel_models = [AccelerometerAxis(i) for i in range(3)]
         self.ekf: EKFA | None = None
@@ -142,7 +142,7 @@ class UwbEstimator:
             self.counters['rotors_rejected'] += 1
             return Problem('rotors_rejected', f'rotor speeds {w.tolist()} out of range '
                            f'(|speed| <= {MAX_ROTOR_SPEED:g} rad/s)')
-        v = self.s.vehicle
+        v = self.settings.vehicle
         self.thrust = v.thrust_coefficient * float(w @ w) / v.mass
         self.theta_sum = float(np.abs(w).sum())
         self.rotor_time = t
@@ -175,19 +175,19 @@ class UwbEstimator:
             return Problem('imu_rejected', f'IMU sample rejected: stamp {t:.4f} not after the last '
                            f'one ({self.time:.4f})')
         problem = None
-        if dt > self.s.max_imu_gap:
+        if dt > self.settings.max_imu_gap:
             self.counters['imu_gaps'] += 1
             self.last_gap = dt
-            problem = Problem('imu_gap', f'IMU gap of {dt * 1e3:.1f} ms (> {self.s.max_imu_gap * 1e3:.0f} '
+            problem = Problem('imu_gap', f'IMU gap of {dt * 1e3:.1f} ms (> {self.settings.max_imu_gap * 1e3:.0f} '
                               'ms): bridged on the last gyro sample, covariance grown')
         c = self.thrust
-        if (c is None or t - self.rotor_time > self.s.rotor_timeout
-                or c < self.s.ground_thrust_fraction * self.s.vehicle.gravity):
+        if (c is None or t - self.rotor_time > self.settings.rotor_timeout
+                or c < self.settings.ground_thrust_fraction * self.settings.vehicle.gravity):
             # no motor speeds, or too little thrust to fly (on the ground the floor's normal
             # force, which (6.1) does not model, carries the vehicle): the measured specific force
             c = az
             self.counters['thrust_from_accelerometer'] += 1
-        steps = max(1, int(math.ceil(dt / self.s.nominal_imu_dt - 1e-6))) if problem else 1
+        steps = max(1, int(math.ceil(dt / self.settings.nominal_imu_dt - 1e-6))) if problem else 1
         h = dt / steps
         for k in range(steps):
             w = self.gyro if k < steps - 1 else g
@@ -195,7 +195,7 @@ class UwbEstimator:
         self.gyro = g
         self.time = t
         self.counters['imu'] += 1
-        if self.s.use_accelerometer:
+        if self.settings.use_accelerometer:
             self._accelerometer(a, c)
         return problem
 
@@ -208,13 +208,13 @@ class UwbEstimator:
 
     def _accelerometer(self, a: tuple[float, float, float], c: float) -> None:
         """(6.18) per axis, skipped where the drag gain is zero (no information)."""
-        v = self.s.vehicle
+        v = self.settings.vehicle
         gains = (v.kappa_perp * self.theta_sum / v.mass, v.kappa_perp * self.theta_sum / v.mass,
                  v.kappa_par * self.theta_sum / v.mass)
         z = (a[0], a[1], a[2] - c)
         for i in range(3):
             if gains[i] != 0.0:
-                self.ekf.update(self.accel_models[i].set(gains[i], self.s.accel_var[i]), z[i],
+                self.ekf.update(self.accel_models[i].set(gains[i], self.settings.accel_var[i]), z[i],
                                 reset=(i == 2))
                 self.counters['accel_updates'] += 1
 
@@ -225,10 +225,10 @@ class UwbEstimator:
         if not (math.isfinite(distance) and math.isfinite(t)):
             self.counters['range_nan'] += 1
             return Problem('range_nan', f'range from anchor {anchor_id} rejected: not finite ({distance})')
-        if distance < 0.0 or distance > self.s.max_range:
+        if distance < 0.0 or distance > self.settings.max_range:
             self.counters['range_negative'] += 1
             return Problem('range_negative', f'range from anchor {anchor_id} rejected: {distance:.3f} m '
-                           f'outside [0, {self.s.max_range:g}] m')
+                           f'outside [0, {self.settings.max_range:g}] m')
         anchor = self.anchors.get(anchor_id)
         if anchor is None:
             self.counters['range_unknown_anchor'] += 1
@@ -237,15 +237,15 @@ class UwbEstimator:
         if self.ekf is None:
             self.counters['range_before_start'] += 1
             return Problem('range_before_start', 'range ignored: no IMU sample yet')
-        if self.time - t > self.s.max_range_age:
+        if self.time - t > self.settings.max_range_age:
             self.counters['range_stale'] += 1
             return Problem('range_stale', f'range from anchor {anchor_id} rejected: {self.time - t:.3f} s old')
-        var = self.s.range_variance if self.s.range_variance > 0.0 else variance
+        var = self.settings.range_variance if self.settings.range_variance > 0.0 else variance
         if not (math.isfinite(var) and var > 0.0):
             self.counters['range_nan'] += 1
             return Problem('range_nan', f'range from anchor {anchor_id} rejected: variance {variance} '
                            'unusable')
-        gate = self.s.gate_threshold if self.s.gate_squared else self.s.gate_threshold ** 2
+        gate = self.settings.gate_threshold if self.settings.gate_squared else self.settings.gate_threshold ** 2
         ok = self.ekf.update(self.range_model.set(anchor, var), float(distance), max_nis=gate)
         self.last_nis = self.ekf.last_nis
         if not ok:
@@ -259,7 +259,7 @@ class UwbEstimator:
     def _start(self, t: float, accel: Array) -> None:
         """Step 0: level from the accelerometer (at rest it measures -g in the body frame),
         yaw and position from the settings."""
-        s = self.s
+        s = self.settings
         roll = math.atan2(accel[1], accel[2]) if np.linalg.norm(accel) > 1.0 else 0.0
         pitch = math.atan2(-accel[0], math.hypot(accel[1], accel[2])) if np.linalg.norm(accel) > 1.0 else 0.0
         R0 = Rotation.from_euler('ZYX', [s.initial_yaw, pitch, roll]).as_matrix()
@@ -278,7 +278,7 @@ class UwbEstimator:
         return 2.0 * math.sqrt(max(float(w @ self.ekf.P[6:9, 6:9] @ w), 0.0))
 
     def yaw_weakly_observable(self) -> bool:
-        return self.yaw_std() > self.s.yaw_warn_std
+        return self.yaw_std() > self.settings.yaw_warn_std
 
     def estimate(self) -> Estimate | None:
         """The current estimate (``None`` before the first IMU sample)."""
@@ -296,7 +296,7 @@ class UwbEstimator:
         pose[3:, 3:] = J @ P[6:9, 6:9] @ J.T
         twist = np.zeros((6, 6))
         twist[:3, :3] = P[3:6, 3:6]
-        twist[3:, 3:] = np.diag(self.s.gyro_var)
+        twist[3:, 3:] = np.diag(self.settings.gyro_var)
         return Estimate(stamp=self.time, position=f.x[:3].copy(),
                         quaternion=Rotation.from_matrix(R).as_quat(), velocity=R @ rho,
                         body_velocity=rho, angular_velocity=np.array(self.gyro),

@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fma_msgs_py.records import Trajectory, TrajectoryPoint
-from fma_planner.core.catcher.search import CatchPlan, CycleResult
+from fma_planner.core.catcher.search import CatchPlan, SearchResult
 from fma_planner.core.primitives import Primitives
 
 
@@ -48,7 +48,7 @@ class CandidatePath:
     positions: NDArray[np.float64]        # (S, 3)
 
 
-def candidate_paths(result: CycleResult, max_paths: int = 60, samples: int = 12,
+def candidate_paths(result: SearchResult, max_paths: int = 60, samples: int = 12,
                     rng: np.random.Generator | None = None) -> list[CandidatePath]:
     """Up to ``max_paths`` catching primitives of a cycle: the chosen one, then survivors and
     rejected ones in equal shares (a random subset of each), each sampled at ``samples``

@@ -46,7 +46,7 @@ class CatchPlan:
 
 
 @dataclass
-class CycleStats:
+class SearchStats:
     """Diagnostics of one cycle (published per cycle on ``/<v>/catcher/status``)."""
 
     enumerated: int = 0                  # times x normals x thrusts
@@ -63,24 +63,24 @@ class CycleStats:
 
 
 @dataclass(frozen=True)
-class CycleResult:
+class SearchResult:
     plan: CatchPlan | None
-    stats: CycleStats
+    stats: SearchStats
     candidates: CatchCandidates | None
     survivor_mask: NDArray[np.bool_] | None
 
 
 def plan_catch(now: float, p0: ArrayLike, v0: ArrayLike, a0: ArrayLike, flight: BallFlight,
-               config: CatcherConfig) -> CycleResult:
+               config: CatcherConfig) -> SearchResult:
     """The full search of one cycle from the vehicle state (p0, v0, a0) at ``now``."""
     t_start = time.perf_counter()
-    stats = CycleStats()
+    stats = SearchStats()
     p0, v0, a0 = (np.asarray(x, dtype=float) for x in (p0, v0, a0))
     cands = build_candidates(now, p0, v0, a0, flight, config)
     t_gen = time.perf_counter()
     if cands is None:
         stats.compute_ms = 1e3 * (t_gen - t_start)
-        return CycleResult(None, stats, None, None)
+        return SearchResult(None, stats, None, None)
     P = cands.primitives
     stats.enumerated = cands.enumerated
     stats.catch_times = int(np.unique(cands.catch_time).size)
@@ -122,4 +122,4 @@ def plan_catch(now: float, p0: ArrayLike, v0: ArrayLike, a0: ArrayLike, flight: 
     stats.compute_ms = 1e3 * (t_stop - t_start)
     stats.timings_ms = {'generate': 1e3 * (t_gen - t_start), 'input': 1e3 * (t_input - t_gen),
                         'box': 1e3 * (t_box - t_input), 'stopping': 1e3 * (t_stop - t_box)}
-    return CycleResult(plan, stats, cands, ok)
+    return SearchResult(plan, stats, cands, ok)

@@ -31,7 +31,7 @@ from fma_msgs_py.problems import Problem
 from fma_planner.core.catcher.ball_estimator import BallEstimator, BallEstimatorConfig
 from fma_planner.core.catcher.ball_model import BallFlight, predict_flight
 from fma_planner.core.catcher.config import CatcherConfig
-from fma_planner.core.catcher.search import CatchPlan, CycleResult, CycleStats, plan_catch
+from fma_planner.core.catcher.search import CatchPlan, SearchResult, SearchStats, plan_catch
 
 
 class Mode(enum.Enum):
@@ -61,16 +61,16 @@ class SupervisorParams:
 
 
 @dataclass(frozen=True)
-class CycleOutput:
+class SupervisorOutput:
     """What one cycle decided. ``new_plan`` is set only when a new plan is to be sent."""
 
     time: float
     mode: Mode
     status: str                          # planned | fallback | no_feasible_catch | waiting | ...
     new_plan: CatchPlan | None
-    stats: CycleStats | None
+    stats: SearchStats | None
     flight: BallFlight | None
-    result: CycleResult | None
+    result: SearchResult | None
     home: NDArray[np.float64] | None = None      # set: send this hover setpoint now
 
 
@@ -159,11 +159,11 @@ class CatcherSupervisor:
                     f'{np.round(est.acceleration, 2).tolist()} is not free flight')
         return 'in flight'
 
-    def step(self, now: float) -> CycleOutput:
+    def step(self, now: float) -> SupervisorOutput:
         out = self._step(now)
         home = self._home_due(now)
         if home is not None:
-            out = CycleOutput(out.time, out.mode, out.status, out.new_plan, out.stats,
+            out = SupervisorOutput(out.time, out.mode, out.status, out.new_plan, out.stats,
                               out.flight, out.result, home)
         return out
 
@@ -180,7 +180,7 @@ class CatcherSupervisor:
             return np.array(self.params.home, dtype=float)
         return None
 
-    def _step(self, now: float) -> CycleOutput:
+    def _step(self, now: float) -> SupervisorOutput:
         in_flight = self.ball_in_flight(now)
         if self.mode is Mode.COMMITTED:
             over = self.plan is None or now >= self.plan.end_time
@@ -218,10 +218,10 @@ class CatcherSupervisor:
         result = plan_catch(now, p0, veh.velocity, a0, flight, self.config)
         if result.plan is not None:
             self.plan = result.plan
-            return CycleOutput(now, self.mode, 'planned', result.plan, result.stats, flight,
+            return SupervisorOutput(now, self.mode, 'planned', result.plan, result.stats, flight,
                                result)
         status = 'fallback' if self.plan is not None else 'no_feasible_catch'
-        return CycleOutput(now, self.mode, status, None, result.stats, flight, result)
+        return SupervisorOutput(now, self.mode, status, None, result.stats, flight, result)
 
     def _plan_acceleration(self, now: float) -> NDArray[np.float64]:
         """The acceleration the plan in force asks for now (the start acceleration of the next
@@ -235,5 +235,5 @@ class CatcherSupervisor:
             return plan.catching.acceleration(max(tau, 0.0))[0]
         return plan.stopping.acceleration(min(tau - Tc, float(plan.stopping.T[0])))[0]
 
-    def _out(self, now: float, status: str) -> CycleOutput:
-        return CycleOutput(now, self.mode, status, None, None, None, None)
+    def _out(self, now: float, status: str) -> SupervisorOutput:
+        return SupervisorOutput(now, self.mode, status, None, None, None, None)
