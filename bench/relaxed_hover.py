@@ -15,7 +15,7 @@ from fma_failsafe.core.attitude_lqr import control_frame, design_lqr, linearise
 from fma_failsafe.core.hover_solution import solve_hover
 from fma_failsafe.core.multicopter import Multicopter
 from fma_failsafe.core.onboard_relaxed_hover import RelaxedHoverOnboard
-from fma_failsafe.experiments.flight import fly_propeller_cut
+from fma_failsafe.experiments.propeller_cut_flight import fly_propeller_cut
 from fma_msgs_py.config import load_world
 from fma_msgs_py.records import RadioCommand, RelaxedHoverCommand
 

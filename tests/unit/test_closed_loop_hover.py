@@ -1,15 +1,17 @@
-"""Closed loop in one process, no DDS: arena simulation core (MuJoCo, firmware, motors) + mocap
-model (200 Hz, 0.1 mm / 0.1 deg, 5 ms latency) + mocap filter + flight manager (50 Hz commands
-through a slotted radio with 5 ms latency). Take off from the floor to 1 m, hover, land."""
+"""Closed loop in one process, no DDS, on :class:`fma_sim.closed_loop.ClosedLoopHarness`: arena
+simulation core (MuJoCo, firmware, motors) + mocap model (200 Hz, 0.1 mm / 0.1 deg, 5 ms latency)
++ mocap filter + flight manager (50 Hz commands through a slotted radio with 5 ms latency), at
+the rates of ``config/launch/hover.yaml``. Take off from the floor to 1 m, hover, land."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from fma_estimator.core.mocap_filter import MocapFilter
+from fma_estimator.experiments.closed_loop_parts import MocapFilterEstimator
 from fma_msgs_py.config import load_world
-from fma_msgs_py.records import RadioCommand
 from fma_planner.core.flight_manager import FlightManager, Mode
+from fma_planner.experiments.closed_loop_parts import ManagerController
+from fma_sim.closed_loop import ClosedLoopHarness, loop_rates
 from fma_sim.core.mocap_model import MocapModel, MocapSettings
 from fma_sim.core.radio_link import ChannelSettings, RadioChannel
 from fma_sim.core.simulation import ArenaSimulation
@@ -21,42 +23,33 @@ class Loop:
     def __init__(self, repo_root):
         self.sim = ArenaSimulation(load_world(repo_root / 'config/worlds/single.yaml'), seed=3)
         rng = np.random.default_rng(4)
-        self.mocap = MocapModel(MocapSettings(), rng)
-        self.radio = RadioChannel('cmd', ChannelSettings(), rng)
-        self.filter = MocapFilter()
+        rates = loop_rates(repo_root / 'config/launch/hover.yaml')
         self.fm = FlightManager()
-        self.steps_per_frame = 4                     # 800 Hz physics, 200 Hz mocap
-        self.steps_per_cmd = 16                      # 50 Hz commands
-        self.k = 0
+        self.harness = ClosedLoopHarness(
+            self.sim, 'cf1', MocapModel(MocapSettings(), rng), RadioChannel('cmd', ChannelSettings(), rng),
+            MocapFilterEstimator({}), ManagerController(self.fm),
+            mocap_rate_hz=rates.mocap, controller_rate_hz=rates.controller)
         self.cmd = None
         self.truth: list = []
+        self.harness.capture_listeners.append(self._log)
+        self.harness.command_listeners.append(self._command)
+
+    def _log(self, t: float) -> None:
+        s = self.sim.truth('cf1')
+        self.truth.append((t, s.position.copy(), s.velocity.copy()))
+
+    def _command(self, t: float, cmd) -> None:
+        self.cmd = cmd
 
     def run(self, seconds: float) -> None:
-        for _ in range(int(round(seconds * 800))):
-            t = self.sim.time
-            if self.k % self.steps_per_frame == 0:
-                s = self.sim.truth('cf1')
-                self.mocap.capture('cf1', t, s.position, s.quaternion)
-                self.truth.append((t, s.position.copy(), s.velocity.copy()))
-            for sample in self.mocap.due(t):
-                _, est = self.filter.update(sample.stamp, sample.position, sample.quaternion)
-                if est is not None:
-                    self.fm.set_estimate(t, est.position, est.velocity, est.quaternion,
-                                         stamp=est.stamp)
-            if self.k % self.steps_per_cmd == 0:
-                self.cmd = self.fm.step(t)
-                self.radio.offer(RadioCommand(stamp=t, thrust=self.cmd.thrust,
-                                              rates=self.cmd.rates, armed=self.cmd.armed,
-                                              mocap_lost=self.cmd.mocap_lost))
-            for delivered in self.radio.update(t):
-                self.sim.send_command('cf1', delivered)
-            self.sim.step(1)
-            self.k += 1
+        for _ in range(int(round(seconds / self.sim.dt))):
+            self.harness.step()
 
 
 @pytest.mark.timeout(300)
 def test_takeoff_hover_at_one_metre_and_land(repo_root):
     loop = Loop(repo_root)
+    assert (loop.harness.mocap_every, loop.harness.controller_every) == (4, 16)   # 800 / 200 / 50 Hz
     loop.run(0.5)
     assert loop.fm.set_setpoint(loop.sim.time, TARGET, 0.0) is None
     loop.run(6.0)                                          # climb at <= 1 m/s and settle

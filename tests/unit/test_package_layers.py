@@ -226,10 +226,10 @@ def test_the_checks_catch_a_wrong_way_edge_and_a_cycle():
     experiment and a two-module loop are all reported."""
     paths = {m: ROOT / 'src' / m.split('.')[0] / (m.replace('.', '/') + '.py') for m in (
         'fma_estimator.nodes.uwb_ekf', 'fma_sim.core.uwb_ranging', 'fma_sim.cli.experiment',
-        'fma_planner.experiments.catch', 'fma_failsafe.experiments.flight')}
+        'fma_planner.experiments.catch', 'fma_failsafe.experiments.propeller_cut_flight')}
     graph = {'fma_estimator.nodes.uwb_ekf': {'fma_sim.core.uwb_ranging': 3},
              'fma_sim.cli.experiment': {'fma_planner.experiments.catch': 5},
-             'fma_failsafe.experiments.flight': {'fma_sim.core.uwb_ranging': 7}}
+             'fma_failsafe.experiments.propeller_cut_flight': {'fma_sim.core.uwb_ranging': 7}}
     problems = wrong_way_edges(graph, paths)
     assert len(problems) == 2 and 'uwb_ekf.py:3' in problems[0] and 'experiment.py:5' in problems[1]
     assert cycles({'a': {'b'}, 'b': {'c'}, 'c': {'a'}, 'd': {'a'}}) == [['a', 'b', 'c']]

@@ -2,7 +2,7 @@
 
 1. Hover solutions of the P3 quadrocopter (config/vehicles/hummingbird.yaml) for the five cases
    of P3 §5.2, beside the thesis's numbers (3.31)-(3.50), with relative errors.
-2. MuJoCo flights (single process, :mod:`fma_failsafe.experiments.flight`): cut 1, 2 opposing
+2. MuJoCo flights (single process, :mod:`fma_failsafe.experiments.propeller_cut_flight`): cut 1, 2 opposing
    and 3 propellers from a 2 m hover; and P3's Fig. 3.7 protocol (start at the relaxed hover,
    1 m horizontal offset). Altitude lost, time to settle within 0.3 m, position error over
    20 s. The three-propeller flights use motors of 10 N (one propeller has to carry 7.4 N; the
@@ -28,7 +28,7 @@ from fma_failsafe.core.hover_solution import solve_hover
 from fma_failsafe.core.multicopter import Multicopter
 from fma_failsafe.core.relaxed_hover_design import RelaxedHoverPlanner
 from fma_failsafe.experiments.spin_up_study import entry_study, yaw_rate_bound
-from fma_failsafe.experiments.flight import FlightResult, fly_propeller_cut, strong_world
+from fma_failsafe.experiments.propeller_cut_flight import FlightResult, fly_propeller_cut, strong_world
 from fma_msgs_py.config import load_world
 
 # P3 §5.2, (3.31)-(3.50): sign-flipped body-relative speeds, body rates, power, hover radius

@@ -5,6 +5,8 @@ win), then its ``-p <node>:<name>:=<value>`` launch arguments (YAML values), lik
 """
 from __future__ import annotations
 
+import functools
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -49,3 +51,30 @@ def launch_parameters(launch_file: str | Path) -> dict[str, dict]:
         params.update(_argument_overrides(spec.args, spec.label))
         out[spec.label] = params
     return out
+
+
+@dataclass(frozen=True)
+class LoopRates:
+    """The rates (Hz) an in-process loop runs its parts at, as the graph's nodes would."""
+
+    mocap: float           # mocap: captures (rate_hz)
+    controller: float      # controller: commands (rate_hz)
+    truth: float           # arena: truth and rotor loads (truth_rate_hz)
+    data: float            # radio: the data channel to the vehicle (data_rate_hz)
+    ranging: float         # uwb: range exchanges (rate_hz)
+
+
+@functools.lru_cache(maxsize=16)
+def _rates(launch_file: str) -> LoopRates:
+    p = launch_parameters(launch_file)
+    get = lambda node, name, default: float(p.get(node, {}).get(name, default))
+    return LoopRates(mocap=get('mocap', 'rate_hz', 200.0),
+                     controller=get('controller', 'rate_hz', 50.0),
+                     truth=get('arena', 'truth_rate_hz', 200.0),
+                     data=get('radio', 'data_rate_hz', 10.0),
+                     ranging=get('uwb', 'rate_hz', 200.0))
+
+
+def loop_rates(launch_file: str | Path) -> LoopRates:
+    """The :class:`LoopRates` of the nodes of ``launch_file`` (defaults: the nodes' own)."""
+    return _rates(str(Path(launch_file).resolve()))

@@ -1,5 +1,6 @@
-"""Single-process propeller-cut flight: MuJoCo arena core, mocap model + filter, radio, the
-normal flight manager, the propeller-loss detector and the relaxed-hover controllers (no DDS).
+"""Single-process propeller-cut flight on :class:`fma_sim.closed_loop.ClosedLoopHarness`: MuJoCo
+arena core, mocap model + filter, radio, the normal flight manager, the propeller-loss detector
+and the relaxed-hover controllers (no DDS), at the rates of ``config/launch/relaxed_hover.yaml``.
 
 Two protocols:
 
@@ -14,20 +15,22 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from fma_estimator.core.mocap_filter import MocapFilter
+from fma_estimator.experiments.closed_loop_parts import MocapFilterEstimator
 from fma_failsafe.core.attitude_lqr import control_frame
 from fma_failsafe.core.failure_detector import DetectorParams, PropellerLossDetector
+from fma_failsafe.core.hover_solution import all_failure_sets
 from fma_failsafe.core.onboard_relaxed_hover import RelaxedHoverOnboard
 from fma_failsafe.core.position_loop import PositionLoopParams, RelaxedHoverPositionLoop
-from fma_failsafe.core.hover_solution import all_failure_sets
 from fma_failsafe.core.relaxed_hover_design import RelaxedHoverPlanner, RelaxedHoverSequence
 from fma_msgs_py.config import WorldConfig
 from fma_msgs_py.records import RadioCommand, RelaxedHoverCommand
 from fma_planner.core.flight_manager import FlightManager
+from fma_sim.closed_loop import ClosedLoopHarness, loop_rates
 from fma_sim.core.firmware import RELAXED_HOVER_MODE
 from fma_sim.core.mocap_model import MocapModel, MocapSettings
 from fma_sim.core.radio_link import ChannelSettings, RadioChannel
@@ -35,6 +38,7 @@ from fma_sim.core.simulation import ArenaSimulation
 
 HOVER = np.array([0.0, 0.0, 1.5])
 VEHICLE = 'cf1'
+LAUNCH = Path(__file__).resolve().parents[4] / 'config' / 'launch' / 'relaxed_hover.yaml'
 
 
 @dataclass
@@ -91,6 +95,64 @@ def strong_world(world: WorldConfig, thrust_max: float) -> WorldConfig:
     return dataclasses.replace(world, vehicles=spawns)
 
 
+class FailsafeController:
+    """The controller part: the normal flight manager until the detector latches, then the
+    relaxed-hover position loop (the ``relaxed_hover`` node's command mux); the detector and
+    the truth log run on the rotor loads at the arena's truth rate (:meth:`on_truth`)."""
+
+    def __init__(self, sim: ArenaSimulation, harness_now, planner: RelaxedHoverPlanner,
+                 detector: PropellerLossDetector, hover: np.ndarray, entry: bool,
+                 position: PositionLoopParams | None) -> None:
+        self.sim, self.command_now = sim, harness_now
+        self.fm = FlightManager()
+        self.planner, self.detector = planner, detector
+        self.hover, self.entry, self.position = hover, entry, position
+        self.loop: RelaxedHoverPositionLoop | None = None
+        self.seq: RelaxedHoverSequence | None = None
+        self.est = None
+        self.entry_end: float | None = None
+        self.ts, self.ps, self.ws, self.fs = [], [], [], []
+
+    def engage(self, failed: tuple[int, ...], use_entry: bool) -> None:
+        self.seq = RelaxedHoverSequence(self.planner, failed, use_entry=use_entry)
+        self.loop = _loop_for(self.seq, self.position)
+
+    def on_truth(self, t: float) -> None:
+        s = self.sim.truth(VEHICLE)
+        rot = self.sim.rotors(VEHICLE)
+        det = self.detector
+        off = set(self.seq.flying) - set(det.failed) if self.seq is not None else ()
+        if det.update(t, rot.thrusts, switched_off=off):
+            self.engage(det.failed, self.entry)
+            self.command_now()                      # first relaxed command right away
+        self.ts.append(t)
+        self.ps.append(s.position.copy())
+        self.ws.append(s.angular_velocity.copy())
+        self.fs.append(np.array(rot.thrusts))
+
+    def on_estimate(self, t: float, e) -> None:
+        self.est = e
+        self.fm.set_estimate(t, e.position, e.velocity, e.quaternion, stamp=e.stamp)
+        if self.loop is not None:
+            if self.seq.update(e.angular_velocity):
+                self.entry_end = t
+                self.loop = _loop_for(self.seq, self.position)
+            self.loop.add_estimate(e.stamp, e.position, e.velocity)
+
+    def command(self, t: float) -> RadioCommand | None:
+        if self.loop is None:
+            c = self.fm.step(t)
+            return RadioCommand(stamp=t, thrust=c.thrust, rates=c.rates, armed=c.armed,
+                                mocap_lost=c.mocap_lost)
+        if self.est is None:
+            return None
+        accel, n_des = self.loop.command(t, self.hover)
+        return RadioCommand(stamp=self.est.stamp, thrust=accel, rates=(0.0, 0.0, 0.0),
+                            relaxed_hover=RelaxedHoverCommand(
+                                failed=self.seq.flying, direction=tuple(n_des),
+                                attitude=tuple(float(q) for q in self.est.quaternion)))
+
+
 def fly_propeller_cut(world: WorldConfig, failed: tuple[int, ...], *, cut_time: float = 6.0,
                       after: float = 20.0, seed: int = 1, hover: tuple = tuple(HOVER),
                       start: str = 'hover', offset: tuple = (1.0, 0.0, 0.0),
@@ -109,17 +171,16 @@ def fly_propeller_cut(world: WorldConfig, failed: tuple[int, ...], *, cut_time: 
     rng = np.random.default_rng(seed + 1)
     mocap = MocapModel(MocapSettings(), rng)
     radio = RadioChannel('cmd', ChannelSettings(), rng)
-    filt = MocapFilter()
-    fm = FlightManager()
     det = PropellerLossDetector(model.num_propellers, model.mass * world.gravity, detector)
-    loop: RelaxedHoverPositionLoop | None = None
-    seq: RelaxedHoverSequence | None = None
-    entry_end = None
     for s in all_failure_sets(model.num_propellers, model.num_propellers - 1):
         if set(failed) <= set(s) and len(s) <= len(failed) + 1:
             planner.design(s)                     # entry designs too (both sides, cached)
             onboard.planner.design(s)
-    est = None
+    rates = loop_rates(LAUNCH)
+    harness = ClosedLoopHarness(sim, VEHICLE, mocap, radio, MocapFilterEstimator({}), None,
+                                mocap_rate_hz=rates.mocap, controller_rate_hz=rates.controller)
+    ctl = FailsafeController(sim, harness.command_now, planner, det, hover_point, entry, position)
+    harness.controller = ctl
     if start == 'relaxed':
         sol = planner.solution(failed)
         cut_time = 0.0
@@ -128,65 +189,24 @@ def fly_propeller_cut(world: WorldConfig, failed: tuple[int, ...], *, cut_time: 
         sim.set_state(VEHICLE, hover_point + np.asarray(offset, dtype=float), attitude.as_quat(),
                       angular_velocity=sol.omega, rotor_speeds=sol.speeds)
         det.failed, det.detected_at = tuple(failed), 0.0
-        seq = RelaxedHoverSequence(planner, failed, use_entry=False)
-        loop = _loop_for(seq, position)
+        ctl.engage(tuple(failed), use_entry=False)
     elif start != 'hover':
         raise ValueError(f"start must be 'hover' or 'relaxed', got {start!r}")
-    ts, ps, ws, fs = [], [], [], []
-    total = cut_time + after
-    cut_done = start == 'relaxed'
-    just_engaged = False
-    fm_set = start == 'relaxed'
-    k = 0
-    while sim.time < total:
-        t = sim.time
-        if not fm_set and t >= 0.3:
-            fm.set_setpoint(t, hover_point, 0.0)
-            fm_set = True
-        if not cut_done and t >= cut_time:
+    events = {'setpoint': start == 'relaxed', 'cut': start == 'relaxed'}
+
+    def scheduled(t: float) -> None:              # the flight's events, checked every step
+        if not events['setpoint'] and t >= 0.3:
+            ctl.fm.set_setpoint(t, hover_point, 0.0)
+            events['setpoint'] = True
+        if not events['cut'] and t >= cut_time:
             sim.set_failed_propellers(VEHICLE, set(failed))
-            cut_done = True
-        if k % 4 == 0:                                         # 200 Hz: mocap, rotors, truth
-            s = sim.truth(VEHICLE)
-            mocap.capture(VEHICLE, t, s.position, s.quaternion)
-            rot = sim.rotors(VEHICLE)
-            off = set(seq.flying) - set(det.failed) if seq is not None else ()
-            if det.update(t, rot.thrusts, switched_off=off):
-                seq = RelaxedHoverSequence(planner, det.failed, use_entry=entry)
-                loop = _loop_for(seq, position)
-                just_engaged = True                 # first relaxed command right away
-            ts.append(t)
-            ps.append(s.position.copy())
-            ws.append(s.angular_velocity.copy())
-            fs.append(np.array(rot.thrusts))
-        for sample in mocap.due(t):
-            _, e = filt.update(sample.stamp, sample.position, sample.quaternion)
-            if e is not None:
-                est = e
-                fm.set_estimate(t, e.position, e.velocity, e.quaternion, stamp=e.stamp)
-                if loop is not None:
-                    if seq.update(e.angular_velocity):
-                        entry_end = t
-                        loop = _loop_for(seq, position)
-                    loop.add_estimate(e.stamp, e.position, e.velocity)
-        if k % 16 == 0 or just_engaged:                        # 50 Hz commands
-            just_engaged = False
-            if loop is None:
-                c = fm.step(t)
-                radio.offer(RadioCommand(stamp=t, thrust=c.thrust, rates=c.rates,
-                                         armed=c.armed, mocap_lost=c.mocap_lost))
-            elif est is not None:
-                accel, n_des = loop.command(t, hover_point)
-                radio.offer(RadioCommand(
-                    stamp=est.stamp, thrust=accel, rates=(0.0, 0.0, 0.0),
-                    relaxed_hover=RelaxedHoverCommand(
-                        failed=seq.flying, direction=tuple(n_des),
-                        attitude=tuple(float(q) for q in est.quaternion))))
-        for delivered in radio.update(t):
-            sim.send_command(VEHICLE, delivered)
-        sim.step(1)
-        k += 1
-    return FlightResult(failed=tuple(failed), entry_end=entry_end, hover=hover_point,
+            events['cut'] = True
+    harness.every(1.0 / sim.dt, scheduled, 'before')
+    harness.every(rates.truth, ctl.on_truth, 'sense')
+    total = cut_time + after
+    while sim.time < total:
+        harness.step()
+    return FlightResult(failed=tuple(failed), entry_end=ctl.entry_end, hover=hover_point,
                         cut_time=cut_time, detected_time=det.detected_at,
-                        detected=det.failed, t=np.array(ts), position=np.array(ps),
-                        rates=np.array(ws), forces=np.array(fs))
+                        detected=det.failed, t=np.array(ctl.ts), position=np.array(ctl.ps),
+                        rates=np.array(ctl.ws), forces=np.array(ctl.fs))
