@@ -1,11 +1,12 @@
 """The arena, UWB ranging, the P6 estimator and the offboard controller in one process.
 
 The node graph (``config/launch/uwb_hover.yaml``) runs the same cores as processes; this loop
-runs them back to back, faster than real time, for the many and long experiment runs. Per
-physics step (800 Hz): the IMU sample goes into the estimator; every 4th step (200 Hz) the
-rotor speeds, one round-robin range exchange and a truth sample; every 16th step (50 Hz) the
-flight manager, flying on the UWB estimate, sends its command over the radio channel. Mocap
-is not used at all: the truth is only logged. ``air_drag`` adds P6's aerodynamic force to
+runs them back to back on :class:`fma_sim.closed_loop.ClosedLoopHarness`, faster than real
+time, for the many and long experiment runs, at that launch file's rates. After each physics
+step (800 Hz): the rotor speeds at the arena's truth rate (200 Hz), the IMU sample into the
+estimator, one round-robin range exchange at the ranging rate (200 Hz) and a truth sample; at
+the controller rate (50 Hz) the flight manager, flying on the UWB estimate, sends its command
+over the radio channel. Mocap is not used at all: the truth is only logged. ``air_drag`` adds P6's aerodynamic force to
 the simulated vehicle (the arena has none) to exercise the drag accelerometer model (6.18).
 """
 from __future__ import annotations
@@ -22,13 +23,16 @@ from scipy.spatial.transform import Rotation
 from fma_estimator.core.uwb import EstimatorSettings, UwbEstimator
 from fma_msgs_py.anchors import Anchor
 from fma_msgs_py.config import load_world
-from fma_msgs_py.records import RadioCommand, Trajectory
+from fma_msgs_py.records import Trajectory
 from fma_planner.core.flight_manager import FlightManager
+from fma_planner.experiments.closed_loop_parts import ManagerController
+from fma_sim.closed_loop import ClosedLoopHarness, loop_rates
 from fma_sim.core.radio_link import ChannelSettings, RadioChannel
 from fma_sim.core.simulation import ArenaSimulation
 from fma_sim.core.uwb_ranging import RangingSettings, TwoWayRanging
 
 VEHICLE = 'cf1'
+LAUNCH = Path(__file__).resolve().parents[4] / 'config' / 'launch' / 'uwb_hover.yaml'
 COLUMNS = ('t', 'x', 'y', 'z', 'ex', 'ey', 'ez', 'yaw', 'eyaw', 'sx', 'sy', 'sz', 'syaw', 'nees',
            'ranges_ok')
 
@@ -67,47 +71,52 @@ class UwbClosedLoop:
         self.flight = FlightManager()
         self.link = RadioChannel('command', ChannelSettings(50.0, 0.005), rng)
         self.trace = LoopTrace()
-        self.k = 0
         self.problems: list[str] = []
         self.range_log: list[tuple[float, int, float, float, bool, bool]] = []  # t, id, z, true, nlos, used
+        rates = loop_rates(LAUNCH)
+        self.harness = ClosedLoopHarness(self.sim, VEHICLE, None, self.link, None,
+                                         ManagerController(self.flight),
+                                         controller_rate_hz=rates.controller, physics_first=True)
+        self.harness.every(1.0 / self.sim.dt, self._drag, 'physics')
+        self.harness.every(rates.truth, self._rotors, 'sense')
+        self.harness.every(1.0 / self.sim.dt, self._imu, 'sense')
+        self.harness.every(rates.ranging, self._range_and_estimate, 'sense')
 
     @property
     def time(self) -> float:
         return self.sim.time
 
     def step(self) -> None:
-        sim, est = self.sim, self.estimator
-        self.k += 1
-        k = self.k
-        if self.air_drag is not None:
-            self._apply_drag()
-        sim.step(1)
-        t = sim.time
-        imu = sim.imu(VEHICLE)
-        if k % 4 == 0:
-            est.rotors(t, sim.rotors(VEHICLE).speeds)
-        problem = est.imu(t, imu.gyro, imu.accel)
+        self.harness.step()
+
+    def _rotors(self, t: float) -> None:
+        self.estimator.rotors(t, self.sim.rotors(VEHICLE).speeds)
+
+    def _imu(self, t: float) -> None:
+        imu = self.sim.imu(VEHICLE)
+        problem = self.estimator.imu(t, imu.gyro, imu.accel)
         if problem:
             self.problems.append(problem)
-        if k % 4 == 0:
-            truth = sim.truth(VEHICLE)
-            if self.ranging.due(t):
-                sample = self.ranging.exchange(t, truth.position)
-                if sample is not None:
-                    before = est.counters['range_accepted']
-                    est.range(sample.stamp, sample.anchor_id, sample.range, sample.variance)
-                    self.range_log.append((t, sample.anchor_id, sample.range, sample.true_range,
-                                           sample.nlos, est.counters['range_accepted'] > before))
-            e = est.estimate()
-            if e is not None:
-                self.flight.set_estimate(t, e.position, e.velocity, e.quaternion, stamp=e.stamp)
-                self._log(t, truth, e)
-        if k % 16 == 0:
-            cmd = self.flight.step(t)
-            self.link.offer(RadioCommand(stamp=t, thrust=cmd.thrust, rates=cmd.rates,
-                                         armed=cmd.armed, mocap_lost=cmd.mocap_lost))
-        for cmd in self.link.update(t):
-            sim.send_command(VEHICLE, cmd)
+
+    def _range_and_estimate(self, t: float) -> None:
+        """One exchange when the ranging is due, then the estimate to the controller."""
+        est = self.estimator
+        truth = self.sim.truth(VEHICLE)
+        if self.ranging.due(t):
+            sample = self.ranging.exchange(t, truth.position)
+            if sample is not None:
+                before = est.counters['range_accepted']
+                est.range(sample.stamp, sample.anchor_id, sample.range, sample.variance)
+                self.range_log.append((t, sample.anchor_id, sample.range, sample.true_range,
+                                       sample.nlos, est.counters['range_accepted'] > before))
+        e = est.estimate()
+        if e is not None:
+            self.harness.deliver_estimate(t, e)
+            self._log(t, truth, e)
+
+    def _drag(self, t: float) -> None:
+        if self.air_drag is not None:
+            self._apply_drag()
 
     def _apply_drag(self) -> None:
         """``f_a = R K_aero theta_sum R^T v`` (6.5)-(6.7), world frame, on the vehicle body."""

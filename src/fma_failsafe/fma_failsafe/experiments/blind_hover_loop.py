@@ -1,11 +1,13 @@
 """The arena, mocap, radio, offboard estimator/controller and the blind-hover watchdog in one
-process (for many experiment runs; the node graph is the same parts as processes).
+process (for many experiment runs; the node graph is the same parts as processes), on
+:class:`fma_sim.closed_loop.ClosedLoopHarness` at the rates of ``config/launch/blind_hover.yaml``.
 
-Per physics step (800 Hz = one onboard cycle): the watchdog steps on the new gyro sample and
-sends its emergency command to the firmware; every 4th step (200 Hz) the mocap model captures
-the truth, the offboard filter updates the controller's estimate and offers it to the 10 Hz
-data channel; every 16th step (50 Hz) the flight manager's command goes into the command
-channel. Radio arrivals reach the watchdog (commands, pass-through) in the step they land.
+Per physics step (800 Hz = one onboard cycle), after the step: the watchdog (the onboard part)
+steps on the new gyro sample and sends its emergency command to the firmware; at the mocap rate
+(200 Hz) the mocap model captures the truth, the offboard filter updates the controller's
+estimate and offers it to the 10 Hz data channel; at the controller rate (50 Hz) the flight
+manager's command goes into the command channel. Radio arrivals reach the watchdog (commands,
+pass-through) in the step they land.
 """
 from __future__ import annotations
 
@@ -15,7 +17,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from fma_estimator.core.mocap_filter import MocapFilter
+from fma_estimator.experiments.closed_loop_parts import MocapFilterEstimator
 from fma_failsafe.core.blind_hover.lateral_estimator import VehicleConstants
 from fma_failsafe.core.blind_hover.params import BlindHoverParams
 from fma_failsafe.core.blind_hover.switching import Mode
@@ -24,12 +26,15 @@ from fma_msgs_py.config import load_world
 from fma_msgs_py.records import RadioCommand
 from fma_planner.core.flight_manager import FlightManager
 from fma_planner.core.tracking_controller import ControllerGains
+from fma_planner.experiments.closed_loop_parts import ManagerController
+from fma_sim.closed_loop import ClosedLoopHarness, loop_rates
 from fma_sim.core.mocap_model import MocapModel, MocapSettings
 from fma_sim.core.radio_link import ChannelSettings, RadioChannel
 from fma_sim.core.simulation import ArenaSimulation
 
 MODE_CODES = {m: i for i, m in enumerate(Mode)}
 VEHICLE = 'cf1'
+LAUNCH = Path(__file__).resolve().parents[4] / 'config' / 'launch' / 'blind_hover.yaml'
 
 
 @dataclass
@@ -45,6 +50,34 @@ class Trace:
         return {c: data[:, i] for i, c in enumerate(self.columns)}
 
 
+class WatchdogOnboard:
+    """The onboard part: the blind-hover watchdog between the radio and the firmware."""
+
+    def __init__(self, sim: ArenaSimulation, watchdog: BlindHoverWatchdog, publish_every: int,
+                 transitions: list) -> None:
+        self.sim, self.watchdog = sim, watchdog
+        self.publish_every = publish_every
+        self.transitions = transitions
+
+    def on_command(self, t: float, command: RadioCommand) -> RadioCommand | None:
+        return self.watchdog.on_command(command, t)
+
+    def on_offboard_state(self, t: float, est) -> None:
+        self.watchdog.on_offboard_state(est.position, est.velocity, est.quaternion,
+                                        est.angular_velocity, est.stamp, t)
+
+    def step(self, t: float) -> RadioCommand | None:
+        wd = self.watchdog
+        emergency = wd.step(t, self.sim.imu(VEHICLE).gyro)
+        out = None
+        if emergency is not None and (wd.cycles % self.publish_every == 0
+                                      or not emergency.armed):
+            out = emergency
+        for tr in wd.drain_transitions():
+            self.transitions.append((tr.time, tr.old.value, tr.new.value, tr.reason))
+        return out
+
+
 class ClosedLoop:
     """One vehicle flying under the offboard controller with the watchdog on board."""
 
@@ -54,7 +87,7 @@ class ClosedLoop:
         self.sim = ArenaSimulation(world, seed=seed)
         rng = np.random.default_rng(seed + 1000)
         self.mocap = MocapModel(MocapSettings(), rng)
-        self.filter = MocapFilter()
+        self.filter = MocapFilterEstimator({})
         self.flight = FlightManager(ControllerGains(max_tilt=np.radians(max_tilt_deg)))
         self.command_link = RadioChannel('command', ChannelSettings(50.0, 0.005), rng)
         self.data_link = RadioChannel('data', ChannelSettings(10.0, 0.02), rng)
@@ -63,7 +96,14 @@ class ClosedLoop:
         self.publish_every = max(1, int(publish_every))
         self.trace = Trace()
         self.transitions: list[tuple[float, str, str, str]] = []
-        self.k = 0
+        rates = loop_rates(LAUNCH)
+        self.harness = ClosedLoopHarness(
+            self.sim, VEHICLE, self.mocap, self.command_link, self.filter,
+            ManagerController(self.flight), mocap_rate_hz=rates.mocap,
+            controller_rate_hz=rates.controller, data_link=self.data_link,
+            onboard=WatchdogOnboard(self.sim, self.watchdog, self.publish_every, self.transitions),
+            physics_first=True)
+        self.harness.every(rates.truth, self._on_truth, 'sense')
 
     @property
     def time(self) -> float:
@@ -73,39 +113,12 @@ class ClosedLoop:
         return self.sim.truth(VEHICLE)
 
     def step(self) -> None:
-        sim, wd, k = self.sim, self.watchdog, self.k + 1
-        self.k = k
-        sim.step(1)
-        t = sim.time
-        imu = sim.imu(VEHICLE)
-        if k % 4 == 0:                                    # 200 Hz: rotors, mocap, log
-            wd.on_thrusts(sim.rotors(VEHICLE).thrusts)
-            truth = sim.truth(VEHICLE)
-            self.mocap.capture(VEHICLE, t, truth.position, truth.quaternion)
-            self._log(t, truth)
-        for sample in self.mocap.due(t):
-            _, est = self.filter.update(sample.stamp, sample.position, sample.quaternion)
-            if est is not None:
-                self.flight.set_estimate(t, est.position, est.velocity, est.quaternion,
-                                         stamp=est.stamp)
-                self.data_link.offer(est)
-        for est in self.data_link.update(t):
-            wd.on_offboard_state(est.position, est.velocity, est.quaternion,
-                                 est.angular_velocity, est.stamp, t)
-        if k % 16 == 0:                                   # 50 Hz offboard controller
-            cmd = self.flight.step(t)
-            self.command_link.offer(RadioCommand(stamp=t, thrust=cmd.thrust, rates=cmd.rates,
-                                                 armed=cmd.armed, mocap_lost=cmd.mocap_lost))
-        for cmd in self.command_link.update(t):
-            out = wd.on_command(cmd, t)
-            if out is not None:
-                sim.send_command(VEHICLE, out)
-        emergency = wd.step(t, imu.gyro)
-        if emergency is not None and (wd.cycles % self.publish_every == 0
-                                      or not emergency.armed):
-            sim.send_command(VEHICLE, emergency)
-        for tr in wd.drain_transitions():
-            self.transitions.append((tr.time, tr.old.value, tr.new.value, tr.reason))
+        self.harness.step()
+
+    def _on_truth(self, t: float) -> None:
+        """At the arena's truth rate: the rotor loads to the watchdog, one trace row."""
+        self.watchdog.on_thrusts(self.sim.rotors(VEHICLE).thrusts)
+        self._log(t, self.sim.truth(VEHICLE))
 
     def _log(self, t: float, truth) -> None:
         yaw, pitch, roll = Rotation.from_quat(truth.quaternion).as_euler('ZYX')
