@@ -1,9 +1,11 @@
-"""A config dataclass built from a flat parameter mapping (the ROS parameters of a node, read
-from its YAML files without ROS): the fields named like parameters take their values, the others
-keep their defaults."""
+"""Config dataclasses and node parameters, declared once: a core's config fields made with
+:func:`param` carry the description and range a node declares (:func:`declare_dataclass`, the
+only function here that needs ROS, imported lazily); :func:`dataclass_from_params` builds the
+same dataclass from a flat parameter mapping (a node's YAML values read without ROS)."""
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Mapping
 from typing import Any, TypeVar
 
@@ -18,3 +20,40 @@ def dataclass_from_params(cls: type[T], params: Mapping[str, Any], prefix: str =
     values = {n: params[prefix + n] for n in names if prefix + n in params}
     values = {n: tuple(v) if isinstance(v, list) else v for n, v in values.items()}
     return cls(**(values | extra))
+
+
+def param(default: Any, description: str, *, minimum: float | None = None,
+          maximum: float | None = None, length: int | None = None) -> Any:
+    """A config dataclass field that is also a node parameter: its default, the description and
+    range the node declares (``length``: a fixed-length number list)."""
+    return dataclasses.field(default=default, metadata={
+        'description': description, 'minimum': minimum, 'maximum': maximum, 'length': length})
+
+
+def declare_dataclass(node: Any, cls: type[T], prefix: str = '', **fixed: Any) -> T:
+    """Declare every field of ``cls`` made with :func:`param` as the node parameter
+    ``prefix + name`` (description and range from the field) and build ``cls`` from the values
+    (``fixed`` fields are not declared). A bad value or a ``ValueError`` of ``cls`` becomes a
+    one-line :class:`~fma_msgs_py.node_process.ParameterError` naming the parameter."""
+    from fma_msgs_py.node_process import ParameterError, declare
+    values: dict[str, Any] = {}
+    for f in dataclasses.fields(cls):
+        meta = f.metadata
+        if f.name in fixed or 'description' not in meta:
+            continue
+        name = prefix + f.name
+        if isinstance(f.default, tuple):
+            raw = declare(node, name, [float(v) for v in f.default], meta['description'])
+            value = tuple(float(v) for v in raw)
+            if (meta['length'] is not None and len(value) != meta['length']) \
+                    or not all(map(math.isfinite, value)):
+                raise ParameterError(f'parameter {node.get_name()}.{name}: expected '
+                                     f'{meta["length"] or "some"} finite numbers, got {list(raw)}')
+        else:
+            value = declare(node, name, f.default, meta['description'],
+                            minimum=meta['minimum'], maximum=meta['maximum'])
+        values[f.name] = value
+    try:
+        return cls(**values, **fixed)
+    except ValueError as exc:
+        raise ParameterError(str(exc)) from None

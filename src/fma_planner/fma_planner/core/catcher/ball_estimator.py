@@ -28,23 +28,26 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fma_msgs_py.dataclass_params import param
+
 from fma_msgs_py.problems import Problem
 from fma_planner.core.catcher.ball_model import GRAVITY, BallModel
 
 
 @dataclass(frozen=True)
 class BallEstimatorConfig:
-    window: float = 0.1                  # s of points in one fit
-    min_points: int = 6                  # fewer: no estimate yet
-    stale_after: float = 0.1             # s, a point older than this on arrival is refused
-    reset_gap: float = 0.25              # s without points: the next one starts a new window
-    max_jump: float = 0.3                # m from the window's prediction: outlier
+    window: float = param(0.1, 'ball fit window (s)')
+    min_points: int = param(6, 'points before a ball estimate')
+    stale_after: float = param(0.1, 'refuse ball points older than this on arrival (s)')
+    reset_gap: float = param(0.25, 'gap that starts a new fit window (s)')
+    max_jump: float = param(0.3, 'outlier distance from the fit (m)')
     jumps_to_reset: int = 3              # this many outliers in a row: the ball was moved
-    drag_prior: float = 0.02             # 1/m, k0
-    drag_prior_weight: float = 1.0e4     # w0, m^2/s^4 (one window at 5 m/s adds 625)
+    drag_prior: float = param(0.02, 'prior drag coefficient k (1/m)')
+    drag_prior_weight: float = param(1.0e4,
+        'weight of the prior (m^2/s^4)')      # w0; one window at 5 m/s adds 625
     drag_min_speed: float = 3.0          # m/s, slower windows do not update the drag
     max_drag: float = 1.0                # 1/m
-    free_flight_tolerance: float = 2.0   # m/s^2, |a_fit - model| for "in free flight"
+    free_flight_tolerance: float = param(2.0, 'fit vs model acceleration for free flight (m/s^2)')
     gravity: tuple[float, float, float] = GRAVITY
 
     def __post_init__(self) -> None:

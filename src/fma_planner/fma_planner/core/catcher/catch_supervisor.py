@@ -27,6 +27,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fma_msgs_py.dataclass_params import param
+
 from fma_msgs_py.problems import Problem
 from fma_planner.core.catcher.ball_estimator import BallEstimator, BallEstimatorConfig
 from fma_planner.core.catcher.ball_model import BallFlight, predict_flight
@@ -42,12 +44,12 @@ class Mode(enum.Enum):
 
 @dataclass(frozen=True)
 class SupervisorParams:
-    ball_timeout: float = 0.1            # s without a ball point: the ball is lost
-    vehicle_timeout: float = 0.1         # s without a vehicle estimate: no planning
+    ball_timeout: float = param(0.1, 'no ball point for this long: ball lost (s)')
+    vehicle_timeout: float = param(0.1, 'no vehicle estimate for this long: no planning (s)')
     prediction_horizon: float = 4.0      # s, longest predicted flight
     prediction_step: float = 0.01        # s, RK4 step
     home: tuple[float, float, float] | None = None   # hover point: sent at start, after a catch
-    home_delay: float = 1.0              # s after the stop ends before flying home
+    home_delay: float = param(1.0, 'wait after a stop before flying home (s)')
 
     def __post_init__(self) -> None:
         if self.home is not None and (len(self.home) != 3
