@@ -23,11 +23,13 @@ def dataclass_from_params(cls: type[T], params: Mapping[str, Any], prefix: str =
 
 
 def param(default: Any, description: str, *, minimum: float | None = None,
-          maximum: float | None = None, length: int | None = None) -> Any:
+          maximum: float | None = None, length: int | None = None, degrees: bool = False) -> Any:
     """A config dataclass field that is also a node parameter: its default, the description and
-    range the node declares (``length``: a fixed-length number list)."""
+    range the node declares (``length``: a fixed-length number list; ``degrees``: an angle in
+    radians declared in degrees as ``<name>_deg``, the range in degrees)."""
     return dataclasses.field(default=default, metadata={
-        'description': description, 'minimum': minimum, 'maximum': maximum, 'length': length})
+        'description': description, 'minimum': minimum, 'maximum': maximum, 'length': length,
+        'degrees': degrees})
 
 
 def declare_dataclass(node: Any, cls: type[T], prefix: str = '', **fixed: Any) -> T:
@@ -49,6 +51,10 @@ def declare_dataclass(node: Any, cls: type[T], prefix: str = '', **fixed: Any) -
                     or not all(map(math.isfinite, value)):
                 raise ParameterError(f'parameter {node.get_name()}.{name}: expected '
                                      f'{meta["length"] or "some"} finite numbers, got {list(raw)}')
+        elif meta['degrees']:
+            value = math.radians(declare(node, name + '_deg', math.degrees(f.default),
+                                         meta['description'], minimum=meta['minimum'],
+                                         maximum=meta['maximum']))
         else:
             value = declare(node, name, f.default, meta['description'],
                             minimum=meta['minimum'], maximum=meta['maximum'])

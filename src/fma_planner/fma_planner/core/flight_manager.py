@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fma_msgs_py.dataclass_params import param
 from fma_msgs_py.quaternion import yaw_from_quaternion_xyzw
 from fma_msgs_py.records import Trajectory
 from fma_planner.core.reference_shaper import ReferenceGenerator, ShaperLimits
@@ -46,10 +47,12 @@ class Mode(enum.Enum):
 
 @dataclass(frozen=True)
 class FlightParams:
-    estimate_timeout: float = 0.1      # s without estimate -> mocap lost
-    auto_arm: bool = True              # first setpoint/trajectory arms
-    land_speed: float = 0.4            # m/s
-    touchdown_height: float = 0.05     # m
+    estimate_timeout: float = param(
+        0.1, 'no estimate for this long (s) = mocap lost', minimum=1e-3)
+    auto_arm: bool = param(True, 'the first setpoint/trajectory arms and takes off')
+    land_speed: float = param(0.4, 'descent speed when landing (m/s)', minimum=0.01, maximum=5.0)
+    touchdown_height: float = param(
+        0.05, 'below this height and nearly still = landed (m)', minimum=0.0, maximum=1.0)
     touchdown_speed: float = 0.1       # m/s, "nearly still"
     land_depth: float = 0.1            # m, the landing reference stops this far below touchdown
 
@@ -163,6 +166,20 @@ class FlightManager:
         self._pending = ('hold', None)
         self._try_arm(t)
         return True, 'armed, holding position'
+
+    def fallback_command(self) -> Command:
+        """What to send when :meth:`step` cannot compute a command (non-finite): the level
+        blind-hover command with ``mocap_lost`` set (thrust ``g / tilt``, zero rates; motors off
+        when idle), after resetting the controller."""
+        self.controller.reset()
+        est = self.estimate
+        thrust = blind_hover_thrust(None if est is None else est.quaternion,
+                                    self.controller.gains.gravity)
+        if not math.isfinite(thrust):
+            thrust = self.controller.gains.gravity
+        armed = self.mode is not Mode.IDLE
+        return Command(thrust if armed else 0.0, (0.0, 0.0, 0.0), armed, armed, self.mode, None,
+                       None)
 
     def forget_estimate(self) -> None:
         """Drop the estimate (a controller going to sleep: it would be stale on waking)."""

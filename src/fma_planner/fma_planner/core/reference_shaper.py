@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fma_msgs_py.dataclass_params import param
 from fma_msgs_py.records import Trajectory
 from fma_planner.core.tracking_controller import Reference
 
@@ -39,9 +40,9 @@ def wrap_angle(a: float) -> float:
 
 @dataclass(frozen=True)
 class ShaperLimits:
-    max_speed: float = 1.0          # m/s
-    max_accel: float = 2.0          # m/s^2
-    max_yaw_rate: float = 1.5       # rad/s
+    max_speed: float = param(1.0, 'speed limit of shaped setpoints (m/s)', minimum=0.01)
+    max_accel: float = param(2.0, 'acceleration limit of shaped setpoints (m/s^2)', minimum=0.01)
+    max_yaw_rate: float = param(1.5, 'yaw rate limit of shaped setpoints (rad/s)', minimum=0.01)
     final_gain: float = 4.0         # 1/s, linear approach close to the target
 
     def __post_init__(self) -> None:

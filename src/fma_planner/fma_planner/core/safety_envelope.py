@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from fma_msgs_py.dataclass_params import param
 from fma_msgs_py.records import Trajectory
 
 GRAVITY = 9.81
@@ -29,13 +30,22 @@ GRAVITY = 9.81
 
 @dataclass(frozen=True)
 class SafetyEnvelope:
-    lower: tuple[float, float, float] = (-4.5, -4.5, -0.05)
-    upper: tuple[float, float, float] = (4.5, 4.5, 9.5)
-    max_speed: float = 8.0             # m/s
-    max_tilt: float = math.radians(70.0)   # rad, of the thrust axis from vertical
-    min_thrust: float = 0.1            # m/s^2, mass-normalised (P1 f_min)
-    max_thrust: float = 35.0           # m/s^2 (P1 f_max)
-    max_body_rate: float = 30.0        # rad/s (P1 w_max)
+    lower: tuple[float, float, float] = param(
+        (-4.5, -4.5, -0.05),
+        'safety envelope: lowest x, y, z of setpoints and trajectories (m; the arena minus 0.5 m, floor allowed)')
+    upper: tuple[float, float, float] = param(
+        (4.5, 4.5, 9.5), 'safety envelope: highest x, y, z (m)')
+    max_speed: float = param(
+        8.0, 'safety envelope: fastest trajectory sample (m/s)', minimum=0.01, maximum=30.0)
+    max_tilt: float = param(
+        math.radians(70.0), 'safety envelope: largest thrust-axis tilt of a trajectory (deg)',
+        minimum=1.0, maximum=89.0, degrees=True)
+    min_thrust: float = param(
+        0.1, 'P1 input test of trajectories: f_min (m/s^2)', minimum=0.0, maximum=50.0)
+    max_thrust: float = param(
+        35.0, 'P1 input test of trajectories: f_max (m/s^2)', minimum=0.1, maximum=100.0)
+    max_body_rate: float = param(
+        30.0, 'P1 input test of trajectories: w_max (rad/s)', minimum=0.1, maximum=100.0)
 
     def __post_init__(self) -> None:
         values = (*self.lower, *self.upper, self.max_speed, self.max_tilt, self.min_thrust,

@@ -46,6 +46,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fma_msgs_py.dataclass_params import param
 from fma_msgs_py.quaternion import matrix_from_xyzw, multiply_xyzw, xyzw_from_matrix
 
 GRAVITY = 9.81
@@ -57,18 +58,24 @@ _CONJUGATE = np.array([-1.0, -1.0, -1.0, 1.0])   # q * _CONJUGATE = q^-1 for a u
 class ControllerGains:
     """Gains and limits of :class:`TrackingController` (SI units)."""
 
-    natural_frequency: float = 2.0      # rad/s, position loop omega_n (P4 §4.2)
-    damping_ratio: float = 0.7          # position loop zeta (P4 §4.2, P3 §4)
-    integral_gain: float = 1.0          # 1/s^3 on z; 0 disables the integral
-    max_integral_accel: float = 1.0     # m/s^2, clamp of the integral contribution
-    integral_band: float = 0.1          # m, the z error is clipped to this before integrating
-    max_tilt: float = math.radians(35.0)   # rad, tilt of the desired thrust axis
-    min_thrust: float = 2.0             # m/s^2, c_min
-    max_thrust: float = 25.0            # m/s^2, c_max
-    tilt_time_constant: float = 0.12    # s
-    yaw_time_constant: float = 0.4      # s
-    max_rate: float = 10.0              # rad/s, clip of every commanded body rate
-    feedforward_rates: bool = True      # add body rates from the reference jerk
+    natural_frequency: float = param(
+        2.0, 'position loop natural frequency omega_n (rad/s)', minimum=0.01)
+    damping_ratio: float = param(0.7, 'position loop damping ratio zeta', minimum=0.01)
+    integral_gain: float = param(1.0, 'integral gain on the z error (1/s^3), 0 = off', minimum=0.0)
+    max_integral_accel: float = param(
+        1.0, 'clamp of the integral acceleration (m/s^2)', minimum=0.0)
+    integral_band: float = param(
+        0.1, 'z error clipped to this before integrating (m)', minimum=1e-3)
+    max_tilt: float = param(
+        math.radians(35.0), 'max tilt of the desired thrust axis (deg)',
+        minimum=1.0, maximum=85.0, degrees=True)
+    min_thrust: float = param(2.0, 'c_min, mass-normalised collective (m/s^2)', minimum=0.0)
+    max_thrust: float = param(25.0, 'c_max, mass-normalised collective (m/s^2)', minimum=1.0)
+    tilt_time_constant: float = param(
+        0.12, 'reduced-attitude (tilt) time constant (s)', minimum=0.005)
+    yaw_time_constant: float = param(0.4, 'yaw time constant (s)', minimum=0.005)
+    max_rate: float = param(10.0, 'clip of every commanded body rate (rad/s)', minimum=0.1)
+    feedforward_rates: bool = param(True, 'add body rates from the reference jerk')
     gravity: float = GRAVITY
 
     def __post_init__(self) -> None:
