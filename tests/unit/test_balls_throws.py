@@ -160,3 +160,22 @@ def test_thrower_settings_are_checked_with_the_parameter_named(values, message):
     assert message in str(exc.value)
     check_thrower_settings({'throw_ball': '', 'throw_vehicle': 'cf1', 'throw_mode': 'explicit',
                             'throw_launch_distance': [2.0, 2.0]}, ['ball1'], ['cf1'])
+
+
+def test_thrower_launches_a_ball_or_says_why_not(repo_root):
+    """The arena's ~/throw work (fma_sim.core.thrower): a seeded random throw, a refused setting."""
+    import json
+
+    from fma_msgs_py.config import load_world
+    from fma_sim.core.simulation import ArenaSimulation
+    from fma_sim.core.thrower import Thrower
+    world = load_world(repo_root / 'config/worlds/catch.yaml')
+    thrower = Thrower(ArenaSimulation(world, seed=0), world, 'catch.yaml', seed=0)
+    settings = {'throw_ball': '', 'throw_vehicle': '', 'throw_mode': 'random',
+                'throw_position': [4.0, 0.0, 1.2], 'throw_velocity': [-4.0, 0.0, 4.0],
+                'throw_seed': 7, 'throw_launch_distance': [3.0, 4.0],
+                'throw_launch_height': [1.0, 1.6], 'throw_target_radius': 0.7}
+    ok, message = thrower.throw(settings)
+    assert ok and json.loads(message)['seed'] == 7 and thrower.last == ('ball1', 'cf1')
+    ok, message = thrower.throw(settings | {'throw_mode': 'sideways'})
+    assert not ok and message.startswith('throw refused: throw_mode')

@@ -12,11 +12,9 @@ vehicles touching is an ``arena/collision`` event (hardware_id ``cf1,cf2``, valu
 """
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 
-import numpy as np
 
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
@@ -38,7 +36,8 @@ from fma_sim.core.balls import BallPhase
 from fma_sim.core.ball_bodies import BallEvent
 from fma_sim.core.propeller_faults import parse_propeller_failures
 from fma_sim.core.simulation import ArenaSimulation
-from fma_sim.core.throws import ThrowDistribution, check_thrower_settings, plan_throw
+from fma_sim.core.thrower import Thrower
+from fma_sim.core.throws import ThrowDistribution
 
 _THROW_PARAMS = ('throw_ball', 'throw_vehicle', 'throw_mode', 'throw_position', 'throw_velocity',
                  'throw_seed', 'throw_launch_distance', 'throw_launch_height',
@@ -159,51 +158,21 @@ class ArenaNode(Node):
         declare(self, 'throw_target_radius', default.target_radius,
                 'random throw: horizontal spread of the aim point about the hovering net (m)',
                 minimum=0.0)
+        self.thrower = Thrower(self.sim, self.world, str(self.world_path), seed)
         try:
-            self._check_throw_settings({n: self.get_parameter(n).value for n in _THROW_PARAMS})
+            self.thrower.check({n: self.get_parameter(n).value for n in _THROW_PARAMS})
         except ValueError as exc:
             raise ParameterError(f'parameter arena.{exc}') from None
-        self.throw_seeds = np.random.default_rng([seed, 4711])
-
-    def _check_throw_settings(self, values: dict) -> None:
-        """Raises ValueError('<name>: <problem>') for an unusable thrower setting."""
-        check_thrower_settings(values, self.sim.balls.names, self.sim.vehicle_names,
-                               tuple(self.world.size))
 
     def _on_throw(self, _request, response):
-        """~/throw: launch a ball as the throw_* parameters say; the reply is the throw as
-        JSON (ball, vehicle, position, velocity and, for a random throw, target and seed)."""
-        get = {n: self.get_parameter(n).value for n in _THROW_PARAMS}
-        balls = self.sim.balls.names
-        if not balls:
-            response.success = False
-            response.message = (f'world {self.world_path} has no balls (add a balls: list, '
-                                f'see config/worlds/catch.yaml)')
-            return response
-        ball = get['throw_ball'] or balls[0]
-        vehicle = get['throw_vehicle'] or self.sim.vehicle_names[0]
-        try:
-            self._check_throw_settings(get)
-            throw = plan_throw(get['throw_mode'], self.sim.truth(vehicle).position,
-                               self.world.ball(ball).drag_per_mass,
-                               position=list(get['throw_position']),
-                               velocity=list(get['throw_velocity']), seed=get['throw_seed'],
-                               next_seed=self.throw_seeds, gravity=self.world.gravity,
-                               arena_size=self.world.size, distribution=ThrowDistribution(
-                                   launch_distance=tuple(get['throw_launch_distance']),
-                                   launch_height=tuple(get['throw_launch_height']),
-                                   target_radius=float(get['throw_target_radius']),
-                                   arena_size=tuple(self.world.size)))
-        except (ValueError, ConfigError) as exc:
-            response.success = False
-            response.message = f'throw refused: {exc}'
+        """~/throw: launch a ball as the throw_* parameters say (:class:`Thrower`)."""
+        response.success, response.message = self.thrower.throw(
+            {n: self.get_parameter(n).value for n in _THROW_PARAMS})
+        if response.success:
+            ball, vehicle = self.thrower.last
+            self.get_logger().info(f'throw {ball} at {vehicle}: {response.message}')
+        elif response.message.startswith('throw refused'):
             self.get_logger().warn(response.message)
-            return response
-        self.sim.balls.throw(ball, throw)
-        response.success = True
-        response.message = json.dumps({'ball': ball, 'vehicle': vehicle, 'time': self.sim.time,
-                                       'mode': get['throw_mode'], **throw.as_dict()})
-        self.get_logger().info(f'throw {ball} at {vehicle}: {response.message}')
         return response
 
     def _publish_ball_events(self) -> None:
@@ -251,7 +220,7 @@ class ArenaNode(Node):
 
     def _on_set_parameters(self, params) -> SetParametersResult:
         try:
-            self._check_throw_settings({p.name: p.value for p in params
+            self.thrower.check({p.name: p.value for p in params
                                         if p.name in _THROW_PARAMS})
         except (TypeError, ValueError) as exc:
             return SetParametersResult(successful=False, reason=str(exc))
