@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from fma_estimator.core.attitude.models import numerical_jacobian
+from fma_estimator.core.attitude.interfaces import numerical_jacobian
 from fma_estimator.core.uwb import EstimatorSettings, UwbEstimator, UwbProcess, VehicleParams
 from fma_estimator.core.uwb.mm_accelerometer import AccelerometerAxis
 from fma_estimator.core.uwb.mm_range import RangeModel
@@ -136,6 +136,7 @@ def test_bad_ranges_are_rejected_with_a_reason(args, counter, text) -> None:
     x = est.ekf.x.copy()
     problem = est.range(*args)
     assert text in problem and est.counters[counter] == 1
+    assert problem.kind == counter                          # a node counts and throttles by it
     assert np.array_equal(est.ekf.x, x)
     assert est.range(0.0, 1, float(np.linalg.norm(np.array(ANCHORS[1])))) is None
 
@@ -167,5 +168,5 @@ def test_estimate_covariance_conventions() -> None:
     assert e.pose_covariance.shape == (6, 6) and np.allclose(e.pose_covariance, e.pose_covariance.T)
     assert e.yaw_std == pytest.approx(math.radians(10.0), rel=1e-6)   # the initial yaw std
     assert not est.yaw_weakly_observable()                             # 10 deg is not above 10 deg
-    est.s.yaw_warn_std = math.radians(5.0)
+    est.settings.yaw_warn_std = math.radians(5.0)
     assert est.yaw_weakly_observable()

@@ -19,7 +19,6 @@ continues on them (``imu_stamp_restarts``).
 from __future__ import annotations
 
 import math
-import re
 
 from diagnostic_msgs.msg import KeyValue
 from rclpy.node import Node
@@ -28,10 +27,12 @@ from visualization_msgs.msg import MarkerArray
 
 from fma_estimator.core.uwb import EstimatorSettings, UwbEstimator, VehicleParams
 from fma_msgs_py import topics
+from fma_msgs_py.anchors import load_anchors
 from fma_msgs_py.conversions import (MessageError, diagnostic_array, msg_to_imu, seconds,
                                      state_to_odometry)
 from fma_msgs_py.namespaces import declare_vehicle
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
+from fma_msgs_py.problems import Problem, problem_kind
 from fma_msgs_py.records import BodyState
 from fma_msgs_py.validation import StampSequence
 
@@ -120,7 +121,6 @@ class UwbEkfNode(Node):
         except ValueError as exc:
             raise ParameterError(str(exc)) from None
         if anchors_file:
-            from fma_sim.core.uwb_ranging import load_anchors
             self.est.set_anchors({a.id: a.position for a in load_anchors(anchors_file)})
         v = self.vehicle
         self.odom_pub = topics.create_publisher(self, topics.UWB_ESTIMATE, vehicle=v)
@@ -157,18 +157,18 @@ class UwbEkfNode(Node):
             sample = msg_to_imu(msg)
         except MessageError as exc:
             self.est.counters['imu_rejected'] += 1
-            self._report('imu', f'IMU sample rejected: {exc}')
+            self._report('imu', Problem('message', f'IMU sample rejected: {exc}'))
             return
         problem = self.imu_stamps.check(sample.stamp)
         if problem:
             self.est.counters['imu_rejected'] += 1
-            self._report('imu', f'IMU sample rejected: {problem}')
+            self._report('imu', Problem('stamp', f'IMU sample rejected: {problem}'))
             return
         if self.imu_stamps.restarted:
             self.est.counters['imu_stamp_restarts'] = self.imu_stamps.restarts
             self.get_logger().warning(f'IMU stamps continue at {sample.stamp:.4f} s after '
                                       f'refused ones: filter re-timed there')
-            self.est.retime(sample.stamp - self.est.s.nominal_imu_dt)
+            self.est.retime(sample.stamp - self.est.settings.nominal_imu_dt)
         problem = self.est.imu(sample.stamp, sample.gyro, sample.accel)
         self._report('imu', problem)
         self._n_imu += 1
@@ -180,18 +180,17 @@ class UwbEkfNode(Node):
         if ident is None:
             self.est.counters['ranges'] += 1
             self.est.counters['range_unknown_anchor'] += 1
-            self._report('range', f"range rejected: frame_id '{msg.header.frame_id}' is not "
-                                  f"'{ANCHOR_PREFIX}<id>'")
+            self._report('range', Problem('range_unknown_anchor', "range rejected: frame_id "
+                                          f"'{msg.header.frame_id}' is not '{ANCHOR_PREFIX}<id>'"))
             return
         self._report('range', self.est.range(seconds(msg.header.stamp), ident, float(msg.range),
                                              float(msg.variance)))
 
-    def _report(self, key: str, problem: str | None) -> None:
+    def _report(self, key: str, problem: Problem | None) -> None:
         if not problem:
             return
         self._problem = problem
-        key = f'{key}:{re.sub(r"[-+0-9.e]+|nan|inf", "#", problem)[:48]}'   # throttle per kind of problem
-        if self._warnings.warn(key, problem, 1.0):
+        if self._warnings.warn(f'{key}:{problem_kind(problem)}', problem, 1.0):   # per kind
             self._publish_diagnostics(self.get_clock().now().nanoseconds * 1e-9)
 
     # --- output ---------------------------------------------------------------------------
@@ -207,7 +206,7 @@ class UwbEkfNode(Node):
         if weak != self._weak_yaw:
             self._weak_yaw = weak
             text = (f'yaw weakly observable: yaw std {math.degrees(e.yaw_std):.1f} deg > '
-                    f'{math.degrees(self.est.s.yaw_warn_std):g} deg (fly some motion to observe it)'
+                    f'{math.degrees(self.est.settings.yaw_warn_std):g} deg (fly some motion to observe it)'
                     if weak else f'yaw observable again: std {math.degrees(e.yaw_std):.1f} deg')
             if weak:                  # rclpy: one severity per call site
                 self.get_logger().warning(text)

@@ -27,10 +27,13 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fma_msgs_py.dataclass_params import param
+
+from fma_msgs_py.problems import Problem
 from fma_planner.core.catcher.ball_estimator import BallEstimator, BallEstimatorConfig
 from fma_planner.core.catcher.ball_model import BallFlight, predict_flight
 from fma_planner.core.catcher.config import CatcherConfig
-from fma_planner.core.catcher.search import CatchPlan, CycleResult, CycleStats, plan_catch
+from fma_planner.core.catcher.search import CatchPlan, SearchResult, SearchStats, plan_catch
 
 
 class Mode(enum.Enum):
@@ -41,12 +44,12 @@ class Mode(enum.Enum):
 
 @dataclass(frozen=True)
 class SupervisorParams:
-    ball_timeout: float = 0.1            # s without a ball point: the ball is lost
-    vehicle_timeout: float = 0.1         # s without a vehicle estimate: no planning
+    ball_timeout: float = param(0.1, 'no ball point for this long: ball lost (s)')
+    vehicle_timeout: float = param(0.1, 'no vehicle estimate for this long: no planning (s)')
     prediction_horizon: float = 4.0      # s, longest predicted flight
     prediction_step: float = 0.01        # s, RK4 step
     home: tuple[float, float, float] | None = None   # hover point: sent at start, after a catch
-    home_delay: float = 1.0              # s after the stop ends before flying home
+    home_delay: float = param(1.0, 'wait after a stop before flying home (s)')
 
     def __post_init__(self) -> None:
         if self.home is not None and (len(self.home) != 3
@@ -60,16 +63,16 @@ class SupervisorParams:
 
 
 @dataclass(frozen=True)
-class CycleOutput:
+class SupervisorOutput:
     """What one cycle decided. ``new_plan`` is set only when a new plan is to be sent."""
 
     time: float
     mode: Mode
     status: str                          # planned | fallback | no_feasible_catch | waiting | ...
     new_plan: CatchPlan | None
-    stats: CycleStats | None
+    stats: SearchStats | None
     flight: BallFlight | None
-    result: CycleResult | None
+    result: SearchResult | None
     home: NDArray[np.float64] | None = None      # set: send this hover setpoint now
 
 
@@ -102,19 +105,19 @@ class CatcherSupervisor:
         self._home_started = False
 
     # --- inputs ---------------------------------------------------------------------------
-    def add_ball_point(self, stamp: float, position: ArrayLike, now: float) -> str | None:
+    def add_ball_point(self, stamp: float, position: ArrayLike, now: float) -> Problem | None:
         problem = self.ball.add(stamp, position, now=now)
         if problem is None:
             self._last_ball_rx = now
         return problem
 
     def set_vehicle(self, now: float, stamp: float, position: ArrayLike, velocity: ArrayLike,
-                    yaw: float) -> str | None:
+                    yaw: float) -> Problem | None:
         p, v = np.asarray(position, dtype=float), np.asarray(velocity, dtype=float)
         if (p.shape != (3,) or v.shape != (3,) or not np.all(np.isfinite(p))
                 or not np.all(np.isfinite(v)) or not math.isfinite(yaw)
                 or not math.isfinite(stamp)):
-            return 'vehicle estimate is not finite: ignored'
+            return Problem('not_finite', 'vehicle estimate is not finite: ignored')
         self.vehicle = _Vehicle(float(stamp), float(now), p, v, float(yaw))
         return None
 
@@ -158,11 +161,11 @@ class CatcherSupervisor:
                     f'{np.round(est.acceleration, 2).tolist()} is not free flight')
         return 'in flight'
 
-    def step(self, now: float) -> CycleOutput:
+    def step(self, now: float) -> SupervisorOutput:
         out = self._step(now)
         home = self._home_due(now)
         if home is not None:
-            out = CycleOutput(out.time, out.mode, out.status, out.new_plan, out.stats,
+            out = SupervisorOutput(out.time, out.mode, out.status, out.new_plan, out.stats,
                               out.flight, out.result, home)
         return out
 
@@ -179,7 +182,7 @@ class CatcherSupervisor:
             return np.array(self.params.home, dtype=float)
         return None
 
-    def _step(self, now: float) -> CycleOutput:
+    def _step(self, now: float) -> SupervisorOutput:
         in_flight = self.ball_in_flight(now)
         if self.mode is Mode.COMMITTED:
             over = self.plan is None or now >= self.plan.end_time
@@ -217,10 +220,10 @@ class CatcherSupervisor:
         result = plan_catch(now, p0, veh.velocity, a0, flight, self.config)
         if result.plan is not None:
             self.plan = result.plan
-            return CycleOutput(now, self.mode, 'planned', result.plan, result.stats, flight,
+            return SupervisorOutput(now, self.mode, 'planned', result.plan, result.stats, flight,
                                result)
         status = 'fallback' if self.plan is not None else 'no_feasible_catch'
-        return CycleOutput(now, self.mode, status, None, result.stats, flight, result)
+        return SupervisorOutput(now, self.mode, status, None, result.stats, flight, result)
 
     def _plan_acceleration(self, now: float) -> NDArray[np.float64]:
         """The acceleration the plan in force asks for now (the start acceleration of the next
@@ -234,5 +237,5 @@ class CatcherSupervisor:
             return plan.catching.acceleration(max(tau, 0.0))[0]
         return plan.stopping.acceleration(min(tau - Tc, float(plan.stopping.T[0])))[0]
 
-    def _out(self, now: float, status: str) -> CycleOutput:
-        return CycleOutput(now, self.mode, status, None, None, None, None)
+    def _out(self, now: float, status: str) -> SupervisorOutput:
+        return SupervisorOutput(now, self.mode, status, None, None, None, None)
