@@ -72,8 +72,8 @@ def main() -> int:
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PYTHONUNBUFFERED='1')
     env.setdefault('ROS_DOMAIN_ID', '91')
     cmd = [sys.executable, '-m', 'fma_sim.cli.main', 'launch', args.launch, '--quiet',
-           '--duration', f'{args.settle + args.seconds + 30:g}'] + (['--lockstep'] if args.lockstep else []) + (['--compose'] if args.compose
-                                                                      else [])
+           '--duration', f'{args.settle + args.seconds + 30:g}']
+    cmd += (['--lockstep'] if args.lockstep else []) + (['--compose'] if args.compose else [])
     launcher = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE,
                                 stderr=subprocess.STDOUT, text=True)
     try:

@@ -9,7 +9,6 @@ import time
 
 import numpy as np
 import pytest
-from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import Joy
 
 from fma_msgs_py import topics

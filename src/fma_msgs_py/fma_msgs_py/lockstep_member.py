@@ -364,8 +364,10 @@ def install(context: Any = None) -> LockstepMember:
     from rclpy.clock import ClockType
     from rclpy.node import Node
 
+    from fma_msgs_py.sim_clock import hold_for_lockstep
     member = LockstepMember(context)
     _MEMBER = member
+    hold_for_lockstep()
     for name in ('create_subscription', 'create_publisher', 'create_timer',
                  'destroy_subscription', 'destroy_timer'):
         _ORIGINAL[name] = getattr(Node, name)

@@ -80,10 +80,19 @@ def pause_clock(node: Any) -> None:
         source._clock_sub = None
 
 
+_HELD_BY_LOCKSTEP = False          # set by fma_msgs_py.lockstep_member.install
+
+
+def hold_for_lockstep() -> None:
+    """In lockstep the member sets the node clocks itself: :func:`resume_clock` no longer
+    subscribes to /clock."""
+    global _HELD_BY_LOCKSTEP
+    _HELD_BY_LOCKSTEP = True
+
+
 def resume_clock(node: Any) -> None:
-    from fma_msgs_py import lockstep_member
-    if lockstep_member.current() is not None:
-        return                     # in lockstep the member sets the node clocks itself
+    if _HELD_BY_LOCKSTEP:
+        return
     source = getattr(node, '_time_source', None)
     if isinstance(source, TimeSource) and source.ros_time_is_active:
         source._subscribe_to_clock_topic()
