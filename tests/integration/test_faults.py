@@ -57,7 +57,8 @@ def events_named(probe: Probe, topic: str, name: str) -> list:
 
 
 def test_mocap_and_radio_faults_while_running(repo_root):
-    with NodeGraph(['arena', 'mocap', 'radio'], workdir=repo_root,
+    # this test is the offboard controller, publishing at wall-clock rates: lockstep at <= 1x
+    with NodeGraph(['arena', 'mocap', 'radio'], workdir=repo_root, rate=1.0,
                    overrides={'arena': {'start_delay': 0.0}}):
         probe = Probe('fault_probe')
         try:

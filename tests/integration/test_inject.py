@@ -93,7 +93,8 @@ def start_recorder(bag: Path) -> subprocess.Popen:
 
 def test_inject_faults_change_what_the_graph_sees_and_land_in_the_bag(repo_root, tmp_path):
     bag = tmp_path / 'bag'
-    with NodeGraph(['arena', 'mocap', 'radio'], workdir=repo_root,
+    # this test is the offboard controller, publishing at wall-clock rates: lockstep at <= 1x
+    with NodeGraph(['arena', 'mocap', 'radio'], workdir=repo_root, rate=1.0,
                    overrides={'arena': {'start_delay': 0.0}}):
         recorder = start_recorder(bag)
         probe = Probe('inject_probe')

@@ -77,14 +77,15 @@ class NodeGraph:
 
     def __init__(self, nodes: list[str], overrides: dict[str, dict] | None = None,
                  ready_timeout: float = 60.0, workdir: str | Path | None = None,
-                 lockstep: bool | None = None) -> None:
+                 lockstep: bool | None = None, rate: float | None = None) -> None:
         """``workdir``: the project directory holding ``config/`` (default: the cwd);
         ``lockstep``: lockstep sim time (default: ``FMA_GRAPH_LOCKSTEP``, on unless ``0``) when
-        the graph has an arena."""
+        the graph has an arena; ``rate``: in lockstep, never faster than this real-time factor
+        (for a test that drives the graph from outside at wall-clock rates)."""
         unknown = [n for n in nodes if n not in NODES]
         if unknown:
             raise ValueError(f'unknown node(s) {unknown} (known: {", ".join(NODES)})')
-        self._prepare(nodes, ready_timeout, workdir, lockstep)
+        self._prepare(nodes, ready_timeout, workdir, lockstep, rate)
         params = [str(self.workdir / 'config/params/sim.yaml'),
                   str(self.workdir / 'config/params/control.yaml')]
         if overrides:
@@ -98,11 +99,12 @@ class NodeGraph:
         self.launch_file.write_text(yaml.safe_dump(launch))
 
     def _prepare(self, ready_nodes: list[str], ready_timeout: float,
-                 workdir: str | Path | None, lockstep: bool | None = None) -> None:
+                 workdir: str | Path | None, lockstep: bool | None = None,
+                 rate: float | None = None) -> None:
         """State shared by both constructors: work dir, temp dir with the launch log, nodes."""
         if lockstep is None:
             lockstep = os.environ.get('FMA_GRAPH_LOCKSTEP', '1') != '0'
-        self.lockstep = lockstep
+        self.lockstep, self.rate = lockstep, rate
         self.workdir = Path.cwd() if workdir is None else Path(workdir)
         self.tmp = Path(tempfile.mkdtemp(prefix='fma_graph_'))
         self.log = (self.tmp / 'launch.log').open('w+')
@@ -114,10 +116,11 @@ class NodeGraph:
     def from_launch_file(cls, launch_file: str | Path, ready_nodes: list[str],
                          ready_timeout: float = 60.0,
                          workdir: str | Path | None = None,
-                         lockstep: bool | None = None) -> 'NodeGraph':
+                         lockstep: bool | None = None,
+                         rate: float | None = None) -> 'NodeGraph':
         """Run an existing launch file; ``ready_nodes`` are the node names to wait for."""
         graph = cls.__new__(cls)
-        graph._prepare(ready_nodes, ready_timeout, workdir, lockstep)
+        graph._prepare(ready_nodes, ready_timeout, workdir, lockstep, rate)
         graph.launch_file = graph.workdir / launch_file
         return graph
 
@@ -126,6 +129,8 @@ class NodeGraph:
         import re
         has_arena = bool(re.search(r'\barena\b', self.launch_file.read_text()))
         mode = ['--lockstep'] if self.lockstep and has_arena else ['--live']
+        if self.rate is not None and mode == ['--lockstep']:
+            mode += ['--rate', f'{self.rate:g}']
         self.proc = subprocess.Popen([str(fma), 'launch', str(self.launch_file), *mode],
                                      cwd=self.workdir,
                                      stdout=self.log, stderr=subprocess.STDOUT,

@@ -184,14 +184,19 @@ class GraphClient:
             raise CliError('; '.join(f'/{node} refused {k}: {why}' for k, why in refused))
 
     # -- events -------------------------------------------------------------------------
-    def wait_for_event_subscribers(self, timeout: float = 2.0) -> int:
+    def wait_for_event_subscribers(self, timeout: float = 2.0, settle: float = 0.5) -> int:
         """Wait until every /fma/events subscriber the graph knows (a recorder among them) is
-        matched to our publisher, so an event is not missed by one that is still connecting."""
+        matched to our publisher, so an event is not missed by one that is still connecting.
+        A process that has just started knows only part of the graph yet: the count must also
+        have held still for ``settle`` seconds."""
         end = time.monotonic() + timeout
+        last, since = -1, time.monotonic()
         while time.monotonic() < end:
             matched = self.events.get_subscription_count()
             known = self.node.count_subscribers(topics.EVENTS.pattern)
-            if matched and matched >= known:
+            if (matched, known) != last:
+                last, since = (matched, known), time.monotonic()
+            if matched and matched >= known and time.monotonic() - since >= settle:
                 break
             self.executor.spin_once(timeout_sec=0.02)
         return self.events.get_subscription_count()
