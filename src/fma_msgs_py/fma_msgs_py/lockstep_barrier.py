@@ -30,6 +30,7 @@ class MemberState:
     next_due_ns: int | None = None                               # its earliest timer
     matched: bool = False                                        # DDS discovery complete
     match: dict[str, list[int]] = field(default_factory=dict)    # topic -> [pubs seen, subs seen]
+    local: set[str] = field(default_factory=set)   # topics only it publishes and subscribes
 
 
 @dataclass(frozen=True)
@@ -41,6 +42,7 @@ class Go:
     t_ns: int
     round: int
     totals: dict[str, int]
+    local: list[str] | None = None     # on the start go: topics it handles itself (see start)
 
 
 class LockstepBarrier:
@@ -90,12 +92,24 @@ class LockstepBarrier:
         return len(self.members) >= self.expected_members and not self.unmatched()
 
     def start(self) -> list[Go]:
-        """Begin quantum 0 (sim time 0): every member drains what reached it before."""
+        """Begin quantum 0 (sim time 0): every member drains what reached it before.
+
+        A topic that only one member publishes and subscribes (the estimate inside a composed
+        vehicle process) is handed over by that member itself, in sub-rounds of the round in
+        which it was sent: no round trip through the coordinator for it."""
         self.started = True
+        owners: dict[str, set[str]] = {}
+        for m in self.members.values():
+            for topic in (*m.subscriptions, *m.publishers):
+                owners.setdefault(topic, set()).add(m.name)
         for m in self.members.values():
             m.sent, m.delivered = {}, {}
+            m.local = {t for t in m.subscriptions
+                       if t in m.publishers and owners.get(t) == {m.name}}
         self.t_ns, self.round = 0, 0
-        return self._round(list(self.members))
+        gos = self._round(list(self.members))
+        return [Go(g.member, g.t_ns, g.round, g.totals, sorted(self.members[g.member].local))
+                for g in gos]
 
     # --- running ----------------------------------------------------------------------------
     def totals(self) -> dict[str, int]:
@@ -112,11 +126,14 @@ class LockstepBarrier:
         if m is None or (t_ns, round_) != (self.t_ns, self.round) or name not in self.waiting:
             return False                   # stale, duplicate, or from a dropped member
         m.sent.update(sent)
+        for topic in m.local:            # handed over by the member itself
+            m.delivered[topic] = m.sent.get(topic, 0)
         m.next_due_ns = next_due_ns
         if subscriptions is not None:
             for topic in set(subscriptions) - set(m.subscriptions):
                 # a subscription made while running starts with what is sent from now on
                 m.delivered[topic] = self.totals().get(topic, 0)
+                self._unlocal(topic)
             m.subscriptions = dict(subscriptions)
         self.waiting.discard(name)
         return not self.waiting
@@ -146,6 +163,14 @@ class LockstepBarrier:
             self.members.pop(name, None)
             self.waiting.discard(name)
             self.dropped.append(name)
+
+    def _unlocal(self, topic: str) -> None:
+        """A second member subscribed to a topic one member handled itself: rounds again
+        (the owner keeps handing over its own sub-rounds; the newcomer counts from now)."""
+        for m in self.members.values():
+            if topic in m.local and sum(topic in o.subscriptions
+                                        for o in self.members.values()) > 1:
+                m.local.discard(topic)
 
     def _has_work(self, m: MemberState, totals: dict[str, int]) -> bool:
         if m.next_due_ns is not None and m.next_due_ns <= self.t_ns:

@@ -143,14 +143,14 @@ class LockstepCoordinator:
                 continue
             payload = {'t': go.t_ns, 'r': go.round, 'totals': go.totals, 'w': time.time_ns()}
             if start:
-                payload['start'] = 1
+                payload.update(start=1, local=go.local or [])
             self._go_pubs[go.member].publish(proto.encode(payload))
         if local is None:
             return False
         payload = {'t': local.t_ns, 'r': local.round, 'totals': local.totals,
                    'w': time.time_ns()}
         if start:
-            payload['start'] = 1
+            payload.update(start=1, local=local.local or [])
         report = self.member.run_round(payload)
         return self.barrier.report(self.member.key, report['t'], report['r'],
                                    report.get('sent') or {}, report.get('due'),

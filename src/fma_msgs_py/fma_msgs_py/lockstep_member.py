@@ -138,6 +138,7 @@ class LockstepMember:
         self.rounds = 0
         self.local_coordinator: Any = None      # set by the coordinator in the arena process
         self._early: list = []                  # taken at the start, uncounted
+        self.local_topics: set[str] = set()     # it publishes and subscribes them alone
         self._stash: list = []                  # taken early: messages of the next round
         self.node = rclpy.create_node(f'_lockstep_{self.key}', context=context,
                                       start_parameter_services=False, enable_rosout=False,
@@ -240,6 +241,7 @@ class LockstepMember:
         wall_ns = int(go.get('w') or time.time_ns())
         if go.get('start'):
             self._start(wall_ns)
+            self.local_topics = set(go.get('local') or [])
         if t_ns != self.now_ns:
             self._set_clocks(t_ns)
         for timer in list(self.timers):
@@ -298,6 +300,8 @@ class LockstepMember:
                 entry[0].taken += 1
         self.last_totals.update(totals)
         for sub in self.subscriptions:
+            if sub.topic_name in self.local_topics:
+                continue                  # handed over below, in sub-rounds
             want = totals.get(sub.topic_name, 0) - sub.base - sub.taken
             lenient, sub.joined_late = sub.joined_late, False
             deadline = None
@@ -323,6 +327,38 @@ class LockstepMember:
                 batch.append((sub, item))
                 sub.taken += 1
                 want -= 1
+        self._hand_over(batch)
+        local = [sub for sub in self.subscriptions if sub.topic_name in self.local_topics]
+        while local:                      # sub-rounds: what it sent itself on its own topics
+            batch = []
+            for sub in local:
+                want = self.sent.get(sub.topic_name, 0) - sub.base - sub.taken
+                while want > 0 and (item := self._take_waiting(sub)) is not None:
+                    batch.append((sub, item))
+                    sub.taken += 1
+                    want -= 1
+                while (item := sub.take()) is not None:    # and any from outside the graph
+                    batch.append((sub, item))
+                    sub.taken += 1
+            if not batch:
+                break
+            self._hand_over(batch)
+
+    def _take_waiting(self, sub: LockstepSubscription) -> tuple[int, bytes, int] | None:
+        """The next message of a local topic (sent by this process: it is there at once, or
+        within microseconds)."""
+        deadline = None
+        while (item := sub.take()) is None:
+            deadline = deadline or time.monotonic() + ARRIVAL_TIMEOUT_S
+            if time.monotonic() > deadline:
+                self._warn(f'lockstep: {sub.topic_name}: a message sent here did not arrive')
+                return None
+            time.sleep(0.00002)
+        return item
+
+    def _hand_over(self, batch: list) -> None:
+        """Call the callbacks of ``batch`` in the canonical order (topic, subscription,
+        sequence number, bytes)."""
         batch.sort(key=lambda e: (e[0].topic_name, e[0].index, e[1][0], e[1][1]))
         from rclpy.serialization import deserialize_message
         for sub, (_seq, data, _wall) in batch:
