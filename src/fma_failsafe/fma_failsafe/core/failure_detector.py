@@ -18,12 +18,17 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from fma_msgs_py.dataclass_params import param
+
 
 @dataclass(frozen=True)
 class DetectorParams:
-    load_threshold: float = 0.05        # N: below the firmware's thrust_min while armed
-    persistence: int = 3                # consecutive samples (3 x 5 ms at 200 Hz)
-    flying_fraction: float = 0.15       # total load / weight above which the vehicle flies
+    load_threshold: float = param(  # N: below the firmware's thrust_min while armed
+        0.05, 'motor load (N) below which a flying propeller counts as lost', minimum=0.0)
+    persistence: int = param(  # consecutive samples (3 x 5 ms at 200 Hz)
+        3, 'consecutive low-load samples (200 Hz) before declaring a loss', minimum=1)
+    flying_fraction: float = param(  # total load / weight above which the vehicle flies
+        0.15, 'total load / weight above which the vehicle is flying', minimum=0.0, maximum=1.0)
     restart_grace: float = 0.1          # s: a propeller switched back on may spin up meanwhile
 
 

@@ -23,16 +23,24 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fma_msgs_py.dataclass_params import param
+
 
 @dataclass(frozen=True)
 class PositionLoopParams:
-    natural_frequency: float = 1.5        # rad/s (P3 §5.3)
-    damping_ratio: float = 0.7
-    averaging: bool = True                # mean of d, v over one hover period (notes §3.6)
-    max_accel: float = 4.0                # m/s^2, norm limit of a_des (horizontal + vertical)
-    integral_gain: float = 1.0            # 1/s^3 on every axis, 0 = off
-    integral_band: float = 0.3            # m, error clipped to this before integrating
-    max_integral_accel: float = 2.0       # m/s^2 per axis
+    natural_frequency: float = param(  # rad/s (P3 §5.3)
+        1.5, 'position loop omega_n (rad/s, P3: 1.5)', minimum=0.05)
+    damping_ratio: float = param(0.7, 'position loop zeta (P3: 0.7)', minimum=0.05)
+    averaging: bool = param(  # mean of d, v over one hover period (notes §3.6)
+        True, 'feed back position/velocity averaged over one rotation')
+    max_accel: float = param(  # m/s^2, norm limit of a_des (horizontal + vertical)
+        4.0, 'norm limit of the desired acceleration (m/s^2)', minimum=0.1)
+    integral_gain: float = param(  # 1/s^3 on every axis, 0 = off
+        1.0, 'integral gain on the position error (1/s^3), 0 = off', minimum=0.0)
+    integral_band: float = param(  # m, error clipped to this before integrating
+        0.3, 'error clip before integrating (m)', minimum=0.0)
+    max_integral_accel: float = param(  # m/s^2 per axis
+        2.0, 'clamp of the integral acceleration (m/s^2)', minimum=0.0)
     gravity: float = 9.81
 
 

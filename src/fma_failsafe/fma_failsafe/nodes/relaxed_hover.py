@@ -31,6 +31,7 @@ from fma_msgs_py import topics
 from fma_msgs_py.config import ConfigError, load_world
 from fma_msgs_py.conversions import (MessageError, command_to_joy, diagnostic_array, event_to_msg,
                                      joy_to_command, odometry_to_state)
+from fma_msgs_py.dataclass_params import declare_dataclass
 from fma_msgs_py.namespaces import declare_vehicle
 from fma_msgs_py.node_process import ParameterError, declare, run_node
 from fma_msgs_py.records import ArenaEvent, RadioCommand, RelaxedHoverCommand
@@ -44,33 +45,8 @@ class RelaxedHoverNode(Node):
                              'world file: the vehicle model (mass, inertia, propellers)')
         rate_hz = declare(self, 'rate_hz', 50.0, 'relaxed-hover command rate (Hz, sim time)',
                           minimum=1.0, maximum=500.0)
-        d, dp = PositionLoopParams(), DetectorParams()
-        self.loop_params = PositionLoopParams(
-            natural_frequency=declare(self, 'natural_frequency', d.natural_frequency,
-                                      'position loop omega_n (rad/s, P3: 1.5)', minimum=0.05),
-            damping_ratio=declare(self, 'damping_ratio', d.damping_ratio,
-                                  'position loop zeta (P3: 0.7)', minimum=0.05),
-            averaging=declare(self, 'averaging', d.averaging,
-                              'feed back position/velocity averaged over one rotation'),
-            max_accel=declare(self, 'max_accel', d.max_accel,
-                              'norm limit of the desired acceleration (m/s^2)', minimum=0.1),
-            integral_gain=declare(self, 'integral_gain', d.integral_gain,
-                                  'integral gain on the position error (1/s^3), 0 = off',
-                                  minimum=0.0),
-            integral_band=declare(self, 'integral_band', d.integral_band,
-                                  'error clip before integrating (m)', minimum=0.0),
-            max_integral_accel=declare(self, 'max_integral_accel', d.max_integral_accel,
-                                       'clamp of the integral acceleration (m/s^2)', minimum=0.0))
-        det = DetectorParams(
-            load_threshold=declare(self, 'load_threshold', dp.load_threshold,
-                                   'motor load (N) below which a flying propeller counts as lost',
-                                   minimum=0.0),
-            persistence=declare(self, 'persistence', dp.persistence,
-                                'consecutive low-load samples (200 Hz) before declaring a loss',
-                                minimum=1),
-            flying_fraction=declare(self, 'flying_fraction', dp.flying_fraction,
-                                    'total load / weight above which the vehicle is flying',
-                                    minimum=0.0, maximum=1.0))
+        self.loop_params = declare_dataclass(self, PositionLoopParams)
+        det = declare_dataclass(self, DetectorParams)
         self.use_entry = declare(self, 'entry', True,
                                  'single loss: enter through the two-opposing hover (odd '
                                  'propeller off until spinning), then the least-power one')

@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from fma_msgs_py.dataclass_params import param
-from fma_msgs_py.records import Trajectory
+from fma_msgs_py.records import Trajectory, TrajectoryPoint
 
 GRAVITY = 9.81
 
@@ -86,6 +86,12 @@ class SafetyEnvelope:
             return ''
         return (f'setpoint {np.round(p, 3).tolist()} is outside the safety envelope '
                 f'({self._box_text()}): refused')
+
+    def warm_up(self) -> None:
+        """Check one short trajectory: loads (or compiles) the P1 test kernels now, so that the
+        first real trajectory does not stall a command loop."""
+        self.check_trajectory(Trajectory(start=0.0, points=(
+            TrajectoryPoint(0.0, (0.0, 0.0, 1.0)), TrajectoryPoint(0.5, (0.1, 0.0, 1.0)))))
 
     def check_trajectory(self, traj: Trajectory) -> str:
         """'' when every sample and every segment between samples is inside the envelope."""

@@ -33,20 +33,21 @@ from fma_msgs_py.conversions import (MessageError, command_to_joy, event_to_msg,
                                      msg_to_trajectory, odometry_to_state, setpoint_to_arrays)
 from fma_msgs_py.dataclass_params import declare_dataclass
 from fma_msgs_py.namespaces import declare_vehicle
+from fma_msgs_py.newest_first import NewestFirst
 from fma_msgs_py.node_process import (ParameterError, WarningThrottle, declare, run_node,
                                       runtime_parameters)
-from fma_msgs_py.records import ArenaEvent, RadioCommand, Trajectory, TrajectoryPoint
-from fma_msgs_py.sim_clock import pause_clock, resume_clock
+from fma_msgs_py.records import ArenaEvent, RadioCommand, Trajectory
 from fma_msgs_py.validation import RefusalCounter
 from fma_planner.controller_messages import diagnostics_msg, reference_msg
 from fma_planner.core.flight_manager import Command, FlightManager, FlightParams
 from fma_planner.core.reference_shaper import ShaperLimits
 from fma_planner.core.safety_envelope import SafetyEnvelope
+from fma_planner.idle_sleep import IdleTimer, SleepWhenIdle
 from fma_planner.core.tracking_controller import ControllerGains
 
 
 
-class ControllerNode(Node):
+class ControllerNode(SleepWhenIdle, Node):
     """Thin adapter around :class:`FlightManager`."""
 
     def __init__(self) -> None:
@@ -62,9 +63,7 @@ class ControllerNode(Node):
             topics.COMMAND.name(vehicle=self.vehicle)          # validates the vehicle name
         except ValueError as exc:
             raise ParameterError(f'parameter vehicle: {exc}') from None
-        # load the P1 test kernels now: the first trajectory must not stall the command loop
-        self.envelope.check_trajectory(Trajectory(start=0.0, points=(
-            TrajectoryPoint(0.0, (0.0, 0.0, 1.0)), TrajectoryPoint(0.5, (0.1, 0.0, 1.0)))))
+        self.envelope.warm_up()                 # the P1 test kernels, before the first trajectory
         self.manager = FlightManager(gains, limits, params)
         v = self.vehicle
         self.cmd_pub = topics.create_publisher(self, topics.COMMAND, vehicle=v)
@@ -76,17 +75,13 @@ class ControllerNode(Node):
         if source not in ('mocap', 'uwb'):
             raise ParameterError(f"parameter estimate_source: {source!r} is not 'mocap' or 'uwb'")
         self._estimate_spec = topics.UWB_ESTIMATE if source == 'uwb' else topics.ESTIMATE_ODOM
-        # raw: a 50 Hz loop needs the newest of the 200 Hz estimates; each is only kept (bytes
-        # and receive time) and decoded at the next tick (newest first, until one is valid)
-        self._estimates: list[tuple[bytes, float]] = []
+        self._estimates = NewestFirst(self._now)         # raw, decoded at the next tick
         self._estimate_sub = topics.create_subscription(self, self._estimate_spec,
-                                                        self._keep_estimate, raw=True, vehicle=v)
-        self.sleep_when_idle = float(declare(
+                                                        self._estimates.keep, raw=True, vehicle=v)
+        self.idle = IdleTimer(float(declare(
             self, 'sleep_when_idle', 1.0, 'sim seconds with motors off and nothing to fly after '
             'which the node sleeps (no commands, no /clock, no estimate: ~0 CPU) until '
-            'a setpoint, trajectory or ~/arm; 0 = never', minimum=0.0, maximum=3600.0))
-        self.asleep = False
-        self._idle_since: float | None = None
+            'a setpoint, trajectory or ~/arm; 0 = never', minimum=0.0, maximum=3600.0)))
         # applied while running (`ros2 param set /<v>/controller land_speed 0.3`); the declared
         # ranges are checked by rclpy, the post-set callback applies them
         runtime_parameters(self, ('land_speed', 'sleep_when_idle'))
@@ -113,20 +108,6 @@ class ControllerNode(Node):
         self._warnings.warn(source, f'{text} ({n} {source} refused so far)')
 
     # --- inputs ---------------------------------------------------------------------------
-    def _keep_estimate(self, data: bytes) -> None:
-        self._estimates.append((data, self._now()))
-        if len(self._estimates) > 16:
-            del self._estimates[:-16]
-
-    def _take_estimates(self) -> None:
-        """Give the manager the newest valid estimate received since the last tick: decoded
-        newest first until one is valid (those refused on the way are counted; estimates older
-        than the newest valid one are never looked at, as the manager would replace them)."""
-        batch, self._estimates = self._estimates, []
-        for data, received in reversed(batch):
-            if self._on_estimate(deserialize_message(data, Odometry), received):
-                return
-
     def _on_estimate(self, msg: Odometry, received: float | None = None) -> bool:
         try:
             state = odometry_to_state(msg)
@@ -146,80 +127,41 @@ class ControllerNode(Node):
             if p.name == 'land_speed':
                 self.manager.params = replace(self.manager.params, land_speed=float(p.value))
             elif p.name == 'sleep_when_idle':
-                self.sleep_when_idle = float(p.value)
+                self.idle.sleep_after = float(p.value)
             else:
                 continue
             self.get_logger().info(f'{p.name} = {p.value:g}')
 
-    # --- sleeping while there is nothing to do ----------------------------------------------
-    def _maybe_sleep(self, now: float) -> None:
-        if not self.sleep_when_idle or not self.manager.has_nothing_to_do:
-            self._idle_since = None
-            return
-        if self._idle_since is None or now < self._idle_since:
-            self._idle_since = now
-        if now - self._idle_since < self.sleep_when_idle:
-            return
-        self.asleep = True
-        self.destroy_subscription(self._estimate_sub)
-        self.manager.forget_estimate()           # it would be stale when the node wakes
-        self._estimates.clear()
-        self._timer.cancel()
-        pause_clock(self)
-        self._publish_diagnostics(now)           # says asleep: no more until it wakes
-        self.get_logger().info(f'idle for {self.sleep_when_idle:g} s: asleep until a setpoint, '
-                               f'trajectory or ~/arm')
-
-    def _wake(self) -> bool:
-        """Before an input that may arm: clock, estimate and the command loop back. The
-        setpoint or trajectory then waits, as after start-up, for a fresh estimate to arm (an
-        estimate that arrives before the first new /clock counts as old and is replaced
-        within 5 ms). True if the node was asleep."""
-        if not self.asleep:
-            return False
-        self.asleep = False
-        resume_clock(self)
-        self._estimate_sub = topics.create_subscription(self, self._estimate_spec,
-                                                        self._keep_estimate, raw=True,
-                                                        vehicle=self.vehicle)
-        self._idle_since = None
-        self._timer.reset()
-        self.get_logger().info('awake')
-        return True
-
     def _on_setpoint(self, msg: PoseStamped) -> None:
-        self._wake()
-        try:
-            position, yaw = setpoint_to_arrays(msg)
-        except MessageError as exc:
-            self._refuse('setpoint', f'ignoring setpoint: {exc}')
-            return
-        problem = self.envelope.check_setpoint(position)
-        if problem:
-            self._refuse('setpoint', problem)
-            return
-        problem = self.manager.set_setpoint(self._now(), position, yaw)
-        if problem:
-            self._warnings.warn('setpoint', problem)
-        self._publish_mode_events()
+        self._accept('setpoint', lambda: setpoint_to_arrays(msg),
+                     lambda sp: self.envelope.check_setpoint(sp[0]),
+                     lambda sp: self.manager.set_setpoint(self._now(), *sp))
 
     def _on_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
+        self._accept('trajectory', lambda: msg_to_trajectory(msg), self._check_trajectory,
+                     lambda traj: self.manager.set_trajectory(self._now(), traj))
+
+    def _check_trajectory(self, traj: Trajectory) -> str | None:
+        try:
+            return self.envelope.check_trajectory(traj)
+        except (ValueError, ArithmeticError) as exc:
+            return f'trajectory cannot be checked ({exc}): refused'
+
+    def _accept(self, kind: str, decode, check, apply) -> None:
+        """Wake, decode, check against the envelope (refused: counted), hand to the manager."""
         self._wake()
         try:
-            traj = msg_to_trajectory(msg)
+            value = decode()
         except MessageError as exc:
-            self._refuse('trajectory', f'ignoring trajectory: {exc}')
+            self._refuse(kind, f'ignoring {kind}: {exc}')
             return
-        try:
-            problem = self.envelope.check_trajectory(traj)
-        except (ValueError, ArithmeticError) as exc:
-            problem = f'trajectory cannot be checked ({exc}): refused'
+        problem = check(value)
         if problem:
-            self._refuse('trajectory', problem)
+            self._refuse(kind, problem)
             return
-        problem = self.manager.set_trajectory(self._now(), traj)
+        problem = apply(value)
         if problem:
-            self._warnings.warn('trajectory', problem)
+            self._warnings.warn(kind, problem)
         self._publish_mode_events()
 
     def _on_land(self, _req: Trigger.Request, resp: Trigger.Response) -> Trigger.Response:
@@ -240,7 +182,7 @@ class ControllerNode(Node):
 
     # --- output ---------------------------------------------------------------------------
     def _tick(self) -> None:
-        self._take_estimates()
+        self._estimates.take(lambda data, t: self._on_estimate(deserialize_message(data, Odometry), t))
         now = self._now()
         try:
             cmd = self.manager.step(now)
