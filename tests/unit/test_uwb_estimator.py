@@ -125,18 +125,18 @@ def _started() -> UwbEstimator:
     return est
 
 
-@pytest.mark.parametrize('args, counter, text', [
-    ((0.0, 1, float('nan')), 'range_nan', 'not finite'),
-    ((0.0, 1, -0.5), 'range_negative', 'outside'),
-    ((0.0, 42, 3.0), 'range_unknown_anchor', 'unknown anchor id 42'),
-    ((-1.0, 1, 3.0), 'range_stale', 'old'),
+@pytest.mark.parametrize('args, counter, kind, text', [
+    ((0.0, 1, float('nan')), 'range_nan', 'range_not_finite', 'not finite'),
+    ((0.0, 1, -0.5), 'range_negative', 'range_out_of_range', 'outside'),
+    ((0.0, 42, 3.0), 'range_unknown_anchor', 'range_unknown_anchor', 'unknown anchor id 42'),
+    ((-1.0, 1, 3.0), 'range_stale', 'range_stale', 'old'),
 ])
-def test_bad_ranges_are_rejected_with_a_reason(args, counter, text) -> None:
+def test_bad_ranges_are_rejected_with_a_reason(args, counter, kind, text) -> None:
     est = _started()
     x = est.ekf.x.copy()
     problem = est.range(*args)
     assert text in problem and est.counters[counter] == 1
-    assert problem.kind == counter                          # a node counts and throttles by it
+    assert problem.kind == kind                             # a node throttles by it
     assert np.array_equal(est.ekf.x, x)
     assert est.range(0.0, 1, float(np.linalg.norm(np.array(ANCHORS[1])))) is None
 

@@ -30,6 +30,7 @@ from fma_msgs_py import topics
 from fma_msgs_py.anchors import load_anchors
 from fma_msgs_py.conversions import (MessageError, diagnostic_array, msg_to_imu, seconds,
                                      state_to_odometry)
+from fma_msgs_py.dataclass_params import declare_dataclass
 from fma_msgs_py.namespaces import declare_vehicle
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.problems import Problem, problem_kind
@@ -47,65 +48,16 @@ def anchor_id_of(frame_id: str) -> int | None:
     return int(tail) if tail.isdigit() else None
 
 
-def _triple(node: Node, name: str, default: list[float], description: str) -> tuple[float, float, float]:
-    value = declare(node, name, default, description)
-    if len(value) != 3 or not all(math.isfinite(v) for v in value):
-        raise ParameterError(f'parameter {name}: need 3 finite numbers, got {list(value)}')
-    return tuple(float(v) for v in value)
-
-
 class UwbEkfNode(Node):
     def __init__(self) -> None:
         super().__init__('uwb_ekf')
-        d = EstimatorSettings()
-        dv = VehicleParams()
         self.vehicle = declare_vehicle(self, 'vehicle to estimate')
         try:
             topics.UWB_ESTIMATE.name(vehicle=self.vehicle)
         except ValueError as exc:
             raise ParameterError(f'parameter vehicle: {exc}') from None
-        vehicle = VehicleParams(
-            mass=declare(self, 'mass', dv.mass, 'vehicle mass (kg; P6: 0.56)', minimum=1e-3),
-            thrust_coefficient=declare(self, 'thrust_coefficient', dv.thrust_coefficient,
-                                       'kappa of f = kappa theta^2 (N s^2/rad^2) (6.4)', minimum=1e-12),
-            kappa_perp=declare(self, 'kappa_perp', dv.kappa_perp,
-                               'drag coefficient in the rotor plane (6.22), <= 0', maximum=0.0),
-            kappa_par=declare(self, 'kappa_par', dv.kappa_par,
-                              'drag coefficient along the thrust axis (6.23), <= 0', maximum=0.0),
-            gravity=declare(self, 'gravity', dv.gravity, 'gravity (m/s^2)', minimum=0.1))
-        s = EstimatorSettings(
-            vehicle=vehicle,
-            gyro_var=_triple(self, 'gyro_var', list(d.gyro_var), 'gyro noise variances (rad^2/s^2) (6.24)'),
-            accel_var=_triple(self, 'accel_var', list(d.accel_var),
-                              'accelerometer noise variances (m^2/s^4) (6.25)'),
-            accel_process_var=declare(self, 'accel_process_var', d.accel_process_var,
-                                      'acceleration process noise (m^2/s^4; P6: 9)', minimum=1e-12),
-            range_variance=declare(self, 'range_variance', d.range_variance,
-                                   'range variance used by the filter (m^2; P6: 0.0625); <= 0 = '
-                                   'the variance of each message'),
-            gate_threshold=declare(self, 'gate_threshold', d.gate_threshold,
-                                   'Mahalanobis gate on the range innovation (P6: 3)', minimum=1e-6),
-            gate_squared=declare(self, 'gate_squared', d.gate_squared,
-                                 'true: reject y^2/S > gate (P6 literal, 8.3 % of consistent '
-                                 'innovations at 3); false: reject |y|/sqrt(S) > gate (0.27 %)'),
-            reset_mode=declare(self, 'reset_mode', d.reset_mode,
-                               'attitude reset: first_order (P5) | none (P6 as published) | unscented'),
-            exact_error_kinematics=declare(self, 'exact_error_kinematics', d.exact_error_kinematics,
-                                           'd delta+/d delta = I - S(omega dt)/2 (false: P6 literal I)'),
-            use_accelerometer=declare(self, 'use_accelerometer', d.use_accelerometer,
-                                      'fuse the drag accelerometer (6.18) when kappa != 0'),
-            max_imu_gap=declare(self, 'max_imu_gap', d.max_imu_gap,
-                                'IMU gap reported and bridged above this (s)', minimum=1e-4),
-            rotor_timeout=declare(self, 'rotor_timeout', d.rotor_timeout,
-                                  'older motor speeds: thrust from the accelerometer (s)', minimum=1e-3),
-            max_range_age=declare(self, 'max_range_age', d.max_range_age,
-                                  'older ranges are dropped (s)', minimum=1e-3),
-            initial_position=_triple(self, 'initial_position', list(d.initial_position),
-                                     'position at start (m; the vehicle spawn point)'),
-            initial_yaw=math.radians(declare(self, 'initial_yaw_deg', 0.0, 'yaw at start (deg)')),
-            yaw_warn_std=math.radians(declare(self, 'yaw_warn_std_deg', math.degrees(d.yaw_warn_std),
-                                              'yaw std above which the diagnostic warns (deg)',
-                                              minimum=0.01)))
+        vehicle = declare_dataclass(self, VehicleParams)
+        settings = declare_dataclass(self, EstimatorSettings, vehicle=vehicle)
         self.publish_every = int(declare(self, 'publish_every', 4,
                                          'publish every n-th IMU sample (4 = 200 Hz)', minimum=1))
         self.imu_stamps = StampSequence(
@@ -113,11 +65,11 @@ class UwbEkfNode(Node):
                                    'an IMU sample stamped further after the last one is refused '
                                    'until the new stamps persist for rotor_timeout (s)',
                                    minimum=1e-3, maximum=3600.0)),
-            heal_after=s.rotor_timeout)
+            heal_after=settings.rotor_timeout)
         anchors_file = declare(self, 'anchors_file', '',
                                "anchor layout file; '' = take the anchors from /uwb/anchors")
         try:
-            self.est = UwbEstimator(s)
+            self.est = UwbEstimator(settings)
         except ValueError as exc:
             raise ParameterError(str(exc)) from None
         if anchors_file:
@@ -134,9 +86,9 @@ class UwbEkfNode(Node):
         self._warnings = WarningThrottle(self)
         self._problem = ''
         self._weak_yaw = False
-        self.get_logger().info(f'uwb_ekf for {v}: reset {s.reset_mode}, range variance '
-                               f'{s.range_variance:g} m^2, gate {s.gate_threshold:g} '
-                               f'({"y^2/S" if s.gate_squared else "|y|/sqrt(S)"})')
+        self.get_logger().info(f'uwb_ekf for {v}: reset {settings.reset_mode}, range variance '
+                               f'{settings.range_variance:g} m^2, gate {settings.gate_threshold:g} '
+                               f'({"y^2/S" if settings.gate_squared else "|y|/sqrt(S)"})')
 
     # --- inputs ---------------------------------------------------------------------------
     def _on_anchors(self, msg: MarkerArray) -> None:
@@ -180,7 +132,7 @@ class UwbEkfNode(Node):
         if ident is None:
             self.est.counters['ranges'] += 1
             self.est.counters['range_unknown_anchor'] += 1
-            self._report('range', Problem('range_unknown_anchor', "range rejected: frame_id "
+            self._report('range', Problem('range_frame_id', "range rejected: frame_id "
                                           f"'{msg.header.frame_id}' is not '{ANCHOR_PREFIX}<id>'"))
             return
         self._report('range', self.est.range(seconds(msg.header.stamp), ident, float(msg.range),

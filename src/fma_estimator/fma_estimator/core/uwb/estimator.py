@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
+from fma_msgs_py.dataclass_params import param
 from fma_estimator.core.attitude import EKFA
 from fma_estimator.core.attitude.rotations import rot
 from fma_estimator.core.uwb.mm_accelerometer import AccelerometerAxis
@@ -44,26 +45,41 @@ class EstimatorSettings:
     """Noise, gating and robustness parameters (P6 §6.1 values as defaults)."""
 
     vehicle: VehicleParams = field(default_factory=VehicleParams)
-    gyro_var: tuple[float, float, float] = (0.01, 0.01, 0.25)        # rad^2/s^2 (6.24)
-    accel_var: tuple[float, float, float] = (9.0, 9.0, 81.0)         # m^2/s^4 (6.25)
-    accel_process_var: float = 9.0                                   # m^2/s^4 (P6 §6.1)
-    range_variance: float = 0.0625        # m^2 (P6: (0.25 m)^2); <= 0: the message's variance
-    gate_threshold: float = 3.0
-    gate_squared: bool = True
-    reset_mode: str = 'first_order'
-    exact_error_kinematics: bool = True
-    use_accelerometer: bool = True
+    gyro_var: tuple[float, float, float] = param(  # rad^2/s^2 (6.24)
+        (0.01, 0.01, 0.25), 'gyro noise variances (rad^2/s^2) (6.24)', length=3)
+    accel_var: tuple[float, float, float] = param(  # m^2/s^4 (6.25)
+        (9.0, 9.0, 81.0), 'accelerometer noise variances (m^2/s^4) (6.25)', length=3)
+    accel_process_var: float = param(  # m^2/s^4 (P6 §6.1)
+        9.0, 'acceleration process noise (m^2/s^4; P6: 9)', minimum=1e-12)
+    range_variance: float = param(  # m^2 (P6: (0.25 m)^2); <= 0: the message's variance
+        0.0625, 'range variance used by the filter (m^2; P6: 0.0625); <= 0 = the '
+        'variance of each message')
+    gate_threshold: float = param(
+        3.0, 'Mahalanobis gate on the range innovation (P6: 3)', minimum=1e-6)
+    gate_squared: bool = param(
+        True, 'true: reject y^2/S > gate (P6 literal, 8.3 % of consistent '
+        'innovations at 3); false: reject |y|/sqrt(S) > gate (0.27 %)')
+    reset_mode: str = param(
+        'first_order', 'attitude reset: first_order (P5) | none (P6 as published) | unscented')
+    exact_error_kinematics: bool = param(
+        True, 'd delta+/d delta = I - S(omega dt)/2 (false: P6 literal I)')
+    use_accelerometer: bool = param(True, 'fuse the drag accelerometer (6.18) when kappa != 0')
     nominal_imu_dt: float = 1.0 / 800.0   # s, used for the first sample and to split gaps
-    max_imu_gap: float = 0.02             # s; a longer gap is reported and bridged
-    rotor_timeout: float = 0.1            # s; older motor speeds -> thrust from the accelerometer
+    max_imu_gap: float = param(  # s; a longer gap is reported and bridged
+        0.02, 'IMU gap reported and bridged above this (s)', minimum=1e-4)
+    rotor_timeout: float = param(  # s; older motor speeds -> thrust from the accelerometer
+        0.1, 'older motor speeds: thrust from the accelerometer (s)', minimum=1e-3)
     ground_thrust_fraction: float = 0.3   # thrust below this * g: on the ground (see imu())
-    max_range_age: float = 0.1            # s; older ranges are dropped
+    max_range_age: float = param(  # s; older ranges are dropped
+        0.1, 'older ranges are dropped (s)', minimum=1e-3)
     max_range: float = 100.0              # m
-    initial_position: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    initial_yaw: float = 0.0              # rad
+    initial_position: tuple[float, float, float] = param(
+        (0.0, 0.0, 0.0), 'position at start (m; the vehicle spawn point)', length=3)
+    initial_yaw: float = param(0.0, 'yaw at start (deg)', degrees=True)  # rad
     initial_std: tuple[float, float, float] = (1.0, 0.2, 0.05)       # position m, velocity m/s, tilt rad
     initial_yaw_std: float = math.radians(10.0)
-    yaw_warn_std: float = math.radians(10.0)   # yaw std above which yaw counts as weakly observable
+    yaw_warn_std: float = param(  # yaw std above which yaw counts as weakly observable
+        math.radians(10.0), 'yaw std above which the diagnostic warns (deg)', minimum=0.01, degrees=True)
 
     def check(self) -> None:
         """Raise ``ValueError`` naming the first unusable setting."""
@@ -137,10 +153,10 @@ class UwbEstimator:
         w = np.asarray(speeds, dtype=float).reshape(-1)
         if w.size == 0 or not np.all(np.isfinite(w)) or not math.isfinite(t):
             self.counters['rotors_rejected'] += 1
-            return Problem('rotors_rejected', f'rotor speeds not finite or empty: {w.tolist()}')
+            return Problem('rotors_not_finite', f'rotor speeds not finite or empty: {w.tolist()}')
         if np.any(np.abs(w) > MAX_ROTOR_SPEED):
             self.counters['rotors_rejected'] += 1
-            return Problem('rotors_rejected', f'rotor speeds {w.tolist()} out of range '
+            return Problem('rotors_out_of_range', f'rotor speeds {w.tolist()} out of range '
                            f'(|speed| <= {MAX_ROTOR_SPEED:g} rad/s)')
         v = self.settings.vehicle
         self.thrust = v.thrust_coefficient * float(w @ w) / v.mass
@@ -150,18 +166,18 @@ class UwbEstimator:
 
     def imu(self, t: float, gyro: ArrayLike, accel: ArrayLike) -> Problem | None:
         """One IMU sample: the prediction (Steps 1-2 of EKF-A) over the time since the last
-        one, then the accelerometer update. Returns a :class:`Problem` (kind ``imu_rejected`` or
-        ``imu_gap``, as the counters) or ``None``."""
+        one, then the accelerometer update. Returns a :class:`Problem` (one kind per rule:
+        ``imu_malformed``, ``imu_not_finite``, ``imu_out_of_order``, ``imu_gap``) or ``None``."""
         try:
             gx, gy, gz = (float(v) for v in gyro)
             ax, ay, az = (float(v) for v in accel)
         except (TypeError, ValueError):
             self.counters['imu_rejected'] += 1
-            return Problem('imu_rejected', 'IMU sample rejected: need 3 gyro and 3 accelerometer '
+            return Problem('imu_malformed', 'IMU sample rejected: need 3 gyro and 3 accelerometer '
                            f'values, got {gyro!r}, {accel!r}')
         if not math.isfinite(gx + gy + gz + ax + ay + az + t):
             self.counters['imu_rejected'] += 1
-            return Problem('imu_rejected', f'IMU sample rejected: not finite (gyro {[gx, gy, gz]}, '
+            return Problem('imu_not_finite', f'IMU sample rejected: not finite (gyro {[gx, gy, gz]}, '
                            f'accel {[ax, ay, az]}, t {t})')
         g = (gx, gy, gz)
         a = (ax, ay, az)
@@ -172,7 +188,7 @@ class UwbEstimator:
         dt = t - self.time
         if dt <= 0.0:
             self.counters['imu_rejected'] += 1
-            return Problem('imu_rejected', f'IMU sample rejected: stamp {t:.4f} not after the last '
+            return Problem('imu_out_of_order', f'IMU sample rejected: stamp {t:.4f} not after the last '
                            f'one ({self.time:.4f})')
         problem = None
         if dt > self.settings.max_imu_gap:
@@ -224,10 +240,10 @@ class UwbEstimator:
         self.counters['ranges'] += 1
         if not (math.isfinite(distance) and math.isfinite(t)):
             self.counters['range_nan'] += 1
-            return Problem('range_nan', f'range from anchor {anchor_id} rejected: not finite ({distance})')
+            return Problem('range_not_finite', f'range from anchor {anchor_id} rejected: not finite ({distance})')
         if distance < 0.0 or distance > self.settings.max_range:
             self.counters['range_negative'] += 1
-            return Problem('range_negative', f'range from anchor {anchor_id} rejected: {distance:.3f} m '
+            return Problem('range_out_of_range', f'range from anchor {anchor_id} rejected: {distance:.3f} m '
                            f'outside [0, {self.settings.max_range:g}] m')
         anchor = self.anchors.get(anchor_id)
         if anchor is None:
@@ -243,7 +259,7 @@ class UwbEstimator:
         var = self.settings.range_variance if self.settings.range_variance > 0.0 else variance
         if not (math.isfinite(var) and var > 0.0):
             self.counters['range_nan'] += 1
-            return Problem('range_nan', f'range from anchor {anchor_id} rejected: variance {variance} '
+            return Problem('range_variance', f'range from anchor {anchor_id} rejected: variance {variance} '
                            'unusable')
         gate = self.settings.gate_threshold if self.settings.gate_squared else self.settings.gate_threshold ** 2
         ok = self.ekf.update(self.range_model.set(anchor, var), float(distance), max_nis=gate)

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from fma_msgs_py.dataclass_params import param
 from fma_estimator.core.attitude.interfaces import ProcessModel
 from fma_estimator.core.attitude.rotations import rot_floats, compose_rodrigues, rodrigues_from_rotvec
 
@@ -36,11 +37,14 @@ Array = NDArray[np.float64]
 class VehicleParams:
     """Vehicle constants of the estimator (P6 §6.1 values as defaults)."""
 
-    mass: float = 0.56                    # kg
-    thrust_coefficient: float = 6.41e-6   # kappa, N s^2 / rad^2 (6.4)
-    kappa_perp: float = -1.1e-4           # drag in the rotor plane, N s^2 / (rad m) (6.22)
-    kappa_par: float = -2.3e-4            # drag along the thrust axis (6.23)
-    gravity: float = 9.81                 # m/s^2
+    mass: float = param(0.56, 'vehicle mass (kg; P6: 0.56)', minimum=1e-3)  # kg
+    thrust_coefficient: float = param(  # kappa, N s^2 / rad^2 (6.4)
+        6.41e-6, 'kappa of f = kappa theta^2 (N s^2/rad^2) (6.4)', minimum=1e-12)
+    kappa_perp: float = param(  # drag in the rotor plane, N s^2 / (rad m) (6.22)
+        -1.1e-4, 'drag coefficient in the rotor plane (6.22), <= 0', maximum=0.0)
+    kappa_par: float = param(  # drag along the thrust axis (6.23)
+        -2.3e-4, 'drag coefficient along the thrust axis (6.23), <= 0', maximum=0.0)
+    gravity: float = param(9.81, 'gravity (m/s^2)', minimum=0.1)  # m/s^2
 
     def check(self) -> None:
         for name in ('mass', 'thrust_coefficient', 'gravity'):
