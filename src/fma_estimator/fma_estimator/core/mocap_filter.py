@@ -42,6 +42,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fma_msgs_py.dataclass_params import param
+
 
 _EYE3 = np.eye(3)
 
@@ -60,13 +62,20 @@ class PoseVerdict(enum.Enum):
 class MocapFilterParams:
     """Noise model (SI units)."""
 
-    position_noise: float = 1.0e-4          # m, std of a mocap position (P4 §2.3: ~0.1 mm)
-    attitude_noise: float = math.radians(0.1)   # rad, std of a mocap attitude (~0.1 deg)
-    accel_psd: float = 2.0                  # m^2/s^3, white acceleration density
-    angular_accel_psd: float = 50.0         # rad^2/s^3, white angular acceleration density
-    initial_velocity_std: float = 1.0       # m/s, velocity uncertainty at (re)initialisation
-    initial_rate_std: float = 2.0           # rad/s, body-rate uncertainty at (re)initialisation
-    reset_after: float = 0.5                # s, a longer gap restarts the filter
+    position_noise: float = param(1.0e-4, 'std of a mocap position (m)',  # P4 §2.3: ~0.1 mm
+                                  minimum=1e-9)
+    attitude_noise: float = param(math.radians(0.1), 'std of a mocap attitude per axis (rad)',
+                                  minimum=1e-9)                          # ~0.1 deg
+    accel_psd: float = param(2.0, 'white-acceleration process noise density (m^2/s^3)',
+                             minimum=1e-9)
+    angular_accel_psd: float = param(50.0, 'white angular-acceleration density (rad^2/s^3)',
+                                     minimum=1e-9)
+    initial_velocity_std: float = param(1.0, 'velocity std at (re)initialisation (m/s)',
+                                        minimum=1e-9)
+    initial_rate_std: float = param(2.0, 'body-rate std at (re)initialisation (rad/s)',
+                                    minimum=1e-9)
+    reset_after: float = param(0.5, 'a gap between poses longer than this restarts the filter (s)',
+                               minimum=1e-3)
 
     def __post_init__(self) -> None:
         for name in ('position_noise', 'attitude_noise', 'accel_psd', 'angular_accel_psd',

@@ -24,6 +24,7 @@ from fma_estimator.core.mocap_filter import MocapFilter, MocapFilterParams, Pose
 from fma_msgs_py import topics
 from fma_msgs_py.conversions import (MessageError, diagnostic_array, pose_to_arrays,
                                      state_to_odometry)
+from fma_msgs_py.dataclass_params import declare_dataclass
 from fma_msgs_py.namespaces import declare_vehicle
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.records import BodyState
@@ -38,31 +39,7 @@ class MocapEstimatorNode(Node):
     def __init__(self) -> None:
         super().__init__('mocap_estimator')
         self.vehicle = declare_vehicle(self, 'vehicle whose mocap poses are filtered')
-        defaults = MocapFilterParams()
-        try:
-            params = MocapFilterParams(
-                position_noise=declare(self, 'position_noise', defaults.position_noise,
-                                       'std of a mocap position (m)', minimum=1e-9),
-                attitude_noise=declare(self, 'attitude_noise', defaults.attitude_noise,
-                                       'std of a mocap attitude per axis (rad)', minimum=1e-9),
-                accel_psd=declare(self, 'accel_psd', defaults.accel_psd,
-                                  'white-acceleration process noise density (m^2/s^3)',
-                                  minimum=1e-9),
-                angular_accel_psd=declare(self, 'angular_accel_psd', defaults.angular_accel_psd,
-                                          'white angular-acceleration density (rad^2/s^3)',
-                                          minimum=1e-9),
-                initial_velocity_std=declare(self, 'initial_velocity_std',
-                                             defaults.initial_velocity_std,
-                                             'velocity std at (re)initialisation (m/s)',
-                                             minimum=1e-9),
-                initial_rate_std=declare(self, 'initial_rate_std', defaults.initial_rate_std,
-                                         'body-rate std at (re)initialisation (rad/s)',
-                                         minimum=1e-9),
-                reset_after=declare(self, 'reset_after', defaults.reset_after,
-                                    'a gap between poses longer than this restarts the filter (s)',
-                                    minimum=1e-3))
-        except ValueError as exc:
-            raise ParameterError(str(exc)) from None
+        params = declare_dataclass(self, MocapFilterParams)
         self.timeout = float(declare(self, 'timeout', 0.05,
                                      'no pose for this long (s) = mocap lost', minimum=1e-3,
                                      maximum=60.0))
