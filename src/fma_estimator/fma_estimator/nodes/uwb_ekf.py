@@ -132,7 +132,7 @@ class UwbEkfNode(Node):
         if ident is None:
             self.est.counters['ranges'] += 1
             self.est.counters['range_unknown_anchor'] += 1
-            self._report('range', Problem('range_frame_id', "range rejected: frame_id "
+            self._report('range', Problem('range_bad_frame', "range rejected: frame_id "
                                           f"'{msg.header.frame_id}' is not '{ANCHOR_PREFIX}<id>'"))
             return
         self._report('range', self.est.range(seconds(msg.header.stamp), ident, float(msg.range),
