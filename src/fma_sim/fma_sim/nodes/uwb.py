@@ -108,7 +108,6 @@ class UwbNode(Node):
         self._msg.field_of_view = 2.0 * math.pi
         self._msg.min_range, self._msg.max_range = 0.0, 100.0
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        self.add_post_set_parameters_callback(self._apply_parameters)
         runtime_parameters(self, _FAULTS)
         self.get_logger().info(
             f'uwb: {len(self.anchors)} anchors from {anchors_file}, tags on {", ".join(self.vehicles)}, '
@@ -147,35 +146,27 @@ class UwbNode(Node):
         m.variance = float(sample.variance)
         self.pubs[vehicle].publish(m)
 
-    def _fault_value(self, p):
-        """The value a fault parameter change sets (ParameterError/TypeError/ValueError if bad)."""
-        if p.name == 'outage':
-            if not isinstance(p.value, bool):
-                raise ParameterError('outage must be true or false')
-            return p.value
-        if p.name == 'anchor_dropout':
-            return parse_anchor_dropout(list(p.value or []), {a.id for a in self.anchors})
-        value = float(p.value)
-        if not 0.0 <= value <= 1.0:
-            raise ParameterError(f'{p.name} must be in [0, 1], got {value}')
-        return value
-
     def _on_set_parameters(self, params) -> SetParametersResult:
-        """Validate only: a bad fault value refuses the whole change."""
-        for p in params:
-            if p.name in _FAULTS:
-                try:
-                    self._fault_value(p)
-                except (ParameterError, TypeError, ValueError) as exc:
-                    return SetParametersResult(successful=False, reason=str(exc))
-        return SetParametersResult(successful=True)
-
-    def _apply_parameters(self, params) -> None:
-        """After a successful change: apply each fault and announce it on /fma/events."""
+        changes = {}
+        known = {a.id for a in self.anchors}
         for p in params:
             if p.name not in _FAULTS:
                 continue
-            name, value = p.name, self._fault_value(p)
+            try:
+                if p.name == 'outage':
+                    if not isinstance(p.value, bool):
+                        raise ParameterError('outage must be true or false')
+                    value = p.value
+                elif p.name == 'anchor_dropout':
+                    value = parse_anchor_dropout(list(p.value or []), known)
+                else:
+                    value = float(p.value)
+                    if not 0.0 <= value <= 1.0:
+                        raise ParameterError(f'{p.name} must be in [0, 1], got {value}')
+            except (ParameterError, TypeError, ValueError) as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+            changes[p.name] = value
+        for name, value in changes.items():
             setattr(self.settings, name, value)
             text = str(value).lower() if not isinstance(value, dict) else \
                 ','.join(f'{k}:{v:g}' for k, v in value.items())
@@ -184,6 +175,7 @@ class UwbNode(Node):
                 stamp=now, source='uwb', kind=name, level=1 if (name == 'outage' and value) else 0,
                 message=f'uwb {name} = {text}', values={name: text})))
             self.get_logger().info(f'uwb {name} = {text}')
+        return SetParametersResult(successful=True)
 
 
 def main(args: list[str] | None = None) -> int:
