@@ -22,11 +22,13 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 from fma_msgs_py import topics
 from fma_msgs_py.conversions import (MessageError, diagnostic_array, msg_to_target,
                                      odometry_to_state, trajectory_to_msg)
+from fma_msgs_py.dataclass_params import declare_dataclass
 from fma_msgs_py.namespaces import declare_vehicle
 from fma_msgs_py.node_process import ParameterError, WarningThrottle, declare, run_node
 from fma_msgs_py.quaternion import yaw_from_quaternion_xyzw
 from fma_msgs_py.records import BodyState
-from fma_planner.core.interception_mpc import InterceptionLimits, make_backend
+from fma_planner.core.interception_mpc import make_backend
+from fma_planner.core.interception_mpc.limits import VehicleInputLimits
 from fma_planner.core.interception_mpc.replanner import ReplanConfig, Replanner, ReplanResult
 
 # level of /<v>/mpc/status per outcome: 0 new plan, 1 previous plan kept, 2 nothing to fly
@@ -46,26 +48,8 @@ class MpcNode(Node):
         rate_hz = float(declare(self, 'rate_hz', 50.0, 'replanning rate (Hz, sim time); '
                                 'P2: the controller rate', minimum=1.0, maximum=500.0))
         try:
-            limits = InterceptionLimits.from_vehicle(
-                f_min=declare(self, 'f_min', 5.0, 'min mass-normalised thrust (m/s^2), P2 §4',
-                              minimum=0.01),
-                f_max=declare(self, 'f_max', 20.0, 'max mass-normalised thrust (m/s^2), P2 §4',
-                              minimum=0.01),
-                omega_max=declare(self, 'omega_max', 25.0, 'body-rate limit (rad/s), P2 §4',
-                                  minimum=0.01),
-                horizontal_acc=(declare(self, 'horizontal_acc', 0.0,
-                                        'x/y acceleration box (m/s^2); 0 = split f_max '
-                                        'equally (2.33)', minimum=0.0) or None))
-            config = ReplanConfig(
-                limits=limits,
-                dt=declare(self, 'dt', 0.02, 'discretisation step (s), P2: 0.02',
-                           minimum=1e-3, maximum=1.0),
-                max_steps=declare(self, 'max_steps', 200, 'longest horizon N (P2: 200)',
-                                  minimum=1, maximum=2000),
-                timeout=declare(self, 'timeout', 0.015, 'a solve slower than this (s) is '
-                                'discarded and the previous plan kept', minimum=1e-4),
-                start_source=declare(self, 'start_source', 'estimate',
-                                     "start position/velocity: 'estimate' (P2) or 'plan'"))
+            limits = declare_dataclass(self, VehicleInputLimits).boxes()
+            config = declare_dataclass(self, ReplanConfig, limits=limits)
             self.backend_name = declare(self, 'backend', 'piqp', "QP solver: 'piqp' or 'quadprog'")
             backend = make_backend(self.backend_name)
             topics.TRAJECTORY.name(vehicle=self.vehicle)

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from fma_msgs_py.dataclass_params import param
+
 GRAVITY = 9.81
 
 
@@ -78,3 +80,19 @@ class InterceptionLimits:
     def acc_bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """(3,) lower and upper acceleration bounds."""
         return (np.array([a.acc_min for a in self.axes]), np.array([a.acc_max for a in self.axes]))
+
+
+@dataclass(frozen=True)
+class VehicleInputLimits:
+    """The vehicle's input limits of P2 §4 as the ``mpc`` node declares them; :meth:`boxes`
+    turns them into the per-axis boxes (:meth:`InterceptionLimits.from_vehicle`)."""
+
+    f_min: float = param(5.0, 'min mass-normalised thrust (m/s^2), P2 §4', minimum=0.01)
+    f_max: float = param(20.0, 'max mass-normalised thrust (m/s^2), P2 §4', minimum=0.01)
+    omega_max: float = param(25.0, 'body-rate limit (rad/s), P2 §4', minimum=0.01)
+    horizontal_acc: float = param(
+        0.0, 'x/y acceleration box (m/s^2); 0 = split f_max equally (2.33)', minimum=0.0)
+
+    def boxes(self) -> InterceptionLimits:
+        return InterceptionLimits.from_vehicle(self.f_min, self.f_max, self.omega_max,
+                                               self.horizontal_acc or None)

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fma_msgs_py.dataclass_params import param
 from fma_msgs_py.records import InterceptionTarget, Trajectory
 
 from .limits import InterceptionLimits
@@ -33,10 +34,11 @@ START_SOURCES = ('estimate', 'plan')
 @dataclass(frozen=True)
 class ReplanConfig:
     limits: InterceptionLimits
-    dt: float = DEFAULT_DT
-    max_steps: int = 200                 # P2: up to N = 200 (4 s)
-    timeout: float = 0.015               # s; a later answer is discarded
-    start_source: str = 'estimate'
+    dt: float = param(DEFAULT_DT, 'discretisation step (s), P2: 0.02', minimum=1e-3, maximum=1.0)
+    max_steps: int = param(200, 'longest horizon N (P2: 200)', minimum=1, maximum=2000)
+    timeout: float = param(0.015, 'a solve slower than this (s) is discarded and the previous '
+                           'plan kept', minimum=1e-4)
+    start_source: str = param('estimate', "start position/velocity: 'estimate' (P2) or 'plan'")
 
     def __post_init__(self) -> None:
         if not self.dt > 0.0:
