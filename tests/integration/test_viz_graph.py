@@ -62,7 +62,9 @@ def _pos(d: dict) -> np.ndarray:
 def test_foxglove_client_sees_the_live_arena(repo_root, tmp_path):
     port = _free_port()
     launch = _launch_file(tmp_path, repo_root, port)
-    with NodeGraph.from_launch_file(launch, NODES, ready_timeout=120, workdir=repo_root) as graph:
+    # the viewer draws at wall-clock rates (not part of the barrier): lockstep at <= 1x
+    with NodeGraph.from_launch_file(launch, NODES, ready_timeout=120, workdir=repo_root,
+                                    rate=1.0) as graph:
         probe = Probe('viz_probe')
         try:
             truth = probe.record(topics.TRUTH_ODOM, body='cf1')

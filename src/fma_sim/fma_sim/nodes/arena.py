@@ -17,7 +17,6 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -29,25 +28,17 @@ from std_srvs.srv import Trigger
 
 from fma_msgs_py import topics
 from fma_msgs_py.config import ConfigError, load_world
-from fma_msgs_py.conversions import (MessageError, diagnostic_array, event_to_msg, imu_to_msg,
-                                     joy_to_command, rotors_to_msg, state_to_odometry, time_msg)
+from fma_msgs_py.conversions import (MessageError, imu_to_msg, joy_to_command, rotors_to_msg,
+                                     state_to_odometry, time_msg)
 from fma_msgs_py.node_process import (ParameterError, declare, run_node, runtime_parameters,
                                       string_list)
-from fma_msgs_py.records import ArenaEvent
 from fma_sim.core.balls import BallPhase
 from fma_sim.core.pacing import RealTimePacer
-from fma_sim.nodes.arena_lockstep import ArenaLockstep
-from fma_sim.core.ball_bodies import BallEvent
-from fma_sim.core.fault_windows import window_events
-from fma_sim.core.propeller_faults import PropellerSchedule, parse_propeller_failures
 from fma_sim.core.simulation import ArenaSimulation
-from fma_sim.core.thrower import Thrower
-from fma_sim.core.throws import ThrowDistribution
-
-_THROW_PARAMS = ('throw_ball', 'throw_vehicle', 'throw_mode', 'throw_position', 'throw_velocity',
-                 'throw_seed', 'throw_launch_distance', 'throw_launch_height',
-                 'throw_target_radius')
-
+from fma_sim.nodes.arena_lockstep import ArenaLockstep
+from fma_sim.nodes.arena_propellers import ArenaPropellers
+from fma_sim.nodes.arena_reports import ArenaReports
+from fma_sim.nodes.arena_thrower import THROW_PARAMS, ArenaThrowing
 
 def _every(rate_hz: float, physics_hz: float, name: str) -> int:
     if rate_hz <= 0 or rate_hz > physics_hz:
@@ -55,7 +46,7 @@ def _every(rate_hz: float, physics_hz: float, name: str) -> int:
     return max(1, round(physics_hz / rate_hz))
 
 
-class ArenaNode(Node):
+class ArenaNode(ArenaThrowing, ArenaPropellers, ArenaReports, Node):
     def __init__(self) -> None:
         super().__init__('arena')
         if self.get_parameter('use_sim_time').value:
@@ -131,18 +122,9 @@ class ArenaNode(Node):
                           for b in self.sim.balls.names}
         self.create_service(Trigger, '~/throw', self._on_throw)
 
-        windows = string_list(self, 'propeller_failure_windows', [],
-                              "scheduled propeller failures "
-                              "'<vehicle>:<propeller>@<from>..<until>' "
-                              '(sim s), beside propeller_failures')
-        self.propellers = PropellerSchedule(self.sim.propeller_counts())
-        try:
-            self.propellers.set(failures, windows)
-            self._apply_propeller_failures(self.propellers.entries(self.sim.time))
-        except ValueError as exc:
-            raise ParameterError(f'parameter arena.{exc}') from None
+        self._declare_propellers(failures)
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        runtime_parameters(self, (*_THROW_PARAMS, 'propeller_failures',
+        runtime_parameters(self, (*THROW_PARAMS, 'propeller_failures',
                                   'propeller_failure_windows'))
         self.wall_clock = Clock(clock_type=ClockType.STEADY_TIME)
         self.started = False
@@ -165,119 +147,12 @@ class ArenaNode(Node):
                                                 else ' (as fast as it goes)')
                                   if self.lockstep else f'rate x{self.rate:g}'))
 
-    # --- the thrower ----------------------------------------------------------------------
-    def _declare_thrower(self, seed: int) -> None:
-        declare(self, 'throw_ball', '', "ball the next ~/throw launches ('' = the world's first)")
-        declare(self, 'throw_vehicle', '', "vehicle a random throw is aimed at ('' = the first)")
-        declare(self, 'throw_mode', 'random', "'random': the default throw distribution "
-                "(fma_sim/core/throws.py); 'explicit': throw_position + throw_velocity")
-        declare(self, 'throw_position', [4.0, 0.0, 1.2], 'explicit launch position (m, map)')
-        declare(self, 'throw_velocity', [-4.0, 0.0, 4.0], 'explicit launch velocity (m/s, map)')
-        declare(self, 'throw_seed', -1, 'seed of a random throw; -1 = the next of the '
-                'arena seed\'s sequence (the throw event reports the seed used)', minimum=-1)
-        default = ThrowDistribution()
-        declare(self, 'throw_launch_distance', list(default.launch_distance),
-                'random throw: [min, max] horizontal launch distance from the vehicle (m)')
-        declare(self, 'throw_launch_height', list(default.launch_height),
-                'random throw: [min, max] launch height above the floor (m)')
-        declare(self, 'throw_target_radius', default.target_radius,
-                'random throw: horizontal spread of the aim point about the hovering net (m)',
-                minimum=0.0)
-        self.thrower = Thrower(self.sim, self.world, str(self.world_path), seed)
-        try:
-            self.thrower.check({n: self.get_parameter(n).value for n in _THROW_PARAMS})
-        except ValueError as exc:
-            raise ParameterError(f'parameter arena.{exc}') from None
-
-    def _on_throw(self, _request, response):
-        """~/throw: launch a ball as the throw_* parameters say (:class:`Thrower`)."""
-        response.success, response.message = self.thrower.throw(
-            {n: self.get_parameter(n).value for n in _THROW_PARAMS})
-        if response.success:
-            ball, vehicle = self.thrower.last
-            self.get_logger().info(f'throw {ball} at {vehicle}: {response.message}')
-        elif response.message.startswith('throw refused'):
-            self.get_logger().warn(response.message)
-        return response
-
-    def _publish_ball_events(self) -> None:
-        for e in self.sim.balls.pop_events():
-            self._ball_event(e)
-
-    def _ball_event(self, e: BallEvent) -> None:
-        text = {'throw': f'{e.ball} thrown at {e.values.get("speed")} m/s',
-                'catch': f'{e.body} caught {e.ball} at {e.values.get("relative_speed")} m/s '
-                         f'relative',
-                'ball_landed': f'{e.ball} landed at {e.values.get("position")}',
-                'net_too_fast': f'{e.ball} hit the net of {e.body} too fast '
-                                f'({e.values.get("relative_speed")} m/s > '
-                                f'{e.values.get("limit")})'}.get(e.kind, e.kind)
-        body = e.body if e.kind in ('catch', 'net_too_fast') else e.ball
-        values = {'ball': e.ball, 'time': f'{e.time:.4f}',
-                  **{k: str(v) for k, v in e.values.items()}}
-        self._event(e.kind, body=body, level=1 if e.kind == 'net_too_fast' else 0,
-                    message=text, values=values)
-        self.get_logger().info(text)
-
-    def _publish_collisions(self) -> None:
-        for c in self.sim.contacts.pop_events():
-            text = (f'{c.vehicles[0]} and {c.vehicles[1]} collided at {c.relative_speed:.2f} m/s '
-                    f'(normal {c.normal_speed:.2f} m/s)')
-            self._event('collision', body=','.join(c.vehicles), level=1, message=text,
-                        values=c.as_values())
-            self.get_logger().warn(text)
-
-    def _event(self, kind: str, body: str = '', level: int = 0, message: str = '',
-               values: dict[str, str] | None = None) -> None:
-        self.event_pub.publish(event_to_msg(ArenaEvent(
-            stamp=self.sim.time, source='arena', kind=kind, body=body, level=level,
-            message=message, values=values or {})))
-
-    def _apply_propeller_failures(self, entries: list[str]) -> list[str]:
-        """Set the failed propellers of every vehicle; returns the vehicles that changed."""
-        failed = parse_propeller_failures(entries, self.sim.propeller_counts())
-        changed = []
-        for name, lost in failed.items():
-            if set(self.sim.failed_propellers(name)) != lost:
-                self.sim.set_failed_propellers(name, lost)
-                changed.append(name)
-        return changed
-
     def _on_set_parameters(self, params) -> SetParametersResult:
         try:
-            self.thrower.check({p.name: p.value for p in params
-                                        if p.name in _THROW_PARAMS})
+            self.thrower.check({p.name: p.value for p in params if p.name in THROW_PARAMS})
         except (TypeError, ValueError) as exc:
             return SetParametersResult(successful=False, reason=str(exc))
-        new = {p.name: list(p.value or []) for p in params
-               if p.name in ('propeller_failures', 'propeller_failure_windows')}
-        if new:
-            try:
-                self.propellers.set(new.get('propeller_failures', self.propellers.static),
-                                    new.get('propeller_failure_windows'))
-                changed = self._apply_propeller_failures(self.propellers.entries(self.sim.time))
-            except (TypeError, ValueError) as exc:
-                return SetParametersResult(successful=False, reason=str(exc))
-            self._announce_propellers(changed)
-        return SetParametersResult(successful=True)
-
-    def _scheduled_propellers(self) -> None:
-        """A propeller window started or ended at this step: apply and announce it."""
-        events = window_events('arena', 'propeller_failure_windows', self.propellers.windows,
-                               self.sim.time)
-        for e in events:
-            self.event_pub.publish(event_to_msg(e))
-        if events:
-            self._announce_propellers(self._apply_propeller_failures(
-                self.propellers.entries(self.sim.time)))
-
-    def _announce_propellers(self, changed: list[str]) -> None:
-        for name in changed:
-            lost = self.sim.failed_propellers(name)
-            text = ','.join(map(str, lost)) or 'none'
-            self._event('propeller_failure', body=name, level=2 if lost else 0,
-                        message=f'{name}: lost propellers {text}', values={'failed': text})
-            self.get_logger().warn(f'{name}: lost propellers {text}')
+        return self._on_set_propellers(params) or SetParametersResult(successful=True)
 
     def _on_command(self, name: str, msg: Joy) -> None:
         try:
@@ -350,24 +225,6 @@ class ArenaNode(Node):
                         pub.publish(state_to_odometry(balls.truth(name), name))
         if k % self.clock_every == 0:
             self._publish_clock()
-
-    def _diagnostics(self) -> None:
-        wall = max(time.monotonic() - self.wall_start, 0.0)
-        factor = (self.sim.time - 0.0) / wall if wall > 0 else 0.0
-        values = {'sim_time': f'{self.sim.time:.3f}', 'real_time_factor': f'{factor:.3f}',
-                  'steps': self.sim.steps, 'slipped_sim_time': f'{self.pacer.slipped_s:.3f}'}
-        if self.stepper is not None:
-            values.update(self.stepper.stats())
-        for name in self.sim.vehicle_names:
-            values[f'{name}.motors_on'] = str(self.sim.motors_on(name)).lower()
-            values[f'{name}.bad_commands'] = self.bad_commands[name]
-            values[f'{name}.failed_propellers'] = (
-                ','.join(map(str, self.sim.failed_propellers(name))) or 'none')
-        for name in self.sim.balls.names:
-            values[f'{name}.phase'] = self.sim.balls.phase(name).value
-        self.diag_pub.publish(diagnostic_array(
-            self.sim.time, 'arena/physics', f'sim {self.sim.time:.2f} s, x{factor:.2f} real time',
-            'arena', 0, values))
 
 
 def main(args: list[str] | None = None) -> int:

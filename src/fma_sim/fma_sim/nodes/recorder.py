@@ -25,7 +25,6 @@ it into several files. The bag's ``custom_data`` keeps the wall and sim time spa
 """
 from __future__ import annotations
 
-import bisect
 import json
 import re
 import time
@@ -35,44 +34,19 @@ from pathlib import Path
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from fma_msgs_py.node_process import ParameterError, declare, run_node, string_list
 from fma_msgs_py.polled import PolledSubscription, Taken, create_taps_node
 from fma_msgs_py.topics import CLOCK, message_class
+from fma_sim.bag.clock_map import ClockMap
 from fma_sim.bag.loss import LossCounter
-from fma_sim.bag.writer import BagWriter, QosSpec
+from fma_sim.bag.writer import BagWriter
+from fma_sim.nodes.recording_qos import RECORD_DEPTH, matching_qos, offered_qos
 
-RECORD_DEPTH = 5000      # deep reader histories: 6 s of 800 Hz IMU while the recorder is busy
 LOST_KEY = 'fma.lost'    # custom_data: JSON {topic: messages lost}
 PUBLISHERS_KEY = 'fma.publishers'   # custom_data: JSON {topic: [publisher nodes seen]}
-
-
-def _nanoseconds(duration) -> int:
-    return int(getattr(duration, 'nanoseconds', 0))
-
-
-def offered_qos(endpoint) -> QosSpec:
-    """QoS of one publisher (rclpy ``TopicEndpointInfo``) as plain values."""
-    q = endpoint.qos_profile
-    return QosSpec(reliability=int(q.reliability), durability=int(q.durability),
-                   history=int(q.history), depth=int(q.depth),
-                   deadline_ns=_nanoseconds(q.deadline), lifespan_ns=_nanoseconds(q.lifespan),
-                   liveliness=int(q.liveliness),
-                   liveliness_lease_ns=_nanoseconds(q.liveliness_lease_duration))
-
-
-def matching_qos(offers: list[QosSpec]) -> QoSProfile:
-    """Subscription QoS compatible with every publisher that receives everything it can."""
-    best_effort = any(o.reliability == int(ReliabilityPolicy.BEST_EFFORT) for o in offers)
-    latched = bool(offers) and all(o.durability == int(DurabilityPolicy.TRANSIENT_LOCAL)
-                                   for o in offers)
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=RECORD_DEPTH,
-                      reliability=ReliabilityPolicy.BEST_EFFORT if best_effort
-                      else ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL if latched
-                      else DurabilityPolicy.VOLATILE)
 
 
 class Recorder(Node):
@@ -122,8 +96,7 @@ class Recorder(Node):
                                reliability=ReliabilityPolicy.BEST_EFFORT)
         self._clock_tap = (PolledSubscription(self._taps, ClockMsg, CLOCK.name(), clock_qos)
                            if self._use_sim_time else None)
-        self._clock_recv: list[int] = []     # receive wall ns of the /clock samples seen ...
-        self._clock_sim: list[int] = []      # ... and their sim ns (only the recent ones kept)
+        self._clock = ClockMap()             # receive wall ns -> sim ns of the /clock seen
         self._held: list[tuple[str, Taken]] = []     # waiting for the first /clock
         self._held_warned_at = time.monotonic()
         self._started_ns = time.time_ns()
@@ -179,22 +152,12 @@ class Recorder(Node):
             ns = taken.message.clock.sec * 1_000_000_000 + taken.message.clock.nanosec
             if ns <= 0:
                 continue                       # the arena holds sim time 0 until it starts
-            self._clock_recv.append(taken.received_ns)
-            self._clock_sim.append(ns)
-        if len(self._clock_recv) > 4096:       # keep the recent past (receive order)
-            del self._clock_recv[:-1024], self._clock_sim[:-1024]
-
-    def _sim_at(self, received_ns: int) -> int | None:
-        """Sim time of the newest /clock received at or before ``received_ns``."""
-        i = bisect.bisect_right(self._clock_recv, received_ns)
-        if i == 0:
-            return self._clock_sim[0] if self._clock_sim else None
-        return self._clock_sim[i - 1]
+            self._clock.add(taken.received_ns, ns)
 
     def _decide_time_base(self) -> None:
-        if self._clock_sim:
+        if self._clock:
             self._time_base = 'sim'
-            first, first_recv = self._clock_sim[0], self._clock_recv[0]
+            first, first_recv = self._clock.sim[0], self._clock.received[0]
             for topic, taken in self._held:
                 self._write(topic, taken, first, max(taken.received_ns, first_recv))
             self._held.clear()
@@ -233,7 +196,7 @@ class Recorder(Node):
             if self._time_base is None:
                 self._held.append((topic, taken))
             elif self._time_base == 'sim':
-                self._write(topic, taken, self._sim_at(taken.received_ns))
+                self._write(topic, taken, self._clock.at(taken.received_ns))
             else:
                 self._write(topic, taken, taken.received_ns)
         return len(batch)
