@@ -27,7 +27,7 @@ FLIGHT = ('fma_estimator', 'fma_planner', 'fma_failsafe')
 PACKAGES = (BOTTOM, SIMULATOR) + FLIGHT
 # the one loop left: launch_file dispatches to ros_launch_file inside a function, which builds on
 # launch_file's records (issue 16 owns both files; break it there by a leaf module of records)
-KNOWN_CYCLES = [['fma_sim.cli.launch_file', 'fma_sim.cli.ros_launch_file']]
+KNOWN_CYCLES: list[list[str]] = []
 
 
 def source_modules(root: Path = ROOT) -> dict[str, tuple[Path, bool]]:

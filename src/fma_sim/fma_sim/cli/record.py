@@ -14,7 +14,7 @@ from pathlib import Path
 
 from fma_sim.cli.errors import CliError
 from fma_sim.cli.launch import Launcher
-from fma_sim.cli.launch_file import RECORDER_NAME, LaunchConfig, NodeSpec, _yaml_quote
+from fma_sim.cli.launch_spec import RECORDER_NAME, LaunchConfig, NodeSpec, yaml_quote
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -65,7 +65,7 @@ def recorder_spec(output: Path, topics: list[str], exclude: str = '', max_bytes:
     if topics:
         args += ['-p', f'topics:=[{",".join(topics)}]']
     if exclude:
-        args += ['-p', f'exclude:={_yaml_quote(exclude)}']
+        args += ['-p', f'exclude:={yaml_quote(exclude)}']
     return NodeSpec('fma_sim', 'recorder', RECORDER_NAME, (), tuple(args))
 
 

@@ -37,7 +37,7 @@ import yaml
 
 from fma_msgs_py.config import ConfigError, load_yaml
 from fma_sim.cli import ament
-from fma_sim.cli.launch_file import (EVENT_RE, PACKAGE_RE, ROS_NAME_RE, LaunchConfig, NodeSpec,
+from fma_sim.cli.launch_spec import (EVENT_RE, PACKAGE_RE, ROS_NAME_RE, LaunchConfig, NodeSpec,
                                      RecordSpec, validate_params_file)
 from fma_sim.cli.ros_launch_tags import (CONDITIONS, DOCUMENTED_SUBENTITIES,
                                          DOCUMENTED_SUBSTITUTIONS, DOCUMENTED_TAGS,
