@@ -19,7 +19,7 @@ from fma_msgs_py import lockstep_protocol as proto
 from fma_msgs_py.lockstep_barrier import Go, LockstepBarrier
 from fma_msgs_py.lockstep_member import LockstepMember
 
-START_QUIET_S = 0.5          # no new member for this long (and all matched) before starting
+START_QUIET_S = 1.0          # no new member or subscriber for this long (all matched) first
 YIELD_AFTER_S = 0.02         # hand the thread back to the executor (services) this often
 
 
@@ -27,13 +27,15 @@ class LockstepCoordinator:
     def __init__(self, member: LockstepMember, *, expected_members: int,
                  advance: Callable[[], int], timeout_s: float, drop_stalled: bool,
                  on_stall: Callable[[list[str], bool], None], on_start: Callable[[], None],
-                 rate: float = 0.0) -> None:
+                 on_held: Callable[[], None] | None = None, rate: float = 0.0) -> None:
         from rclpy.clock import Clock, ClockType
         from std_msgs.msg import String
 
         self.member, self.advance = member, advance
         self.timeout_s, self.drop_stalled = timeout_s, drop_stalled
         self.on_stall, self.on_start, self.rate = on_stall, on_start, rate
+        self.on_held = on_held           # sim time stands still: say the time again (/clock)
+        self._next_held_call = 0.0
         member.local_coordinator = self
         self.barrier = LockstepBarrier(expected_members + 1)    # + this process
         self.labels: dict[str, str] = {}
@@ -50,6 +52,7 @@ class LockstepCoordinator:
         self._resume_timer = node.create_timer(0.001, self._resume, clock=steady)
         self._resume_timer.cancel()
         self._last_join = time.monotonic()
+        self._last_readers: dict[str, int] = {}
         self._next_status = time.monotonic() + 5.0
         self._round_started = time.monotonic()
         self._wall_start = 0.0
@@ -95,11 +98,18 @@ class LockstepCoordinator:
 
     def _check(self) -> None:
         now = time.monotonic()
+        if self.on_held is not None and now >= self._next_held_call and (
+                not self.barrier.started or (not self.barrier.waiting and not self._may_run())):
+            self._next_held_call = now + 0.25      # a node that joins late learns the time
+            self.on_held()
         if not self.barrier.started:
             self._local_hello()
             go_matched = all(p.get_subscription_count() > 0 for p in self._go_pubs.values())
-            if self.barrier.ready_to_start() and go_matched and \
-                    now - self._last_join >= START_QUIET_S:
+            readers = self._readers()
+            if readers != self._last_readers:     # a recorder, a viewer still subscribing
+                self._last_readers, self._last_join = readers, now
+            if self.barrier.ready_to_start() and go_matched and not self._unreached(readers) \
+                    and now - self._last_join >= START_QUIET_S:
                 self._start()
             elif now >= self._next_status:
                 self._next_status = now + 5.0
@@ -121,6 +131,17 @@ class LockstepCoordinator:
                     self._continue()
             else:
                 self.stalled = labels
+
+    def _readers(self) -> dict[str, int]:
+        """Subscriptions the ROS graph knows of every topic a member publishes: also those
+        outside the barrier (a recorder), which must not miss the first messages either."""
+        topics = {t for m in self.barrier.members.values() for t in m.publishers}
+        return {t: self.member.node.count_subscribers(t) for t in sorted(topics)}
+
+    def _unreached(self, readers: dict[str, int]) -> list[str]:
+        """Topics whose member publishers are not matched to every known subscription yet."""
+        return [t for m in self.barrier.members.values() for t, (_, seen) in m.match.items()
+                if t in m.publishers and 0 <= seen < readers.get(t, 0)]
 
     def _start(self) -> None:
         self._log.info(f'lockstep: {len(self.barrier.members)} members '
@@ -178,6 +199,9 @@ class LockstepCoordinator:
                     return
         finally:
             self.busy_s += time.monotonic() - began
+
+    def _may_run(self) -> bool:
+        return not self.holding and (self.hold_at_ns is None or self.barrier.t_ns < self.hold_at_ns)
 
     def _may_advance(self) -> bool:
         if self.holding or (self.hold_at_ns is not None and self.barrier.t_ns >= self.hold_at_ns):

@@ -9,6 +9,8 @@ differs between two runs is wall time, so the comparison sets it aside:
   compared.
 - ``/rosout``: log stamps are wall time; the (node, level, text) lines are compared as a set
   of counts, except the recorder's own (they name its output directory).
+- ``/clock``: a sample equal to the one before is left out (the arena says the time again
+  every 0.25 s of wall time while lockstep sim time stands still, e.g. at the end of a run).
 - ``/parameter_events``: skipped (nodes announce their parameters at start-up, before or
   after the recorder subscribes, and stamps are wall time).
 
@@ -56,7 +58,12 @@ def digests(path: str | Path) -> dict[str, TopicDigest]:
     counts: Counter = Counter()
     sizes: Counter = Counter()
     logs: Counter = Counter()
+    last_clock = None
     for topic, _stamp, raw in source.messages([t for t in source.topics if t not in SKIPPED]):
+        if topic == '/clock':
+            if raw == last_clock:
+                continue
+            last_clock = raw
         counts[topic] += 1
         sizes[topic] += len(raw)
         if topic == '/rosout':

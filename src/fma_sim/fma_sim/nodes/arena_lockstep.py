@@ -39,7 +39,7 @@ class ArenaLockstep:
         self.coordinator = LockstepCoordinator(
             lockstep_member.current(), expected_members=members, advance=self._advance,
             timeout_s=timeout, drop_stalled=drop, on_stall=self._on_stall,
-            on_start=self._on_start, rate=arena.rate)
+            on_start=self._on_start, on_held=arena._publish_clock, rate=arena.rate)
         if members == 0:
             import fma_msgs_py.lockstep_coordinator as lc
             lc.START_QUIET_S = 3.0
