@@ -330,6 +330,7 @@ class WorldConfig:
     physics_rate_hz: float = 800.0
     gravity: float = 9.81
     balls: tuple[BallConfig, ...] = ()
+    profile: str = 'ideal'            # realism profile (config/profiles/, fma_sim.core.profile)
 
     def ball(self, name: str) -> BallConfig:
         for b in self.balls:
@@ -396,6 +397,7 @@ def load_world(path: str | Path) -> WorldConfig:
                                                           minimum=0.0)))
         b.done()
     s._used.add('balls')
+    profile = s.string('profile', 'ideal')
     s.done()
     names = [v.name for v in vehicles]
     dup = sorted({n for n in names if names.count(n) > 1})
@@ -407,4 +409,4 @@ def load_world(path: str | Path) -> WorldConfig:
         raise s.error('balls', f'duplicate body names: {", ".join(dup)} (balls and vehicles '
                                f'share one namespace)')
     return WorldConfig(size=tuple(size), vehicles=tuple(vehicles), physics_rate_hz=rate,
-                       gravity=gravity, balls=tuple(balls))
+                       gravity=gravity, balls=tuple(balls), profile=profile)

@@ -12,6 +12,11 @@ s_i = Omega_i + r, eq. (3.6)):
   -sum_i I_P Omega_dot_i z_B - omega x (sum_i I_P Omega_i z_B).
 
 A lost propeller contributes no thrust, torque or angular momentum.
+
+A real vehicle's propellers and motors differ from the model (:mod:`vehicle_imperfections`):
+per-propeller factors on kappa_f, kappa_tau and the motor lag, unknown to the firmware, whose
+thrust command still inverts the nominal (3.4). ``thrusts`` are the forces produced;
+``nominal_thrusts`` what an ESC-speed based estimate (P6 (6.4)) would compute from the speeds.
 """
 from __future__ import annotations
 
@@ -21,12 +26,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fma_msgs_py.config import VehicleModel
+from fma_sim.core.vehicle_imperfections import VehicleImperfections
 
 
 class Propulsion:
     """Rotor states of one vehicle and the forces they produce."""
 
-    def __init__(self, model: VehicleModel) -> None:
+    def __init__(self, model: VehicleModel,
+                 imperfections: VehicleImperfections | None = None) -> None:
         self.model = model
         self.spin = model.spin_directions.copy()
         self.kappa_f = model.thrust_coefficient
@@ -40,6 +47,12 @@ class Propulsion:
         self.spin_kappa_f = self.spin * self.kappa_f
         self.thrusts = np.zeros(model.num_propellers)
         self.torques = np.zeros(model.num_propellers)
+        self.nominal_thrusts = self.thrusts
+        self.exact = imperfections is None or imperfections.propulsion_neutral
+        if not self.exact:
+            self.tau_m = self.tau_m * np.asarray(imperfections.motor_time_constant_scale)
+            self.true_kappa_f = self.spin_kappa_f * np.asarray(imperfections.thrust_scale)
+            self.true_kappa_tau = self.kappa_tau * np.asarray(imperfections.torque_scale)
 
     def speed_for_thrust(self, thrust: NDArray[np.float64], yaw_rate: float) -> NDArray[np.float64]:
         """Body-relative speed command giving ``thrust`` (N) at steady state, inverting (3.4)."""
@@ -49,14 +62,26 @@ class Propulsion:
     def step(self, speed_command: NDArray[np.float64], omega: NDArray[np.float64],
              dt: float) -> None:
         """Advance the motor lag by ``dt`` and update thrusts/torques at body rate ``omega``."""
-        alpha = 1.0 - math.exp(-dt / self.tau_m)
+        if self.exact:
+            alpha = 1.0 - math.exp(-dt / self.tau_m)
+        else:
+            alpha = 1.0 - np.exp(-dt / self.tau_m)
         new = (self.speeds + alpha * (speed_command - self.speeds)) * self.working
         self.speed_rates = (new - self.speeds) / dt
         self.speeds = new
         s = new + float(omega[2])
         s_abs = s * np.abs(s) * self.working
-        self.thrusts = self.spin_kappa_f * s_abs
-        self.torques = -self.kappa_tau * s_abs
+        if self.exact:
+            self.thrusts = self.nominal_thrusts = self.spin_kappa_f * s_abs
+            self.torques = -self.kappa_tau * s_abs
+        else:
+            self.nominal_thrusts = self.spin_kappa_f * s_abs
+            self.thrusts = self.true_kappa_f * s_abs
+            self.torques = -self.true_kappa_tau * s_abs
+
+    def air_speeds(self, omega_z: float) -> NDArray[np.float64]:
+        """Propeller speeds relative to the air, ``s_i = Omega_i + r`` (3.6)."""
+        return (self.speeds + omega_z) * self.working
 
     def body_torque(self, omega: NDArray[np.float64]) -> NDArray[np.float64]:
         """Drag (3.8) plus rotor momentum torques of (3.3), body frame."""

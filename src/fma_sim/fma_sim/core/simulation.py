@@ -16,6 +16,12 @@ One physics step is one firmware cycle (``world.physics_rate_hz``, 800 Hz by def
 each step reads the IMU, runs the firmware on the gyro, advances the motors and
 applies per-propeller thrust and reaction torque through MuJoCo site actuators, and
 the drag and rotor-momentum torques through ``xfrc_applied``.
+
+The realism profile (:mod:`profile`; the world's ``profile:`` or the ``profile`` argument) adds
+translational aerodynamics (:mod:`aerodynamics`: rotor drag, body drag, thrust at angle of
+attack, through ``xfrc_applied`` and the thrust actuators) and each vehicle's imperfections
+(:mod:`vehicle_imperfections`: propeller/motor spread, centre-of-mass offset, IMU errors). The
+``ideal`` profile leaves every step exactly as without it.
 """
 from __future__ import annotations
 
@@ -28,9 +34,11 @@ from numpy.typing import NDArray
 from fma_msgs_py.config import ConfigError, VehicleSpawn, WorldConfig
 from fma_msgs_py.quaternion import ros_from_mujoco
 from fma_msgs_py.records import BodyState, ImuSample, RadioCommand, RotorState
+from fma_sim.core.aerodynamics import Aerodynamics
 from fma_sim.core.ball_bodies import ArenaBalls
 from fma_sim.core.firmware import Firmware
 from fma_sim.core.imu_model import ImuModel
+from fma_sim.core.profile import RealismProfile, load_profile
 from fma_sim.core.propulsion import Propulsion
 from fma_sim.core.vehicle_contacts import VehicleContacts
 from fma_sim.core.world_model import build_world_xml
@@ -51,13 +59,19 @@ class _Vehicle:
     imu_model: ImuModel
     gyro: NDArray[np.float64]
     accel: NDArray[np.float64]
+    aero: Aerodynamics | None = None
 
 
 class ArenaSimulation:
     """All vehicles of one world, stepped together."""
 
-    def __init__(self, world: WorldConfig, seed: int = 0) -> None:
+    def __init__(self, world: WorldConfig, seed: int = 0,
+                 profile: RealismProfile | str | None = None) -> None:
+        """``profile``: a profile or its name/path; None = the world's ``profile``."""
         self.world = world
+        if not isinstance(profile, RealismProfile):
+            profile = load_profile(profile or world.profile)
+        self.profile = profile
         self.model = mujoco.MjModel.from_xml_string(build_world_xml(world))
         self.data = mujoco.MjData(self.model)
         self.dt = float(self.model.opt.timestep)
@@ -85,6 +99,18 @@ class ArenaSimulation:
             return mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f'{name}_{kind}{i}')
 
         n = spawn.model.num_propellers
+        imperfect = self.profile.vehicle(name, n)
+        if imperfect.neutral:
+            imperfect = None
+        aero = None
+        if self.profile.aerodynamics.active:
+            centre = np.zeros(3) if imperfect is None else np.asarray(imperfect.com_offset)
+            aero = Aerodynamics(self.profile.aerodynamics,
+                                spawn.model.propeller_positions - centre)
+        if imperfect is not None:
+            m.body_ipos[body] = imperfect.com_offset
+        walk_rng = np.random.default_rng([self.rng.integers(2 ** 32), body]) \
+            if imperfect is not None else None
         return _Vehicle(
             spawn=spawn, body_id=body, qpos=slice(qadr, qadr + 7), qvel=slice(vadr, vadr + 6),
             thrust_ctrl=np.array([actuator('thrust', i) for i in range(1, n + 1)]),
@@ -93,9 +119,9 @@ class ArenaSimulation:
                                                         f'{name}_gyro')]),
             accel_adr=int(m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR,
                                                          f'{name}_accel')]),
-            firmware=Firmware(spawn.model), propulsion=Propulsion(spawn.model),
-            imu_model=ImuModel(spawn.model.imu, self.rng),
-            gyro=np.zeros(3), accel=np.zeros(3))
+            firmware=Firmware(spawn.model), propulsion=Propulsion(spawn.model, imperfect),
+            imu_model=ImuModel(spawn.model.imu, self.rng, imperfect, walk_rng),
+            gyro=np.zeros(3), accel=np.zeros(3), aero=aero)
 
     # --- queries --------------------------------------------------------------------------
     @property
@@ -130,7 +156,8 @@ class ArenaSimulation:
 
     def rotors(self, name: str) -> RotorState:
         p = self._vehicle(name).propulsion
-        return RotorState(stamp=self.time, speeds=tuple(p.speeds), thrusts=tuple(p.thrusts))
+        return RotorState(stamp=self.time, speeds=tuple(p.speeds),
+                          thrusts=tuple(p.nominal_thrusts))
 
     def motors_on(self, name: str) -> bool:
         return self._vehicle(name).firmware.motors_on
@@ -192,6 +219,17 @@ class ArenaSimulation:
         v.gyro, v.accel = v.imu_model.measure(s[v.gyro_adr:v.gyro_adr + 3],
                                               s[v.accel_adr:v.accel_adr + 3])
 
+    def _apply_aerodynamics(self, v: _Vehicle, omega: NDArray[np.float64]) -> None:
+        """Propulsion plus :mod:`aerodynamics` loads on vehicle ``v`` for the coming step."""
+        data, p = self.data, v.propulsion
+        rot = data.xmat[v.body_id].reshape(3, 3)
+        loads = v.aero.loads(rot, data.qvel[v.qvel.start:v.qvel.start + 3], omega,
+                             p.air_speeds(float(omega[2])))
+        data.ctrl[v.thrust_ctrl] = p.thrusts * loads.thrust_factor
+        data.ctrl[v.torque_ctrl] = p.torques * loads.thrust_factor
+        data.xfrc_applied[v.body_id, :3] = rot @ loads.force_body + loads.force_world
+        data.xfrc_applied[v.body_id, 3:] = rot @ (p.body_torque(omega) + loads.torque_body)
+
     def step(self, n: int = 1) -> None:
         """Advance ``n`` physics/firmware steps."""
         data, dt, balls, contacts = self.data, self.dt, self.balls, self.contacts
@@ -202,6 +240,9 @@ class ArenaSimulation:
                 omega = data.qvel[v.qvel.start + 3:v.qvel.stop]
                 p = v.propulsion
                 p.step(p.speed_for_thrust(thrust_cmd, float(v.gyro[2])), omega, dt)
+                if v.aero is not None:
+                    self._apply_aerodynamics(v, omega)
+                    continue
                 data.ctrl[v.thrust_ctrl] = p.thrusts
                 data.ctrl[v.torque_ctrl] = p.torques
                 rot = data.xmat[v.body_id].reshape(3, 3)
