@@ -14,7 +14,9 @@ Parts (``--only`` picks some; all by default):
 * ``graph``: the 60 s hover again on the real process graph (``config/launch/uwb_hover.yaml``).
 
 All but ``graph`` run in one process (:mod:`.uwb_loop`, faster than real time) with the
-parameters of ``config/params/uwb.yaml``. Writes ``uwb.json`` and one PNG per part into
+parameters of ``config/params/uwb.yaml``. ``--profile fma_lab`` flies hover, rectangle, outage
+and drag in the realistic arena (aerodynamic drag, vehicle and UWB imperfections,
+config/profiles/fma_lab.yaml) against the thesis's real flights. Writes ``uwb.json`` and one PNG per part into
 ``--out``. Run from the repository root.
 """
 from __future__ import annotations
@@ -41,6 +43,9 @@ def register(subparsers) -> None:
     p.add_argument('--reset-mode', choices=('first_order', 'none'), default=None,
                    help='override the reset of config/params/uwb.yaml for hover/rectangle/outage/outliers')
     p.add_argument('--seed', type=int, default=1, help='random seed of the hover (default: 1)')
+    p.add_argument('--profile', default=None,
+                   help="realism profile for hover, rectangle, outage, drag: 'ideal' or 'fma_lab' "
+                        "(config/profiles/); default: the world's (ideal)")
     p.set_defaults(func=run)
 
 
@@ -69,11 +74,13 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     over = {'reset_mode': args.reset_mode} if args.reset_mode else {}
-    result: dict = {'thesis': runs.THESIS, 'parts': parts}
+    lab = {'profile': args.profile} if args.profile else {}
+    result: dict = {'thesis': runs.THESIS, 'parts': parts, 'profile': args.profile or 'ideal'}
     path = out / 'uwb.json'
     if path.is_file():
         try:
-            result = {**json.loads(path.read_text()), 'thesis': runs.THESIS, 'parts': parts}
+            result = {**json.loads(path.read_text()), 'thesis': runs.THESIS, 'parts': parts,
+                      'profile': args.profile or 'ideal'}
         except ValueError:
             pass
     say = lambda line: print(line, flush=True)          # noqa: E731
@@ -82,18 +89,21 @@ def run(args: argparse.Namespace) -> int:
             t0 = time.monotonic()
             say(f'{part} ...')
             if part == 'hover':
-                r, tr = runs.hover(duration=args.duration, seed=args.seed, **over)
+                r, tr = runs.hover(duration=args.duration, seed=args.seed, **over, **lab)
                 plots.plot_hover(tr, tr['t'][-1] - args.duration, out / 'uwb_hover.png',
-                                 f'UWB hover {args.duration:g} s (in process): std {r["std_mm"]} mm')
-                say(f"  error mean {r['mean_mm']} mm, std {r['std_mm']} mm (thesis std 36 / 36 / 53 mm); "
-                    f"tracking RMS {r['tracking_rms_mm']} mm")
+                                 f'UWB hover {args.duration:g} s (in process, profile {result["profile"]}): std '
+                                 f'{r["std_mm"]} mm, mean {r["mean_mm"]} mm (thesis mean 50 / 244 mm)')
+                say(f"  [{result['profile']}] error mean {r['mean_mm']} mm, std {r['std_mm']} mm; tracking "
+                    f"RMS {r['tracking_rms_mm']} mm | thesis (real flight): mean 50 (horizontal) / 244 "
+                    f"(vertical) mm, std 36 / 36 / 53 mm, tracking RMS 302 mm")
             elif part == 'rectangle':
-                r, tr = runs.rectangle(laps=args.laps, **over)
+                r, tr = runs.rectangle(laps=args.laps, **over, **lab)
+                r['profile'] = result['profile']
                 plots.plot_rectangle(tr, tr['t'][-1] - (r['samples'] / 200.0), out / 'uwb_rectangle.png', r)
-                say(f"  max speed {r['max_speed_m_s']} m/s; error norm mean {r['norm_mean_mm']} mm, std "
+                say(f"  [{result['profile']}] max speed {r['max_speed_m_s']} m/s; error norm mean {r['norm_mean_mm']} mm, std "
                     f"{r['norm_std_mm']} mm (thesis 41 / 123 mm); per axis std {r['std_mm']} mm")
             elif part == 'outage':
-                r, tr = runs.outage(**over)
+                r, tr = runs.outage(**over, **lab)
                 plots.plot_outage(tr, r['outage_s'], out / 'uwb_outage.png')
                 say(f"  sigma {r['horizontal_sigma_before_mm']} -> {r['horizontal_sigma_at_end_mm']} mm, error at "
                     f"end {r['horizontal_error_at_end_mm']} mm, recovery {r['error_recovery_s']} s")
@@ -108,7 +118,7 @@ def run(args: argparse.Namespace) -> int:
                 say(f"  mean NEES first_order {r['first_order']['mean_nees']}, none {r['none']['mean_nees']} "
                     f"(9 expected, 95 % band {r['band_95_of_run_average']})")
             elif part == 'drag':
-                r = runs.drag(**over)
+                r = runs.drag(**over, **lab)
                 for k in ('with_drag_model', 'without_drag_model'):
                     say(f"  {k}: rectangle error norm mean {r[k]['rectangle']['norm_mean_mm']} mm, std "
                         f"{r[k]['rectangle']['norm_std_mm']} mm, yaw error std {r[k]['rectangle']['yaw_error_std_deg']} deg")

@@ -6,7 +6,11 @@ physics step (800 Hz): the IMU sample goes into the estimator; every 4th step (2
 rotor speeds, one round-robin range exchange and a truth sample; every 16th step (50 Hz) the
 flight manager, flying on the UWB estimate, sends its command over the radio channel. Mocap
 is not used at all: the truth is only logged. ``air_drag`` adds P6's aerodynamic force to
-the simulated vehicle (the arena has none) to exercise the drag accelerometer model (6.18).
+the simulated vehicle (the ideal arena has none) to exercise the drag accelerometer model (6.18).
+``profile`` (a realism profile, :mod:`fma_sim.core.profile`; None = the world's) gives the arena
+its aerodynamics and vehicle imperfections, the ranging its systematic errors (the tag's attitude
+enters the antenna-orientation bias) and the radio its burst losses; ``air_drag`` must then be
+None (the arena's own drag replaces it).
 """
 from __future__ import annotations
 
@@ -23,6 +27,7 @@ from fma_estimator.core.uwb import EstimatorSettings, UwbEstimator
 from fma_msgs_py.config import load_world
 from fma_msgs_py.records import RadioCommand, Trajectory
 from fma_planner.core.flight_manager import FlightManager
+from fma_sim.core.profile import equip_radio, equip_ranging
 from fma_sim.core.radio_link import ChannelSettings, RadioChannel
 from fma_sim.core.simulation import ArenaSimulation
 from fma_sim.core.uwb_ranging import Anchor, RangingSettings, TwoWayRanging
@@ -49,11 +54,14 @@ class UwbClosedLoop:
     def __init__(self, world_file: str | Path, anchors: tuple[Anchor, ...], seed: int = 1,
                  ranging: RangingSettings | None = None,
                  estimator: EstimatorSettings | None = None,
-                 air_drag: tuple[float, float] | None = None) -> None:
+                 air_drag: tuple[float, float] | None = None, profile=None) -> None:
         """``air_drag``: ``(kappa_perp, kappa_par)`` (N s^2/(rad m)) of P6's aerodynamic force
         (6.5)-(6.7), applied to the MuJoCo body in this loop only (the arena models none)."""
         world = load_world(world_file)
-        self.sim = ArenaSimulation(world, seed=seed)
+        self.sim = ArenaSimulation(world, seed=seed, profile=profile)
+        if air_drag is not None and self.sim.profile.aerodynamics.active:
+            raise ValueError(f'air_drag with profile {self.sim.profile.name!r}: the arena '
+                             'already has aerodynamic drag')
         self.air_drag = air_drag
         self._body = mujoco.mj_name2id(self.sim.model, mujoco.mjtObj.mjOBJ_BODY, VEHICLE)
         rng = np.random.default_rng(seed + 1000)
@@ -65,6 +73,9 @@ class UwbClosedLoop:
         self.estimator = UwbEstimator(est, {a.id: a.position for a in anchors})
         self.flight = FlightManager()
         self.link = RadioChannel('command', ChannelSettings(50.0, 0.005), rng)
+        lab_rng = np.random.default_rng(seed + 2000)
+        equip_ranging(self.sim.profile, self.ranging, lab_rng)
+        equip_radio(self.sim.profile, self.link, lab_rng)
         self.trace = LoopTrace()
         self.k = 0
         self.problems: list[str] = []
@@ -91,7 +102,7 @@ class UwbClosedLoop:
         if k % 4 == 0:
             truth = sim.truth(VEHICLE)
             if self.ranging.due(t):
-                sample = self.ranging.exchange(t, truth.position)
+                sample = self.ranging.exchange(t, truth.position, truth.quaternion)
                 if sample is not None:
                     before = est.counters['range_accepted']
                     est.range(sample.stamp, sample.anchor_id, sample.range, sample.variance)

@@ -69,11 +69,13 @@ def plot_rectangle(tr: dict, t0: float, path: Path, stats: dict) -> None:
     a1.set_ylabel('y (m)')
     a1.set_aspect('equal')
     a1.legend()
-    a1.set_title(f"4 x 3 m rectangle, {stats['laps']} laps, max speed {stats['max_speed_m_s']} m/s")
+    a1.set_title(f"4 x 3 m rectangle, {stats['laps']} laps, max speed {stats['max_speed_m_s']} m/s"
+                 f" [profile {stats.get('profile', 'ideal')}]")
     n = np.linalg.norm(_errors(tr)[m], axis=1)
-    a2.plot(tr['t'][m], n, lw=0.6, label='|estimate - truth|')
+    a2.plot(tr['t'][m], n, lw=0.6, label=f"|estimate - truth|: mean {stats['norm_mean_mm']:g}, std "
+                                         f"{stats['norm_std_mm']:g} mm")
     ref = THESIS['rectangle_mm']
-    a2.axhline(ref['mean'], color='r', ls='--', label=f"thesis mean {ref['mean']:g} mm")
+    a2.axhline(ref['mean'], color='r', ls='--', label=f"thesis (real flight) mean {ref['mean']:g} mm")
     a2.axhline(ref['mean'] + ref['std'], color='r', ls=':', label=f"thesis mean + std {ref['mean'] + ref['std']:g} mm")
     a2.set_xlabel('sim time (s)')
     a2.set_ylabel('position estimate error (mm)')

@@ -66,25 +66,30 @@ def load_settings(repo: str | Path = '.', **estimator_overrides) -> tuple:
     return anchors, ranging, est
 
 
-def _loop(repo, seed: int, ranging_changes: dict | None = None, air_drag=None, **overrides) -> UwbClosedLoop:
+def _loop(repo, seed: int, ranging_changes: dict | None = None, air_drag=None, profile=None,
+          **overrides) -> UwbClosedLoop:
     anchors, ranging, est = load_settings(repo, **overrides)
     ranging = dataclasses.replace(ranging, **(ranging_changes or {}))
     return UwbClosedLoop(Path(repo) / WORLD, anchors, seed=seed, ranging=ranging, estimator=est,
-                         air_drag=air_drag)
+                         air_drag=air_drag, profile=profile)
 
 
-def drag(repo='.', hover_s: float = 20.0, laps: int = 3, seed: int = 5, **overrides) -> dict:
+def drag(repo='.', hover_s: float = 20.0, laps: int = 3, seed: int = 5, profile=None,
+         **overrides) -> dict:
     """P6's drag force added to the simulated vehicle; the filter with P6's kappa (the
     accelerometer update (6.18) on) against the filter without the drag model (kappa = 0):
     estimate error and yaw standard deviation in hover, then over ``laps`` fast rectangle laps
     (with drag, body velocity from the accelerometer + world velocity from the ranges make yaw
-    observable in motion, P6 §6)."""
+    observable in motion, P6 §6). With a ``profile`` that has aerodynamics the arena's own drag
+    is the one flown (no force is added)."""
+    from fma_sim.core.profile import load_profile
+    arena_drag = load_profile(profile).aerodynamics.active
     p6 = VehicleParams()
     out = {'kappa_perp': p6.kappa_perp, 'kappa_par': p6.kappa_par, 'hover_s': hover_s, 'laps': laps}
     a, b = RECTANGLE['size'][0] / 2, RECTANGLE['size'][1] / 2
     for name, kappa in (('with_drag_model', (p6.kappa_perp, p6.kappa_par)), ('without_drag_model', (0.0, 0.0))):
-        loop = _loop(repo, seed, air_drag=(p6.kappa_perp, p6.kappa_par), kappa_perp=kappa[0], kappa_par=kappa[1],
-                     **overrides)
+        loop = _loop(repo, seed, air_drag=None if arena_drag else (p6.kappa_perp, p6.kappa_par),
+                     kappa_perp=kappa[0], kappa_par=kappa[1], profile=profile, **overrides)
         loop.take_off((-a, -b, RECTANGLE['height']), settle=5.0)
         t0 = loop.time
         loop.run_for(hover_s)
@@ -121,9 +126,10 @@ def _tracking(trace: dict, t0: float, target=HOVER) -> float:
     return round(float(np.sqrt((d ** 2).sum(axis=1).mean())) * 1e3, 1)
 
 
-def hover(repo='.', duration: float = 60.0, seed: int = 1, **overrides) -> tuple[dict, dict]:
+def hover(repo='.', duration: float = 60.0, seed: int = 1, profile=None,
+          **overrides) -> tuple[dict, dict]:
     """Take off to 1 m, settle 5 s, hover ``duration`` s on the UWB estimate."""
-    loop = _loop(repo, seed, **overrides)
+    loop = _loop(repo, seed, profile=profile, **overrides)
     loop.take_off(HOVER, settle=5.0)
     t0 = loop.time
     loop.run_for(duration)
@@ -158,9 +164,10 @@ def rectangle_trajectory(start: float, corner0=None, **spec) -> Trajectory:
     return Trajectory(start=start, points=tuple(points))
 
 
-def rectangle(repo='.', seed: int = 2, laps: int = RECTANGLE['laps'], **overrides) -> tuple[dict, dict]:
+def rectangle(repo='.', seed: int = 2, laps: int = RECTANGLE['laps'], profile=None,
+              **overrides) -> tuple[dict, dict]:
     """P6 §6 fast rectangle: take off to the first corner, fly ``laps`` laps on the estimate."""
-    loop = _loop(repo, seed, **overrides)
+    loop = _loop(repo, seed, profile=profile, **overrides)
     a, b = RECTANGLE['size'][0] / 2, RECTANGLE['size'][1] / 2
     loop.take_off((-a, -b, RECTANGLE['height']), settle=6.0)
     traj = rectangle_trajectory(loop.time + 0.1, laps=laps)
@@ -177,9 +184,9 @@ def rectangle(repo='.', seed: int = 2, laps: int = RECTANGLE['laps'], **override
 
 
 def outage(repo='.', seed: int = 3, start: float = 10.0, length: float = 5.0, after: float = 15.0,
-           **overrides) -> tuple[dict, dict]:
+           profile=None, **overrides) -> tuple[dict, dict]:
     """Hover, no ranges for ``length`` s, then ranges again: covariance growth, recovery."""
-    loop = _loop(repo, seed, **overrides)
+    loop = _loop(repo, seed, profile=profile, **overrides)
     loop.take_off(HOVER, settle=5.0)
     t_begin = loop.time + start
     t_end = t_begin + length

@@ -6,7 +6,8 @@ v0 (IMU, mocap and radio noise differ). Reports the mean speed magnitude after 2
 emergency hover (at floor/net contact if earlier) beside the thesis's 0.3 / 0.6 / 1.1 / 2.0 m/s
 and 3.5 m/s at floor impact from 8 m/s; plus a command-radio loss run and a recovery run
 (mocap back after 1 s). Runs in one process (:mod:`.blind_hover_loop`); ``--graph`` also
-flies the given v0 once each on the real node graph. Above 5 m/s the run flies the arena
+flies the given v0 once each on the real node graph. ``--profile fma_lab`` flies the realistic
+arena (config/profiles/, default: the world's profile, ideal) against the thesis's real flights. Above 5 m/s the run flies the arena
 diagonal (the straight run does not fit in the 10 m arena; see
 :class:`.blind_hover_scenarios.RunUp`, recorded per run as ``run_up`` in the JSON). Writes ``<output>.json`` and ``<output>.png``.
 """
@@ -53,6 +54,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument('--height', type=float, default=2.0, help='flight height (m, default 2)')
     p.add_argument('--world', default='config/worlds/single_p4.yaml', help='world file')
     p.add_argument('--params', default=PARAMS_FILE, help='watchdog parameter file')
+    p.add_argument('--profile', default=None,
+                   help="realism profile (config/profiles/<name>.yaml or a path): 'ideal' or "
+                        "'fma_lab'; default: the world's (ideal)")
     p.add_argument('--set', action='append', default=[], metavar='GROUP.NAME=VALUE',
                    help='override a watchdog parameter, e.g. estimator.delay_source=stamp')
     p.add_argument('--compare-delay', action='store_true',
@@ -104,7 +108,8 @@ def speed_run(trial) -> dict:
     p = trial.params
     params = load_params(p['params_file'], p['set'])
     params = replace(params, estimator=replace(params.estimator, delay_source=p['delay_source']))
-    r = speed_trial(p['world'], p['v0'], p['seed'], params, height=p['height'])
+    r = speed_trial(p['world'], p['v0'], p['seed'], params, height=p['height'],
+                    profile=p.get('profile'))
     trace = r.pop('trace')
     return r | ({'trace': trace} if p['seed'] < 10 else {})
 
@@ -114,6 +119,7 @@ def _sweep(args, params: BlindHoverParams, label: str) -> tuple[list[dict], list
     specs = [{'v0': v0, 'seed': seed, 'world': str(Path(args.world).resolve()),
               'params_file': str(Path(args.params).resolve()), 'set': list(args.set),
               'height': args.height, 'delay_source': params.estimator.delay_source}
+             | ({'profile': args.profile} if args.profile else {})
              for v0 in args.speeds for seed in range(args.runs)]
     path = Path(args.output).with_name(f'{Path(args.output).name}.{label}.results.jsonl')
     rows = run_campaign(f'blind hover [{label}]', make_trials(0, specs), speed_run, path,
@@ -147,14 +153,19 @@ def _run(args: argparse.Namespace) -> int:
         raise SystemExit(f'error: world file {args.world!r} not found (run from the repository '
                          'root)')
     params = load_params(args.params, args.set)
+    from fma_msgs_py.config import load_world
+    from fma_sim.core.profile import load_profile
+    profile = load_profile(args.profile or load_world(args.world).profile)
     out = Path(args.output)
     out.parent.mkdir(parents=True, exist_ok=True)
     report: dict = {'experiment': 'blind_hover', 'paper': 'P4 §5', 'params': params.flat(),
-                    'world': args.world, 'height': args.height, 'runs': args.runs}
+                    'world': args.world, 'height': args.height, 'runs': args.runs,
+                    'profile': profile.name}
     results, traces = _sweep(args, params, params.estimator.delay_source)
     report['table'] = _table(results, args.speeds)
     report['results'] = results
-    _print_table(f'mean speed after 2 s of emergency hover (delay_source='
+    _print_table(f'mean speed after 2 s of emergency hover [profile {profile.name}; thesis = '
+                 f'real flights, P4 §5] (delay_source='
                  f'{params.estimator.delay_source}, N={params.estimator.delay_cycles})',
                  report['table'])
     if args.compare_delay:
@@ -166,10 +177,10 @@ def _run(args: argparse.Namespace) -> int:
         _print_table(f'same with delay_source={other.estimator.delay_source}',
                      report['table_' + other.estimator.delay_source])
     print('command-radio loss run ...', file=sys.stderr, flush=True)
-    loss = command_loss_trial(args.world, 0, params, height=args.height)
+    loss = command_loss_trial(args.world, 0, params, height=args.height, profile=profile)
     loss_trace = loss.pop('trace')
     print('recovery run ...', file=sys.stderr, flush=True)
-    rec = recovery_trial(args.world, 0, params, height=args.height)
+    rec = recovery_trial(args.world, 0, params, height=args.height, profile=profile)
     rec_trace = rec.pop('trace')
     report['command_loss'], report['recovery'] = loss, rec
     print(f'\ncommand radio down in hover: {" -> ".join(t[2] for t in loss["transitions"])}; '
@@ -196,6 +207,6 @@ def _run(args: argparse.Namespace) -> int:
     if not args.no_png:
         from fma_failsafe.experiments.blind_hover_plot import plot
         png = out.with_suffix('.png')
-        plot(png, traces, report['table'], loss_trace, rec_trace)
+        plot(png, traces, report['table'], loss_trace, rec_trace, profile=profile.name)
         print(f'plot: {png}')
     return 0

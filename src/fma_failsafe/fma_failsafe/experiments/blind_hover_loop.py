@@ -6,6 +6,8 @@ sends its emergency command to the firmware; every 4th step (200 Hz) the mocap m
 the truth, the offboard filter updates the controller's estimate and offers it to the 10 Hz
 data channel; every 16th step (50 Hz) the flight manager's command goes into the command
 channel. Radio arrivals reach the watchdog (commands, pass-through) in the step they land.
+``profile`` (a realism profile, :mod:`fma_sim.core.profile`; None = the world's) also gives the
+mocap its occlusion bursts and marker swaps and both radio channels their burst losses.
 """
 from __future__ import annotations
 
@@ -25,6 +27,7 @@ from fma_msgs_py.records import RadioCommand
 from fma_planner.core.flight_manager import FlightManager
 from fma_planner.core.tracking_controller import ControllerGains
 from fma_sim.core.mocap_model import MocapModel, MocapSettings
+from fma_sim.core.profile import equip_mocap, equip_radio
 from fma_sim.core.radio_link import ChannelSettings, RadioChannel
 from fma_sim.core.simulation import ArenaSimulation
 
@@ -49,15 +52,19 @@ class ClosedLoop:
     """One vehicle flying under the offboard controller with the watchdog on board."""
 
     def __init__(self, world_file: str | Path, seed: int, params: BlindHoverParams | None = None,
-                 max_tilt_deg: float = 35.0, publish_every: int = 1) -> None:
+                 max_tilt_deg: float = 35.0, publish_every: int = 1, profile=None) -> None:
         world = load_world(world_file)
-        self.sim = ArenaSimulation(world, seed=seed)
+        self.sim = ArenaSimulation(world, seed=seed, profile=profile)
         rng = np.random.default_rng(seed + 1000)
         self.mocap = MocapModel(MocapSettings(), rng)
         self.filter = MocapFilter()
         self.flight = FlightManager(ControllerGains(max_tilt=np.radians(max_tilt_deg)))
         self.command_link = RadioChannel('command', ChannelSettings(50.0, 0.005), rng)
         self.data_link = RadioChannel('data', ChannelSettings(10.0, 0.02), rng)
+        lab_rng = np.random.default_rng(seed + 2000)
+        equip_mocap(self.sim.profile, self.mocap, lab_rng)
+        equip_radio(self.sim.profile, self.command_link, lab_rng)
+        equip_radio(self.sim.profile, self.data_link, lab_rng)
         model = world.vehicle(VEHICLE).model
         self.watchdog = BlindHoverWatchdog(VehicleConstants.from_model(model), params)
         self.publish_every = max(1, int(publish_every))

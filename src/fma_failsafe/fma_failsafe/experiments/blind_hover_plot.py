@@ -22,7 +22,7 @@ def _stages(ax, x, y, mode) -> None:
 
 
 def plot(path: str | Path, traces: list[dict], table: list[dict], loss: dict,
-         recovery: dict) -> None:
+         recovery: dict, profile: str = 'ideal') -> None:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
@@ -57,8 +57,9 @@ def plot(path: str | Path, traces: list[dict], table: list[dict], loss: dict,
     ax = axes[2, 0]
     v = [r['v0'] for r in table]
     ax.bar(np.arange(len(v)) - 0.2, [r['end_speed_mean'] or 0 for r in table], 0.4,
-           yerr=[r['end_speed_std'] or 0 for r in table], label='fma (mean, std)')
-    ax.bar(np.arange(len(v)) + 0.2, [r['thesis'] or 0 for r in table], 0.4, label='thesis P4')
+           yerr=[r['end_speed_std'] or 0 for r in table], label=f'fma, profile {profile} (mean, std)')
+    ax.bar(np.arange(len(v)) + 0.2, [r['thesis'] or 0 for r in table], 0.4,
+           label='thesis P4 (real flights)')
     ax.set_xticks(np.arange(len(v)), [f'{x:g}' for x in v])
     ax.set_xlabel('v0 (m/s)')
     ax.set_ylabel('speed after 2 s of emergency hover (m/s)')
@@ -71,8 +72,8 @@ def plot(path: str | Path, traces: list[dict], table: list[dict], loss: dict,
         a.set_xlabel('t (s)')
         a.set_ylabel('z (m), v_z (m/s)')
         a.legend(fontsize=7)
-    fig.suptitle('P4 blind hover: blue external control, red emergency hover, green crash '
-                 'landing, grey motors off')
+    fig.suptitle(f'P4 blind hover [profile {profile}]: blue external control, red emergency '
+                 'hover, green crash landing, grey motors off')
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)

@@ -146,9 +146,10 @@ def _sample(loop: ClosedLoop, t: float) -> dict:
 
 def speed_trial(world: str | Path, v0: float, seed: int, params: BlindHoverParams | None = None,
                 height: float = 2.0, accel: float | None = None,
-                max_tilt_deg: float = 60.0) -> dict:
-    """One run of P4 §5.1 from ``v0`` m/s; the result dict plus the trace arrays."""
-    loop = ClosedLoop(world, seed, params, max_tilt_deg=max_tilt_deg)
+                max_tilt_deg: float = 60.0, profile=None) -> dict:
+    """One run of P4 §5.1 from ``v0`` m/s; the result dict plus the trace arrays.
+    ``profile``: realism profile name or object (None = the world's)."""
+    loop = ClosedLoop(world, seed, params, max_tilt_deg=max_tilt_deg, profile=profile)
     geo = RunUp.for_speed(v0, accel)
     _take_off(loop, [*geo.start, height])
     if v0 > 0:
@@ -193,8 +194,8 @@ def speed_trial(world: str | Path, v0: float, seed: int, params: BlindHoverParam
 
 
 def command_loss_trial(world: str | Path, seed: int, params: BlindHoverParams | None = None,
-                       height: float = 2.0) -> dict:
-    loop = ClosedLoop(world, seed, params)
+                       height: float = 2.0, profile=None) -> dict:
+    loop = ClosedLoop(world, seed, params, profile=profile)
     _take_off(loop, [0.0, 0.0, height])
     cut = loop.time
     loop.command_link.settings.down = True
@@ -212,8 +213,8 @@ def command_loss_trial(world: str | Path, seed: int, params: BlindHoverParams | 
 
 
 def recovery_trial(world: str | Path, seed: int, params: BlindHoverParams | None = None,
-                   height: float = 2.0, outage: float = 1.0) -> dict:
-    loop = ClosedLoop(world, seed, params)
+                   height: float = 2.0, outage: float = 1.0, profile=None) -> dict:
+    loop = ClosedLoop(world, seed, params, profile=profile)
     _take_off(loop, [0.0, 0.0, height])
     cut = loop.time
     loop.mocap.outage = True

@@ -3,7 +3,8 @@
 Each capture of a body's true pose gets white position noise and a small random
 rotation (independent per axis), then travels through a latency delay line.
 Bodies can be occluded one by one, the whole system can be out, and single
-frames can drop at random; a lost frame is simply never published.
+frames can drop at random; a lost frame is simply never published. A realism profile adds
+occlusion bursts and marker swaps (:mod:`mocap_artifacts`, :attr:`MocapModel.artifacts`).
 """
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ from numpy.typing import NDArray
 
 from fma_msgs_py.quaternion import from_rotvec_xyzw, multiply_xyzw
 from fma_sim.core.delay_line import DelayLine
+from fma_sim.core.mocap_artifacts import MocapArtifacts
 
 
 @dataclass(frozen=True)
@@ -54,6 +56,7 @@ class MocapModel:
         self.queue: DelayLine[MocapSample] = DelayLine()
         self.captured = 0
         self.lost = 0
+        self.artifacts: MocapArtifacts | None = None   # occlusion bursts, marker swaps
 
     def visible(self, body: str) -> bool:
         return not self.outage and body not in self.occluded
@@ -66,6 +69,12 @@ class MocapModel:
         if not self.visible(body) or (dropout > 0 and self.rng.random() < dropout):
             self.lost += 1
             return False
+        if self.artifacts is not None:
+            seen = self.artifacts.apply(body, stamp, position, quaternion)
+            if seen is None:
+                self.lost += 1
+                return False
+            position, quaternion = seen
         noisy_p = position + s.position_std * self.rng.standard_normal(3)
         noisy_q = None
         if quaternion is not None:

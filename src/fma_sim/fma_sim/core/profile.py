@@ -159,3 +159,33 @@ def load_profile(ref: str | None, base: str | Path | None = None) -> RealismProf
             return IDEAL
         raise
     return parse_profile(load_yaml(path), str(path), Path(path).stem)
+
+
+def equip_mocap(profile: RealismProfile, mocap, rng) -> None:
+    """Give a :class:`~fma_sim.core.mocap_model.MocapModel` the profile's artifacts."""
+    if profile.mocap.active:
+        from fma_sim.core.mocap_artifacts import MocapArtifacts
+        mocap.artifacts = MocapArtifacts(profile.mocap, rng)
+
+
+def equip_radio(profile: RealismProfile, channel, rng) -> None:
+    """Give a :class:`~fma_sim.core.radio_link.RadioChannel` the profile's losses: the burst
+    channel, and independent drops combined with the channel's own."""
+    radio = profile.radio
+    if radio.burst.active:
+        from fma_sim.core.burst_loss import GilbertElliott
+        channel.burst = GilbertElliott(radio.burst, rng)
+    if radio.loss_probability > 0.0:
+        own = channel.settings.loss_probability if channel.loss_probability is None \
+            else channel.loss_probability
+        channel.loss_probability = 1.0 - (1.0 - own) * (1.0 - radio.loss_probability)
+
+
+def equip_ranging(profile: RealismProfile, ranging, rng) -> None:
+    """Give a :class:`~fma_sim.core.uwb_ranging.TwoWayRanging` the profile's systematic errors."""
+    if profile.uwb.active:
+        from fma_sim.core.uwb_bias import UwbBiasModel
+        try:
+            ranging.bias = UwbBiasModel(profile.uwb, [a.id for a in ranging.anchors], rng)
+        except ValueError as exc:
+            raise ConfigError(f'{profile.source or profile.name}: {exc}') from None

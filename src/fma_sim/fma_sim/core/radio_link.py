@@ -7,6 +7,8 @@ when the radio fails. The data channel works the same way at its own rate and
 carries the offboard state estimate to the vehicle (10 Hz in P4 §5.1). The settings are
 shared by every vehicle's channel; one vehicle's channel can also be down on its own
 (:attr:`RadioChannel.down`) or lose packets at its own rate (:attr:`RadioChannel.loss_probability`).
+A realism profile adds a Gilbert-Elliott burst channel (:attr:`RadioChannel.burst`,
+:mod:`burst_loss`) whose losses come on top of the independent ones.
 """
 from __future__ import annotations
 
@@ -15,6 +17,7 @@ from typing import Generic, TypeVar
 
 import numpy as np
 
+from fma_sim.core.burst_loss import GilbertElliott
 from fma_sim.core.delay_line import DelayLine
 
 T = TypeVar('T')
@@ -52,6 +55,8 @@ class RadioChannel(Generic[T]):
         self.lost = 0
         self.down = False                           # this channel only, beside settings.down
         self.loss_probability: float | None = None  # this channel's own; None = the settings'
+        self.burst: GilbertElliott | None = None    # bursty losses on top (realism profile)
+        self.burst_lost = 0
 
     def offer(self, item: T) -> None:
         """The newest item to send; replaces an older one not sent yet."""
@@ -67,7 +72,10 @@ class RadioChannel(Generic[T]):
             loss = self.settings.loss_probability if self.loss_probability is None \
                 else self.loss_probability
             if item is not None and not (self.settings.down or self.down):
-                if self.rng.random() < loss:
+                if self.burst is not None and self.burst.lost():
+                    self.lost += 1
+                    self.burst_lost += 1
+                elif self.rng.random() < loss:
                     self.lost += 1
                 else:
                     self.queue.push(now + self.settings.latency, item)

@@ -19,6 +19,8 @@ Faults: non-line-of-sight outliers (with ``nlos_probability`` the signal takes a
 an exponentially distributed positive extra length of mean ``nlos_bias_mean``), exchanges
 lost at random (``dropout_probability``, per anchor in ``anchor_dropout``) and a complete
 outage. The anchors are polled round robin at ``rate_hz`` (200 Hz, 40 Hz per anchor with 5).
+A realism profile adds systematic errors (anchor and antenna-orientation biases, multipath drift,
+NLOS bursts: :mod:`uwb_bias`, :attr:`TwoWayRanging.bias`) as extra signal path.
 """
 from __future__ import annotations
 
@@ -31,6 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fma_msgs_py.config import ConfigError, Section, load_yaml
+from fma_sim.core.uwb_bias import UwbBiasModel
 
 SPEED_OF_LIGHT = 299_792_458.0            # m/s
 P6_TIMING_NOISE = 0.17e-9                 # s, std of n2 - n1 (P6 §5)
@@ -174,14 +177,17 @@ class TwoWayRanging:
         self.next_index = 0
         self.next_time = 0.0
         self.exchanges = 0
+        self.bias: UwbBiasModel | None = None    # systematic errors (realism profile)
 
     def due(self, t: float) -> bool:
         """Is an exchange due at sim time ``t``?"""
         return t + 1e-9 >= self.next_time
 
-    def exchange(self, t: float, tag_position: ArrayLike) -> RangeSample | None:
+    def exchange(self, t: float, tag_position: ArrayLike,
+                 tag_quaternion: ArrayLike | None = None) -> RangeSample | None:
         """Run the exchange of the next anchor in turn at sim time ``t`` with the tag at
-        ``tag_position``; ``None`` when it is lost (dropout, outage). Advances the schedule."""
+        ``tag_position`` (attitude ``tag_quaternion``, xyzw, for the orientation bias);
+        ``None`` when it is lost (dropout, outage). Advances the schedule."""
         s = self.settings
         anchor = self.anchors[self.next_index]
         self.next_index = (self.next_index + 1) % len(self.anchors)
@@ -199,6 +205,10 @@ class TwoWayRanging:
                                           - np.asarray(anchor.position)))
         nlos = s.nlos_probability > 0.0 and self.rng.random() < s.nlos_probability
         path = true_range + (float(self.rng.exponential(s.nlos_bias_mean)) if nlos else 0.0)
+        if self.bias is not None:
+            extra, burst = self.bias.extra_path(anchor.id, t, tag_position, anchor.position,
+                                                tag_quaternion)
+            path, nlos = path + extra, nlos or burst
         tof = path / SPEED_OF_LIGHT
         # the anchor's delta in its own clock lasts delta / (1 + rate error) of sim time
         turnaround = s.reply_delay / (1.0 + a_clock.rate_error)
