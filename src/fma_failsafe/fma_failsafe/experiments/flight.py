@@ -30,6 +30,7 @@ from fma_msgs_py.records import RadioCommand, RelaxedHoverCommand
 from fma_planner.core.flight_manager import FlightManager
 from fma_sim.core.firmware import RELAXED_HOVER_MODE
 from fma_sim.core.mocap_model import MocapModel, MocapSettings
+from fma_sim.core.profile import equip_mocap, equip_radio
 from fma_sim.core.radio_link import ChannelSettings, RadioChannel
 from fma_sim.core.simulation import ArenaSimulation
 
@@ -96,10 +97,11 @@ def fly_propeller_cut(world: WorldConfig, failed: tuple[int, ...], *, cut_time: 
                       start: str = 'hover', offset: tuple = (1.0, 0.0, 0.0),
                       entry: bool = True,
                       position: PositionLoopParams | None = None,
-                      detector: DetectorParams | None = None) -> FlightResult:
-    """Hover, cut ``failed``, fly ``after`` seconds on the relaxed hover."""
+                      detector: DetectorParams | None = None, profile=None) -> FlightResult:
+    """Hover, cut ``failed``, fly ``after`` seconds on the relaxed hover. ``profile``: realism
+    profile (name or object; None = the world's) for the arena, mocap and radio."""
     hover_point = np.asarray(hover, dtype=float)
-    sim = ArenaSimulation(world, seed=seed)
+    sim = ArenaSimulation(world, seed=seed, profile=profile)
     model = world.vehicle(VEHICLE).model
     onboard = RelaxedHoverOnboard(model)
     sim.install_onboard_controller(VEHICLE, RELAXED_HOVER_MODE, onboard)
@@ -109,6 +111,9 @@ def fly_propeller_cut(world: WorldConfig, failed: tuple[int, ...], *, cut_time: 
     rng = np.random.default_rng(seed + 1)
     mocap = MocapModel(MocapSettings(), rng)
     radio = RadioChannel('cmd', ChannelSettings(), rng)
+    lab_rng = np.random.default_rng(seed + 2000)
+    equip_mocap(sim.profile, mocap, lab_rng)
+    equip_radio(sim.profile, radio, lab_rng)
     filt = MocapFilter()
     fm = FlightManager()
     det = PropellerLossDetector(model.num_propellers, model.mass * world.gravity, detector)

@@ -11,7 +11,10 @@
 3. Entry from a level hover with one propeller left (:mod:`fma_failsafe.core.spin_up_study`):
    yaw-rate bound, LQR region of attraction, search over thrust profiles.
 
-Writes ``relaxed_hover.json``, ``relaxed_hover.png`` and ``relaxed_hover_entry.png``.
+``--profile fma_lab`` flies part 2 in the realistic arena and prints it beside P3 §5.4's real
+flight with one propeller lost (a steady vertical offset of about -0.8 m, spin about n of
+15.8 rad/s against 19.9 in P3's simulation). Writes ``relaxed_hover.json``,
+``relaxed_hover.png`` and ``relaxed_hover_entry.png``.
 """
 from __future__ import annotations
 
@@ -49,6 +52,11 @@ HOVER_POINT = (0.0, 0.0, 2.0)
 HIGH_HOVER_POINT = (0.0, 0.0, 7.0)          # three lost, cut from a level hover: room to fall
 HIGH_CUT_TIME = 9.0                         # s: the take-off to 7 m is over (6 s reach ~5 m)
 STRONG_THRUST_MAX = 10.0
+# P3 §5.4, single failure, real flight (Fig. 3.8): vertical offset below the setpoint (sign
+# from the text: the thrust axis tilts further from gravity, the feed-forward thrust is too
+# low), spin rate about n in flight and in P3's simulation
+THESIS_FLIGHT = {'vertical_offset_m': -0.8, 'spin_rate_flight': 15.8, 'spin_rate_simulation': 19.9}
+P3_FLIGHT = ('one lost (4)', 'start at relaxed hover, 1 m offset')
 
 
 def hover_table(vehicle: Multicopter) -> list[dict]:
@@ -91,7 +99,15 @@ def hover_table(vehicle: Multicopter) -> list[dict]:
     return rows
 
 
-def _plot(flights: dict[str, dict[str, FlightResult]], path: Path) -> None:
+def p3_comparison(metrics: dict) -> dict:
+    """P3 §5.4's one-propeller flight: our steady vertical offset and spin rate beside it."""
+    m = metrics[P3_FLIGHT[0]][P3_FLIGHT[1]]
+    return {'flight': list(P3_FLIGHT), 'vertical_offset_m': m['mean_offset_last_half_m'][2],
+            'spin_rate': round(float(np.linalg.norm(m['mean_rates_last_half'])), 2),
+            'thesis': THESIS_FLIGHT}
+
+
+def _plot(flights: dict[str, dict[str, FlightResult]], path: Path, profile: str = 'ideal') -> None:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
@@ -107,7 +123,10 @@ def _plot(flights: dict[str, dict[str, FlightResult]], path: Path) -> None:
             axes[0, col].plot(t[keep], err[keep], label=name)
             axes[1, col].plot(t[keep], r.position[keep, 2], label=name)
         axes[0, col].axhline(0.3, color='k', lw=0.8, ls='--')
-        axes[0, col].set_title(protocol)
+        hover_z = next(iter(flights.values()))[protocol].hover[2]
+        axes[1, col].axhline(hover_z + THESIS_FLIGHT['vertical_offset_m'], color='r', lw=0.8,
+                             ls=':', label='P3 §5.4 real flight, one lost: offset -0.8 m')
+        axes[0, col].set_title(f'{protocol} [profile {profile}]')
         axes[0, col].set_ylabel('position error (m)')
         axes[0, col].set_ylim(0, 2.0)
         axes[1, col].set_ylabel('height z (m)')
@@ -129,7 +148,8 @@ def flight_trial(trial) -> dict:
     w = strong_world(world, STRONG_THRUST_MAX) if p['strong'] else world
     t0 = time.monotonic()
     r = fly_propeller_cut(w, tuple(p['failed']), after=p['duration'], start=p['start'],
-                          hover=tuple(p['hover']), cut_time=p['cut_time'])
+                          hover=tuple(p['hover']), cut_time=p['cut_time'],
+                          profile=p.get('profile'))
     m = r.metrics(window=p['duration'])
     m['thrust_max_n'] = w.vehicles[0].model.thrust_max
     m['hover_height_m'] = p['hover'][2]
@@ -140,7 +160,7 @@ def flight_trial(trial) -> dict:
 def run_experiment(out_dir: str | Path, repo_root: str | Path = '.', duration: float = 20.0,
                    progress: Callable[[str], None] = print, entry: bool = True,
                    entry_grid: tuple[int, int, int] | None = (61, 81, 41),
-                   options=None) -> dict:
+                   options=None, profile: str | None = None) -> dict:
     """Table + flights; writes JSON and PNG into ``out_dir`` and returns the JSON content."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -162,7 +182,8 @@ def run_experiment(out_dir: str | Path, repo_root: str | Path = '.', duration: f
                           'strong': len(failed) == 3, 'duration': duration,
                           'world': str((Path(repo_root) / 'config/worlds/single.yaml').resolve()),
                           'hover': list(HIGH_HOVER_POINT if high else HOVER_POINT),
-                          'cut_time': HIGH_CUT_TIME if high else 6.0})
+                          'cut_time': HIGH_CUT_TIME if high else 6.0}
+                         | ({'profile': profile} if profile else {}))
     from fma_sim.campaign import CampaignOptions, make_trials, run_campaign
     rows = run_campaign('relaxed-hover flights', make_trials(0, specs), flight_trial,
                         out / 'relaxed_hover.results.jsonl', options or CampaignOptions(),
@@ -179,8 +200,15 @@ def run_experiment(out_dir: str | Path, repo_root: str | Path = '.', duration: f
                  f"settle {m['settle_time_s']} s, max error after settle "
                  f"{m['max_error_after_settle_m']:.3f} m, RMS (last 10 s) "
                  f"{m['rms_error_last_half_m']:.3f} m ({m['wall_s']} s wall)")
-    _plot(flights, out / 'relaxed_hover.png')
-    result = {'hover_solutions': table, 'flights': metrics,
+    _plot(flights, out / 'relaxed_hover.png', profile or 'ideal')
+    p3 = p3_comparison(metrics)
+    progress(f"P3 §5.4 one lost, 1 m offset [profile {profile or 'ideal'}]: vertical offset "
+             f"{p3['vertical_offset_m']:+.2f} m, spin {p3['spin_rate']:.1f} rad/s | thesis real "
+             f"flight {THESIS_FLIGHT['vertical_offset_m']:+.1f} m, "
+             f"{THESIS_FLIGHT['spin_rate_flight']} rad/s (P3 simulation "
+             f"{THESIS_FLIGHT['spin_rate_simulation']})")
+    result = {'hover_solutions': table, 'flights': metrics, 'profile': profile or 'ideal',
+              'p3_real_flight': p3,
               'hover_point': list(HOVER_POINT), 'duration_s': duration,
               'png': str(out / 'relaxed_hover.png')}
     if entry:
@@ -270,6 +298,9 @@ def register(subparsers) -> None:
     p.add_argument('--entry-grid', default='61,81,41', metavar='P,Q,R',
                    help="grid of the reachable-set estimate in part 3 (default 61,81,41; "
                    "'none' skips it; finer grids are slower and tighter)")
+    p.add_argument('--profile', default=None,
+                   help="realism profile of the flights: 'ideal' or 'fma_lab' (config/profiles/);"
+                        " default: the world's (ideal)")
     from fma_sim.campaign import add_campaign_arguments
     add_campaign_arguments(p)
     p.set_defaults(func=run)
@@ -299,7 +330,7 @@ def run(args: argparse.Namespace) -> int:
                                 progress=lambda line: print(line, flush=True),
                                 entry=getattr(args, 'entry', True), entry_grid=grid,
                                 options=options_from_args(args) if hasattr(args, 'workers')
-                                else None)
+                                else None, profile=getattr(args, 'profile', None))
     except (CampaignError, ValueError) as exc:
         print(f'error: {exc}')
         return 2

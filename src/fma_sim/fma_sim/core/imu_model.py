@@ -36,6 +36,8 @@ class ImuModel:
             self.gyro_walk = imperfections.gyro_bias_walk * np.sqrt(dt)
             self.accel_walk = imperfections.accel_bias_walk * np.sqrt(dt)
             self.walk_rng = walk_rng or np.random.default_rng(0)
+            self.vibration = np.concatenate([imperfections.gyro_vibration_std,
+                                             imperfections.accel_vibration_std])
 
     def _draw(self) -> np.ndarray:
         """Standard normal 6-vectors, drawn in blocks (one RNG call per 4096 samples)."""
@@ -62,4 +64,7 @@ class ImuModel:
             self.accel_bias = self.accel_bias + self.accel_walk * step[3:]
         gyro = self.gyro_matrix @ gyro_true + self.gyro_bias + self.gyro_std * noise[:3]
         accel = self.accel_matrix @ accel_true + self.accel_bias + self.accel_std * noise[3:]
+        if self.vibration.any():
+            shake = self.vibration * self.walk_rng.standard_normal(6)
+            gyro, accel = gyro + shake[:3], accel + shake[3:]
         return gyro, accel

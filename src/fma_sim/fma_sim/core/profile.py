@@ -12,7 +12,8 @@ parameter and the experiments' ``--profile`` override it. Sections and keys::
     aerodynamics: {rotor_drag_perpendicular, rotor_drag_parallel, body_drag, thrust_inflow_gain}
     vehicle: {seed, thrust_coefficient_spread, torque_coefficient_spread,
               motor_time_constant_spread, com_offset_std, gyro_scale_std, accel_scale_std,
-              misalignment_std_deg, gyro_bias_walk, accel_bias_walk, by_vehicle: {name: {...}}}
+              misalignment_std_deg, gyro_bias_walk, accel_bias_walk, gyro_vibration_std: [3],
+              accel_vibration_std: [3], by_vehicle: {name: {...}}}
     mocap: {occlusion_rate_hz, occlusion_mean_s, marker_swap_rate_hz, marker_swap_mean_s,
             swap_yaw_deg, swap_offset}
     radio: {loss_probability, burst: {p_good_to_bad, p_bad_to_good, loss_good, loss_bad}}
@@ -86,6 +87,9 @@ def parse_profile(data, origin: str, name: str) -> RealismProfile:
         seed=v.integer('seed', 0, minimum=0),
         misalignment_std=math.radians(v.number('misalignment_std_deg', 0.0, minimum=0.0)),
         by_vehicle={str(k): dict(x) for k, x in manual.items()},
+        gyro_vibration_std=tuple(v.vector('gyro_vibration_std', 3, [0.0] * 3, nonnegative=True)),
+        accel_vibration_std=tuple(v.vector('accel_vibration_std', 3, [0.0] * 3,
+                                           nonnegative=True)),
         **{k: v.number(k, 0.0, minimum=0.0) for k in (
             'thrust_coefficient_spread', 'torque_coefficient_spread', 'motor_time_constant_spread',
             'com_offset_std', 'gyro_scale_std', 'accel_scale_std', 'gyro_bias_walk',

@@ -11,7 +11,9 @@ name and seed always give the same vehicle), and values set by hand replace the 
 * ``motor_time_constant_scale``: per-propeller factors on the 15 ms motor lag (P3 §5.3);
 * ``com_offset``: centre of mass relative to the geometric centre (body frame, m);
 * IMU: scale factors (``gyro_scale``, ``accel_scale``, 1 + error per axis), a small misalignment
-  rotation of the sensor axes (rad, rotation vector) and bias random walks (densities).
+  rotation of the sensor axes (rad, rotation vector), bias random walks (densities) and
+  vibration noise (extra white noise per sample, rad/s and m/s^2 per axis: propeller vibration,
+  the reason P6 (6.24)-(6.25) gives its filter far larger IMU variances than the sensor's own).
 """
 from __future__ import annotations
 
@@ -37,6 +39,8 @@ class VehicleImperfections:
     imu_misalignment: Vec = (0.0, 0.0, 0.0)            # rad, rotation vector of the sensor axes
     gyro_bias_walk: float = 0.0                        # rad/s/sqrt(s)
     accel_bias_walk: float = 0.0                       # m/s^2/sqrt(s)
+    gyro_vibration_std: Vec = (0.0, 0.0, 0.0)          # rad/s per sample
+    accel_vibration_std: Vec = (0.0, 0.0, 0.0)         # m/s^2 per sample
 
     @property
     def propulsion_neutral(self) -> bool:
@@ -47,7 +51,8 @@ class VehicleImperfections:
     def imu_neutral(self) -> bool:
         return (np.allclose(self.gyro_scale, 1.0) and np.allclose(self.accel_scale, 1.0)
                 and not np.any(self.imu_misalignment) and self.gyro_bias_walk == 0.0
-                and self.accel_bias_walk == 0.0)
+                and self.accel_bias_walk == 0.0 and not np.any(self.gyro_vibration_std)
+                and not np.any(self.accel_vibration_std))
 
     @property
     def neutral(self) -> bool:
@@ -87,6 +92,8 @@ class ImperfectionSpread:
     misalignment_std: float = 0.0                   # rad per axis
     gyro_bias_walk: float = 0.0                     # rad/s/sqrt(s), every vehicle
     accel_bias_walk: float = 0.0                    # m/s^2/sqrt(s), every vehicle
+    gyro_vibration_std: Vec = (0.0, 0.0, 0.0)       # rad/s per sample, every vehicle
+    accel_vibration_std: Vec = (0.0, 0.0, 0.0)      # m/s^2 per sample, every vehicle
     by_vehicle: dict[str, dict] = field(default_factory=dict)
 
     def for_vehicle(self, name: str, num_propellers: int = 4) -> VehicleImperfections:
@@ -106,7 +113,9 @@ class ImperfectionSpread:
             accel_scale=factors(self.accel_scale_std, 3),
             imu_misalignment=tuple(float(x) for x in self.misalignment_std
                                    * rng.standard_normal(3)),
-            gyro_bias_walk=self.gyro_bias_walk, accel_bias_walk=self.accel_bias_walk)
+            gyro_bias_walk=self.gyro_bias_walk, accel_bias_walk=self.accel_bias_walk,
+            gyro_vibration_std=tuple(self.gyro_vibration_std),
+            accel_vibration_std=tuple(self.accel_vibration_std))
         manual = self.by_vehicle.get(name, {})
         known = {f.name for f in fields(VehicleImperfections)}
         bad = sorted(set(manual) - known)

@@ -1,0 +1,68 @@
+# The realistic arena: the imperfections the thesis reports for its real flights, so that a
+# failsafe or an estimator can be judged against the lab before it flies (issue 21).
+# Select it with `profile: fma_lab` in a world file, the arena node's `profile` parameter or
+# `fma experiment blind-hover|uwb|relaxed-hover --profile fma_lab`.
+#
+# Every value names its source: a paper and equation, or "chosen to match <experiment>" (tuned
+# on P4's hover and 4 m/s rows and on P6's hover; P4's 1, 2 and 8 m/s rows, P6's fast rectangle
+# and P3's one-propeller flight are held back, see docs/realism.md), or "chosen" (a plausible
+# value the thesis gives no number for). Keys and units: fma_sim/core/profile.py.
+name: fma_lab
+
+aerodynamics:                        # fma_sim/core/aerodynamics.py
+  rotor_drag_perpendicular: -1.1e-4  # kappa_perp, N s^2/(rad m): P6 (6.22), applied per hub (6.5)-(6.7)
+  rotor_drag_parallel: -2.3e-4       # kappa_par, N s^2/(rad m): P6 (6.23)
+  body_drag: 0.006                   # N s^2/m^2: chosen to match P4 §5's ~10 deg pitch at 4 m/s
+                                     #   without accelerating (rotor drag alone gives 8.9 deg)
+  thrust_inflow_gain: 0.1            # s/m: chosen to match the P4 4 m/s row (the braking overshoot
+                                     #   P4 §5 ascribes to the higher propeller efficiency at angle
+                                     #   of attack); the row is nearly insensitive to it, see docs
+
+vehicle:                             # fma_sim/core/vehicle_imperfections.py
+  seed: 0                            # each vehicle's draw: (seed, vehicle name)
+  thrust_coefficient_spread: 0.02    # relative std of kappa_f per propeller: chosen (P4 §5:
+                                     #   "mis-calibration", P3 §5.4: two motors of one vehicle unequal)
+  torque_coefficient_spread: 0.03    # relative std of kappa_tau: chosen
+  motor_time_constant_spread: 0.1    # relative std of the 15 ms lag (P3 §5.3): chosen
+  com_offset_std: 0.001              # m per horizontal axis: chosen (P3 §5.4 suspects an offset)
+  misalignment_std_deg: 0.3          # IMU axes: chosen
+  gyro_scale_std: 0.01               # chosen
+  accel_scale_std: 0.01              # chosen
+  gyro_bias_walk: 0.001              # rad/s/sqrt(s): chosen (P4 §5.2 calibrates biases only at power-on)
+  accel_bias_walk: 0.002             # m/s^2/sqrt(s): chosen
+  gyro_vibration_std: [0.02, 0.02, 0.05]  # rad/s per sample: chosen to match P4's hover row (P4 §5:
+                                     #   noise on the angle estimate); P6 (6.24) budgets 0.1 / 0.1 / 0.5
+  accel_vibration_std: [1.0, 1.0, 3.0]    # m/s^2 per sample: chosen, a third of P6 (6.25)'s 3 / 3 / 9
+  by_vehicle:
+    cf1:                             # P4 §5: "a consistent left turn ... the left propeller
+      thrust_scale: [1.0, 0.98, 1.0, 1.0]   #   producing less thrust": propeller 2 (left) 2 % weak
+
+mocap:                               # fma_sim/core/mocap_artifacts.py (P4 §2.3 gives no rates)
+  occlusion_rate_hz: 0.05            # occlusion bursts per body and second: chosen
+  occlusion_mean_s: 0.05             # s: chosen (a few frames at 200 Hz)
+  marker_swap_rate_hz: 0.005         # chosen: rare
+  marker_swap_mean_s: 0.1            # s: chosen
+  swap_yaw_deg: 90.0                 # a swapped marker pair turns the fitted pose: chosen
+  swap_offset: 0.03                  # m: chosen
+
+radio:                               # fma_sim/core/burst_loss.py (P4 §2.2 gives no loss rates)
+  loss_probability: 0.005            # independent drops per slot: chosen
+  burst:                             # Gilbert-Elliott: mean burst 4 slots (80 ms at 50 Hz), chosen
+    p_good_to_bad: 0.002
+    p_bad_to_good: 0.25
+    loss_good: 0.0
+    loss_bad: 0.8
+
+uwb:                                 # fma_sim/core/uwb_bias.py (P6 §6: orientation-dependent group
+                                     #   delay and position-dependent errors, no numbers)
+  anchor_bias: {0: 0.03, 1: -0.02, 2: 0.01, 3: -0.01, 4: 0.02}   # m per anchor of
+                                     #   config/uwb/p6_default.yaml: chosen to match P6's hover mean
+                                     #   (50 mm horizontal)
+  orientation_linear: -0.085         # m per unit cos(tag axis, line of sight): chosen to match P6's
+                                     #   hover mean (244 mm vertical)
+  orientation_quadratic: 0.0
+  drift_std: 0.022                   # m, multipath drift per anchor: chosen to match P6's hover std
+  drift_time_constant: 10.0          # s: chosen
+  nlos_rate_hz: 0.05                 # NLOS bursts per anchor and second: chosen
+  nlos_mean_s: 0.5                   # s: chosen
+  nlos_bias_mean: 0.3                # m extra path in a burst: chosen (P6 §5: outliers exist)

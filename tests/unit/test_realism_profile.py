@@ -1,0 +1,147 @@
+"""Unit tests of the realism profile cores: aerodynamics (P6 (6.5)-(6.7)), vehicle imperfections,
+burst losses, mocap artifacts, UWB biases, the profile files and the ideal profile's identity."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fma_msgs_py.config import ConfigError, load_world
+from fma_msgs_py.quaternion import yaw_quaternion_xyzw
+from fma_msgs_py.records import RadioCommand
+from fma_sim.core.aerodynamics import AeroParams, Aerodynamics
+from fma_sim.core.burst_loss import (BurstProcess, BurstSettings, GilbertElliott,
+                                     GilbertElliottSettings)
+from fma_sim.core.mocap_artifacts import MocapArtifacts, MocapArtifactSettings
+from fma_sim.core.profile import IDEAL, load_profile, parse_profile
+from fma_sim.core.simulation import ArenaSimulation
+from fma_sim.core.uwb_bias import UwbBiasModel, UwbBiasSettings
+from fma_sim.core.vehicle_imperfections import ImperfectionSpread
+
+ROOT = Path(__file__).resolve().parents[2]
+ARM = 0.17
+HUBS = np.array([[ARM, 0, 0], [0, ARM, 0], [-ARM, 0, 0], [0, -ARM, 0]], dtype=float)
+P6 = AeroParams(rotor_drag_perpendicular=-1.1e-4, rotor_drag_parallel=-2.3e-4)
+
+
+def test_rotor_drag_sums_to_p6_model_without_rotation():
+    aero = Aerodynamics(P6, HUBS)
+    speeds = np.array([-450.0, 460.0, -440.0, 470.0])
+    v = np.array([2.0, -1.0, 0.5])
+    loads = aero.loads(np.eye(3), v, np.zeros(3), speeds)
+    theta_sum = np.abs(speeds).sum()
+    expected = np.array([-1.1e-4, -1.1e-4, -2.3e-4]) * theta_sum * v      # (6.5)-(6.7)
+    assert np.allclose(loads.force_body, expected)
+    assert np.allclose(loads.thrust_factor, 1.0) and np.allclose(loads.force_world, 0.0)
+
+
+def test_rotor_drag_uses_body_frame_and_opposes_spin():
+    aero = Aerodynamics(P6, HUBS)
+    yaw90 = np.array([[0.0, -1, 0], [1, 0, 0], [0, 0, 1]])              # body x = world y
+    loads = aero.loads(yaw90, np.array([0.0, 3.0, 0.0]), np.zeros(3), np.full(4, 450.0))
+    assert loads.force_body[0] < 0 and abs(loads.force_body[1]) < 1e-12
+    spinning = aero.loads(np.eye(3), np.zeros(3), np.array([0.0, 0.0, 15.0]), np.full(4, 450.0))
+    assert spinning.torque_body[2] < 0                                   # P3 §5.4: slows the spin
+    assert np.allclose(spinning.force_body, 0.0, atol=1e-12)
+
+
+def test_body_drag_and_thrust_at_angle_of_attack():
+    aero = Aerodynamics(AeroParams(body_drag=0.01, thrust_inflow_gain=0.1), HUBS)
+    v = np.array([4.0, 0.0, 0.0])
+    loads = aero.loads(np.eye(3), v, np.zeros(3), np.full(4, 450.0))
+    assert np.allclose(loads.force_world, -0.01 * 4.0 * v)
+    pitched_back = np.array([[math.cos(0.3), 0, -math.sin(0.3)], [0, 1, 0],
+                             [math.sin(0.3), 0, math.cos(0.3)]])          # z_B tilted to -x
+    braking = aero.loads(pitched_back, v, np.zeros(3), np.full(4, 450.0))
+    assert np.all(braking.thrust_factor > 1.0)                            # air from below
+
+
+def test_aero_params_are_checked():
+    with pytest.raises(ValueError, match='rotor_drag_perpendicular'):
+        Aerodynamics(AeroParams(rotor_drag_perpendicular=1e-4), HUBS)
+    assert not AeroParams().active and P6.active
+
+
+def test_imperfections_are_seeded_per_vehicle_and_settable_by_hand():
+    spread = ImperfectionSpread(seed=3, thrust_coefficient_spread=0.03,
+                                by_vehicle={'cf2': {'thrust_scale': [1.0, 0.98, 1.0, 1.0]}})
+    a, b = spread.for_vehicle('cf1'), spread.for_vehicle('cf1')
+    assert a == b and not a.propulsion_neutral
+    assert spread.for_vehicle('cf3').thrust_scale != a.thrust_scale
+    assert spread.for_vehicle('cf2').thrust_scale == (1.0, 0.98, 1.0, 1.0)
+    assert ImperfectionSpread().for_vehicle('cf1').neutral
+    with pytest.raises(ValueError, match='unknown key'):
+        ImperfectionSpread(by_vehicle={'cf1': {'thrust': 1}}).for_vehicle('cf1')
+
+
+def test_gilbert_elliott_bursts_and_mean_loss():
+    s = GilbertElliottSettings(p_good_to_bad=0.02, p_bad_to_good=0.2, loss_good=0.0, loss_bad=1.0)
+    ch = GilbertElliott(s, np.random.default_rng(1))
+    lost = np.array([ch.lost() for _ in range(100_000)])
+    assert lost.mean() == pytest.approx(s.mean_loss, rel=0.1)
+    runs = np.diff(np.flatnonzero(np.diff(np.r_[0, lost.astype(int), 0])))[::2]
+    assert runs.mean() == pytest.approx(1 / 0.2, rel=0.15)                # bursts, not single drops
+
+
+def test_burst_process_duty_cycle():
+    p = BurstProcess(BurstSettings(rate_hz=0.5, mean_duration=0.4), np.random.default_rng(2))
+    on = np.array([p.on(t) for t in np.arange(0.0, 2000.0, 0.005)])
+    assert on.mean() == pytest.approx(0.2 / 1.2, rel=0.15)
+
+
+def test_mocap_marker_swap_turns_the_pose():
+    art = MocapArtifacts(MocapArtifactSettings(marker_swap=BurstSettings(1000.0, 10.0)),
+                         np.random.default_rng(3))
+    q = yaw_quaternion_xyzw(0.0)
+    art.apply('cf1', 0.0, np.zeros(3), q)
+    pos, quat = art.apply('cf1', 0.01, np.zeros(3), q)
+    assert np.linalg.norm(pos) == pytest.approx(0.03)
+    assert quat[3] == pytest.approx(math.cos(math.radians(45)))
+    occl = MocapArtifacts(MocapArtifactSettings(occlusion=BurstSettings(1000.0, 10.0)),
+                          np.random.default_rng(3))
+    occl.apply('cf1', 0.0, np.zeros(3), q)
+    assert occl.apply('cf1', 0.01, np.zeros(3), q) is None
+
+
+def test_uwb_orientation_bias_depends_on_line_of_sight():
+    s = UwbBiasSettings(anchor_bias={0: 0.05}, orientation_linear=-0.2)
+    m = UwbBiasModel(s, [0, 1], np.random.default_rng(4))
+    level = yaw_quaternion_xyzw(0.0)
+    below, _ = m.extra_path(1, 0.0, (0, 0, 1), (3, 0, 0), level)
+    above, _ = m.extra_path(1, 0.0, (0, 0, 1), (3, 0, 2), level)
+    assert below > 0 > above
+    fixed, nlos = m.extra_path(0, 0.0, (0, 0, 1), (3, 0, 1), level)
+    assert fixed == pytest.approx(0.05) and not nlos
+    with pytest.raises(ValueError, match='unknown anchor'):
+        UwbBiasModel(UwbBiasSettings(anchor_bias={9: 0.1}), [0, 1], np.random.default_rng(0))
+
+
+def test_profile_files_parse_and_errors_name_the_key():
+    assert load_profile('ideal') == IDEAL or not load_profile(str(ROOT / 'config/profiles/ideal.yaml')).aerodynamics.active
+    lab = load_profile(str(ROOT / 'config/profiles/fma_lab.yaml'))
+    assert lab.aerodynamics.rotor_drag_perpendicular == pytest.approx(-1.1e-4)   # P6 (6.22)
+    assert lab.uwb.active and lab.radio.active and lab.mocap.active
+    with pytest.raises(ConfigError, match='aerodynamics.rotor_drag'):
+        parse_profile({'aerodynamics': {'rotor_drags': 1}}, 'x.yaml', 'x')
+    with pytest.raises(ConfigError, match='unknown realism profile'):
+        load_profile('no_such_profile')
+
+
+def _fly(profile, steps=1600):
+    sim = ArenaSimulation(load_world(ROOT / 'config/worlds/single.yaml'), seed=1, profile=profile)
+    sim.set_pose('cf1', [0.0, 0.0, 1.0])
+    for k in range(steps):
+        if k % 16 == 0:
+            sim.send_command('cf1', RadioCommand(stamp=sim.time, thrust=9.81, rates=(0.0, 0.3, 0.0)))
+        sim.step(1)
+    return sim.truth('cf1'), sim.imu('cf1')
+
+
+def test_ideal_profile_is_bit_identical_and_lab_differs():
+    plain, imu_plain = _fly(None)
+    ideal, imu_ideal = _fly(IDEAL)
+    assert np.array_equal(plain.position, ideal.position) and imu_plain.gyro == imu_ideal.gyro
+    lab, _ = _fly(str(ROOT / 'config/profiles/fma_lab.yaml'))
+    assert np.linalg.norm(lab.velocity[:2]) < np.linalg.norm(plain.velocity[:2])   # drag
