@@ -78,12 +78,15 @@ def _table(results: list[dict], speeds: list[float]) -> list[dict]:
         ends = np.array([r['end_speed'] for r in rs])
         cut = np.array([r['speed_at_cut'] for r in rs])
         ke = [r['kinetic_energy_reduction'] for r in rs if r['kinetic_energy_reduction'] is not None]
+        impact = [r['floor_impact_speed'] for r in rs if r.get('floor_impact_speed') is not None]
         rows.append({'v0': v0, 'runs': len(rs),
                      'speed_at_cut_mean': round(float(cut.mean()), 3) if rs else None,
                      'end_speed_mean': round(float(ends.mean()), 3) if rs else None,
                      'end_speed_std': round(float(ends.std()), 3) if rs else None,
                      'thesis': THESIS_SPEED.get(v0),
                      'ended_by': sorted({r['ended_by'] for r in rs}),
+                     'floor_impact_speed_mean': round(float(np.mean(impact)), 3) if impact else None,
+                     'floor_impacts': len(impact),
                      'kinetic_energy_reduction_mean':
                          round(float(np.mean(ke)), 3) if ke else None})
     return rows
@@ -92,13 +95,15 @@ def _table(results: list[dict], speeds: list[float]) -> list[dict]:
 def _print_table(title: str, rows: list[dict]) -> None:
     print(f'\n{title}')
     print(f'{"v0 m/s":>7} {"at cut":>7} {"after 2 s":>10} {"std":>6} {"thesis":>7}  '
-          f'{"KE cut":>6}  ended by')
+          f'{"KE cut":>6}  ended by (floor impact speed, runs)')
     for r in rows:
         ke = '' if r['kinetic_energy_reduction_mean'] is None else \
             f'{100 * r["kinetic_energy_reduction_mean"]:.0f} %'
         print(f'{r["v0"]:7.1f} {r["speed_at_cut_mean"]:7.2f} {r["end_speed_mean"]:10.3f} '
               f'{r["end_speed_std"]:6.3f} {r["thesis"] if r["thesis"] is not None else "-":>7}  '
-              f'{ke:>6}  {", ".join(r["ended_by"])}')
+              f'{ke:>6}  {", ".join(r["ended_by"])}'
+              + (f' ({r["floor_impact_speed_mean"]:.2f} m/s, {r["floor_impacts"]})'
+                 if r.get('floor_impact_speed_mean') is not None else ''))
 
 
 def speed_run(trial) -> dict:

@@ -175,6 +175,8 @@ def speed_trial(world: str | Path, v0: float, seed: int, params: BlindHoverParam
     result = {'v0': v0, 'seed': seed, 'cut_time': cut, 'speed_at_cut': at_cut['speed'],
               'emergency_start': start, 'transitions': loop.transitions, 'run_up': geo.describe(),
               'floor_contact_time': contact_t,
+              'floor_impact_speed': None if contact_t is None
+              else _sample(loop, contact_t - 0.01)['speed'],
               'wall_contact': bool(wall_idx.size)}
     if start is None:
         result.update(end_speed=None, ended_by='no emergency')

@@ -56,7 +56,7 @@ STRONG_THRUST_MAX = 10.0
 # from the text: the thrust axis tilts further from gravity, the feed-forward thrust is too
 # low), spin rate about n in flight and in P3's simulation
 THESIS_FLIGHT = {'vertical_offset_m': -0.8, 'spin_rate_flight': 15.8, 'spin_rate_simulation': 19.9}
-P3_FLIGHT = ('one lost (4)', 'start at relaxed hover, 1 m offset')
+P3_FLIGHT = ('one lost (4)', 'start at relaxed hover, 1 m offset, P3 plain loop (no integral)')
 
 
 def hover_table(vehicle: Multicopter) -> list[dict]:
@@ -99,9 +99,14 @@ def hover_table(vehicle: Multicopter) -> list[dict]:
     return rows
 
 
-def p3_comparison(metrics: dict) -> dict:
-    """P3 §5.4's one-propeller flight: our steady vertical offset and spin rate beside it."""
-    m = metrics[P3_FLIGHT[0]][P3_FLIGHT[1]]
+def p3_flight(world, duration: float, profile: str | None) -> dict:
+    """P3 §5.4's one-propeller flight (Fig. 3.8: relaxed hover, 1 m offset, P3's position loop
+    without our integral action): our steady vertical offset and spin rate beside it."""
+    from fma_failsafe.core.position_loop import PositionLoopParams
+    flight = fly_propeller_cut(world, FLIGHTS[P3_FLIGHT[0]], after=duration, start='relaxed',
+                               hover=HOVER_POINT, position=PositionLoopParams(integral_gain=0.0),
+                               profile=profile)
+    m = flight.metrics(window=duration)
     return {'flight': list(P3_FLIGHT), 'vertical_offset_m': m['mean_offset_last_half_m'][2],
             'spin_rate': round(float(np.linalg.norm(m['mean_rates_last_half'])), 2),
             'thesis': THESIS_FLIGHT}
@@ -201,7 +206,7 @@ def run_experiment(out_dir: str | Path, repo_root: str | Path = '.', duration: f
                  f"{m['max_error_after_settle_m']:.3f} m, RMS (last 10 s) "
                  f"{m['rms_error_last_half_m']:.3f} m ({m['wall_s']} s wall)")
     _plot(flights, out / 'relaxed_hover.png', profile or 'ideal')
-    p3 = p3_comparison(metrics)
+    p3 = p3_flight(world, duration, profile)
     progress(f"P3 §5.4 one lost, 1 m offset [profile {profile or 'ideal'}]: vertical offset "
              f"{p3['vertical_offset_m']:+.2f} m, spin {p3['spin_rate']:.1f} rad/s | thesis real "
              f"flight {THESIS_FLIGHT['vertical_offset_m']:+.1f} m, "

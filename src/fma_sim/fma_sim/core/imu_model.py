@@ -4,7 +4,9 @@ MuJoCo's gyro/accelerometer sensors give the true body rate and specific force;
 MuJoCo no longer applies sensor noise itself, so it is added here. A real IMU also has
 scale-factor errors, misaligned axes and biases that wander (a random walk); those come from
 the vehicle's :class:`~fma_sim.core.vehicle_imperfections.VehicleImperfections` when given:
-``measured = M true + bias(t) + noise``.
+``measured = M true + bias(t) + noise``. Their vibration noise comes from the propellers: it
+scales with :attr:`ImuModel.vibration_scale` (the simulation sets it to the mean rotor speed over
+the hover speed; zero with the motors off, so a vehicle on the floor is still).
 """
 from __future__ import annotations
 
@@ -38,6 +40,7 @@ class ImuModel:
             self.walk_rng = walk_rng or np.random.default_rng(0)
             self.vibration = np.concatenate([imperfections.gyro_vibration_std,
                                              imperfections.accel_vibration_std])
+            self.vibration_scale = 0.0
 
     def _draw(self) -> np.ndarray:
         """Standard normal 6-vectors, drawn in blocks (one RNG call per 4096 samples)."""
@@ -64,7 +67,7 @@ class ImuModel:
             self.accel_bias = self.accel_bias + self.accel_walk * step[3:]
         gyro = self.gyro_matrix @ gyro_true + self.gyro_bias + self.gyro_std * noise[:3]
         accel = self.accel_matrix @ accel_true + self.accel_bias + self.accel_std * noise[3:]
-        if self.vibration.any():
-            shake = self.vibration * self.walk_rng.standard_normal(6)
+        if self.vibration_scale > 0.0 and self.vibration.any():
+            shake = self.vibration_scale * self.vibration * self.walk_rng.standard_normal(6)
             gyro, accel = gyro + shake[:3], accel + shake[3:]
         return gyro, accel

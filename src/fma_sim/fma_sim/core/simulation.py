@@ -25,6 +25,7 @@ attack, through ``xfrc_applied`` and the thrust actuators) and each vehicle's im
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -60,6 +61,7 @@ class _Vehicle:
     gyro: NDArray[np.float64]
     accel: NDArray[np.float64]
     aero: Aerodynamics | None = None
+    hover_speed: float = 1.0              # rad/s, rotor speed that carries the weight
 
 
 class ArenaSimulation:
@@ -121,7 +123,9 @@ class ArenaSimulation:
                                                          f'{name}_accel')]),
             firmware=Firmware(spawn.model), propulsion=Propulsion(spawn.model, imperfect),
             imu_model=ImuModel(spawn.model.imu, self.rng, imperfect, walk_rng),
-            gyro=np.zeros(3), accel=np.zeros(3), aero=aero)
+            gyro=np.zeros(3), accel=np.zeros(3), aero=aero,
+            hover_speed=math.sqrt(spawn.model.mass * self.world.gravity
+                                  / (n * spawn.model.thrust_coefficient)))
 
     # --- queries --------------------------------------------------------------------------
     @property
@@ -216,6 +220,8 @@ class ArenaSimulation:
     # --- stepping -------------------------------------------------------------------------
     def _read_imu(self, v: _Vehicle) -> None:
         s = self.data.sensordata
+        if not v.imu_model.exact:       # propeller vibration grows with the rotor speed
+            v.imu_model.vibration_scale = float(np.abs(v.propulsion.speeds).mean()) / v.hover_speed
         v.gyro, v.accel = v.imu_model.measure(s[v.gyro_adr:v.gyro_adr + 3],
                                               s[v.accel_adr:v.accel_adr + 3])
 

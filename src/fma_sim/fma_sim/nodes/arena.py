@@ -68,6 +68,8 @@ class ArenaNode(Node):
         truth_hz = declare(self, 'truth_rate_hz', 200.0, 'ground truth and rotor state rate')
         self.publish_imu = declare(self, 'publish_imu', True, 'publish /<v>/imu every step')
         seed = declare(self, 'seed', 0, 'random seed (IMU noise)', minimum=0)
+        profile = declare(self, 'profile', '', "realism profile (config/profiles/, e.g. "
+                          "'fma_lab'); '' = the world's (ideal)")
         command_input = declare(self, 'command_input', 'radio',
                                 "where the firmware takes its commands: 'radio' = /<v>/radio/cmd, "
                                 "'onboard' = /<v>/onboard/cmd (an onboard failsafe node such as "
@@ -92,7 +94,7 @@ class ArenaNode(Node):
             raise ConfigError(f'world_file {world_file!r} not found (cwd {Path.cwd()})')
         self.world = load_world(path)
         self.world_path = path
-        self.sim = ArenaSimulation(self.world, seed=seed)
+        self.sim = ArenaSimulation(self.world, seed=seed, profile=profile or None)
         self._declare_thrower(seed)
         hz = self.world.physics_rate_hz
         self.clock_every = _every(clock_hz, hz, 'clock_rate_hz')

@@ -26,6 +26,7 @@ from fma_msgs_py.node_process import (ParameterError, declare, run_node, runtime
 from fma_msgs_py.records import ArenaEvent
 from fma_sim.core.body_values import parse_body_probabilities
 from fma_sim.core.mocap_model import MocapModel, MocapSettings
+from fma_sim.core.profile import equip_mocap, load_profile
 
 _FAULT_PARAMS = ('occluded', 'outage', 'dropout_probability', 'dropout_bodies', 'latency',
                  'position_noise_std', 'attitude_noise_std_deg')
@@ -59,6 +60,9 @@ class MocapNode(Node):
         if not bodies:
             raise ParameterError('mocap: no bodies to track (set vehicles and/or points)')
         self.model = MocapModel(settings, np.random.default_rng(seed))
+        equip_mocap(load_profile(declare(self, 'profile', '', "realism profile for occlusion "
+                                         "bursts and marker swaps ('' = ideal)")),
+                    self.model, np.random.default_rng(seed + 2000))
         self._check_bodies(occluded)
         self.model.occluded = set(occluded)
         try:

@@ -21,6 +21,7 @@ from fma_msgs_py.node_process import (ParameterError, declare, run_node, runtime
                                       string_list)
 from fma_msgs_py.records import ArenaEvent
 from fma_sim.core.body_values import parse_body_probabilities
+from fma_sim.core.profile import equip_radio, load_profile
 from fma_sim.core.radio_link import ChannelSettings, RadioChannel
 
 _CHANNELS = ('command', 'data')
@@ -47,11 +48,16 @@ class RadioNode(Node):
                 down=declare(self, f'{ch}_down', False, f'{ch} channel out (nothing arrives)'))
         seed = declare(self, 'seed', 2, 'random seed', minimum=0)
         rng = np.random.default_rng(seed)
+        profile = load_profile(declare(self, 'profile', '', "realism profile for burst losses "
+                                       "('' = ideal)"))
+        lab_rng = np.random.default_rng(seed + 2000)
         self.links: dict[str, dict[str, RadioChannel]] = {}
         self.out: dict[str, dict[str, object]] = {}
         for v in self.vehicles:
             self.links[v] = {ch: RadioChannel(f'{v} {ch}', self.settings[ch], rng)
                              for ch in _CHANNELS}
+            for link in self.links[v].values():
+                equip_radio(profile, link, lab_rng)
             self.out[v] = {
                 'command': topics.create_publisher(self, topics.RADIO_COMMAND, vehicle=v),
                 'data': topics.create_publisher(self, topics.RADIO_DATA, vehicle=v)}

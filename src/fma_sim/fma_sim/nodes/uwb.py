@@ -27,6 +27,7 @@ from fma_msgs_py.conversions import MessageError, event_to_msg, odometry_to_stat
 from fma_msgs_py.node_process import (ParameterError, declare, run_node, runtime_parameters,
                                       string_list)
 from fma_msgs_py.records import ArenaEvent
+from fma_sim.core.profile import equip_ranging, load_profile
 from fma_sim.core.uwb_ranging import P6_TIMING_NOISE, RangingSettings, TwoWayRanging, load_anchors
 
 _FAULTS = ('outage', 'nlos_probability', 'dropout_probability', 'anchor_dropout')
@@ -91,6 +92,10 @@ class UwbNode(Node):
         try:
             self.ranging = {v: TwoWayRanging(self.anchors, settings, np.random.default_rng(seed + i))
                             for i, v in enumerate(self.vehicles)}
+            profile = load_profile(declare(self, 'profile', '', "realism profile for systematic "
+                                           "range errors ('' = ideal)"))
+            for i, v in enumerate(self.vehicles):
+                equip_ranging(profile, self.ranging[v], np.random.default_rng(seed + 2000 + i))
             for v in self.vehicles:
                 topics.UWB_RANGE.name(vehicle=v)
         except ValueError as exc:
@@ -135,7 +140,7 @@ class UwbNode(Node):
         ranging = self.ranging[vehicle]
         if not ranging.due(state.stamp):
             return
-        sample = ranging.exchange(state.stamp, state.position)
+        sample = ranging.exchange(state.stamp, state.position, state.quaternion)
         if sample is None:
             return
         m = self._msg
