@@ -24,15 +24,19 @@ vehicle:                             # fma_sim/core/vehicle_imperfections.py
                                      #   "mis-calibration", P3 §5.4: two motors of one vehicle unequal)
   torque_coefficient_spread: 0.03    # relative std of kappa_tau: chosen
   motor_time_constant_spread: 0.1    # relative std of the 15 ms lag (P3 §5.3): chosen
-  com_offset_std: 0.001              # m per horizontal axis: chosen (P3 §5.4 suspects an offset)
+  com_offset_std: 0.005              # m per horizontal axis: chosen to match P4's hover row (P3 §5.4
+                                     #   suspects an offset; the P-only rate loop leaves a tilt)
   misalignment_std_deg: 0.3          # IMU axes: chosen
   gyro_scale_std: 0.01               # chosen
   accel_scale_std: 0.01              # chosen
-  gyro_bias_walk: 0.001              # rad/s/sqrt(s): chosen (P4 §5.2 calibrates biases only at power-on)
-  accel_bias_walk: 0.002             # m/s^2/sqrt(s): chosen
-  gyro_vibration_std: [0.02, 0.02, 0.05]  # rad/s per sample: chosen to match P4's hover row (P4 §5:
-                                     #   noise on the angle estimate); P6 (6.24) budgets 0.1 / 0.1 / 0.5
-  accel_vibration_std: [1.0, 1.0, 3.0]    # m/s^2 per sample: chosen, a third of P6 (6.25)'s 3 / 3 / 9
+  gyro_bias_walk: 0.0002             # rad/s/sqrt(s): chosen (P4 §5.2 recalibrates biases in hover
+                                     #   only; P6 estimates none: 1e-3 made P6's hover wander 0.3 m)
+  accel_bias_walk: 0.0005            # m/s^2/sqrt(s): chosen
+  gyro_vibration_std: [0.02, 0.02, 0.05]  # rad/s per sample at hover rotor speed (scales with it):
+                                     #   chosen (P4 §5: noise on the angle estimate); P6 (6.24)
+                                     #   budgets 0.1 / 0.1 / 0.5 in its filter
+  accel_vibration_std: [1.0, 1.0, 3.0]    # m/s^2 per sample at hover speed: chosen, a third of
+                                     #   P6 (6.25)'s 3 / 3 / 9
   by_vehicle:
     cf1:                             # P4 §5: "a consistent left turn ... the left propeller
       thrust_scale: [1.0, 0.98, 1.0, 1.0]   #   producing less thrust": propeller 2 (left) 2 % weak
@@ -55,14 +59,15 @@ radio:                               # fma_sim/core/burst_loss.py (P4 §2.2 give
 
 uwb:                                 # fma_sim/core/uwb_bias.py (P6 §6: orientation-dependent group
                                      #   delay and position-dependent errors, no numbers)
-  anchor_bias: {0: 0.03, 1: -0.02, 2: 0.01, 3: -0.01, 4: 0.02}   # m per anchor of
+  anchor_bias: {0: 0.09, 1: -0.06, 2: 0.03, 3: -0.03, 4: 0.06}   # m per anchor of
                                      #   config/uwb/p6_default.yaml: chosen to match P6's hover mean
                                      #   (50 mm horizontal)
-  orientation_linear: -0.085         # m per unit cos(tag axis, line of sight): chosen to match P6's
+  orientation_linear: -0.13          # m per unit cos(tag axis, line of sight): chosen to match P6's
                                      #   hover mean (244 mm vertical)
   orientation_quadratic: 0.0
-  drift_std: 0.022                   # m, multipath drift per anchor: chosen to match P6's hover std
-  drift_time_constant: 10.0          # s: chosen
-  nlos_rate_hz: 0.05                 # NLOS bursts per anchor and second: chosen
+  drift_std: 0.02                    # m, multipath drift per anchor: chosen to match P6's hover std
+                                     #   (vertical; the horizontal stays at half of P6's, see docs)
+  drift_time_constant: 3.0           # s: chosen
+  nlos_rate_hz: 0.02                 # NLOS bursts per anchor and second: chosen
   nlos_mean_s: 0.5                   # s: chosen
-  nlos_bias_mean: 0.3                # m extra path in a burst: chosen (P6 §5: outliers exist)
+  nlos_bias_mean: 0.2                # m extra path in a burst: chosen (P6 §5: outliers exist)
