@@ -53,6 +53,7 @@ nav:
   - ROS 2 integration: ros.md
   - Architecture: architecture.md
   - The simulated arena: arena.md
+  - A realistic arena (profiles): realism.md
   - Seeing the arena (Foxglove): viz.md
   - Bags, scenarios and faults: bags-and-faults.md
   - Hardening: hardening.md

@@ -145,3 +145,28 @@ def test_ideal_profile_is_bit_identical_and_lab_differs():
     assert np.array_equal(plain.position, ideal.position) and imu_plain.gyro == imu_ideal.gyro
     lab, _ = _fly(str(ROOT / 'config/profiles/fma_lab.yaml'))
     assert np.linalg.norm(lab.velocity[:2]) < np.linalg.norm(plain.velocity[:2])   # drag
+
+
+def test_world_names_its_profile():
+    world = load_world(ROOT / 'config/worlds/single_p4_lab.yaml')
+    assert world.profile == 'fma_lab'
+    assert load_world(ROOT / 'config/worlds/single_p4.yaml').profile == 'ideal'
+    import os
+    cwd = os.getcwd()
+    os.chdir(ROOT)
+    try:
+        sim = ArenaSimulation(world, seed=0)
+    finally:
+        os.chdir(cwd)
+    assert sim.profile.name == 'fma_lab' and sim.profile.aerodynamics.active
+
+
+def test_vibration_only_with_spinning_rotors():
+    sim = ArenaSimulation(load_world(ROOT / 'config/worlds/single.yaml'), seed=0,
+                          profile=str(ROOT / 'config/profiles/fma_lab.yaml'))
+    sim.step(800)                                          # settled on the floor
+    accel_z = []
+    for _ in range(200):                                   # on the floor, motors off
+        sim.step(1)
+        accel_z.append(sim.imu('cf1').accel[2])
+    assert np.std(accel_z) < 0.2                           # the IMU's own noise, no vibration
