@@ -85,6 +85,9 @@ def run(args: argparse.Namespace) -> int:
             pass
     say = lambda line: print(line, flush=True)          # noqa: E731
     try:
+        if args.profile:
+            from fma_sim.core.profile import load_profile
+            load_profile(args.profile)                  # a bad name fails before any part
         for part in parts:
             t0 = time.monotonic()
             say(f'{part} ...')

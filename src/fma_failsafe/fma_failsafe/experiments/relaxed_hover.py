@@ -331,6 +331,9 @@ def run(args: argparse.Namespace) -> int:
             return 2
     from fma_sim.campaign import CampaignError, options_from_args
     try:
+        if getattr(args, 'profile', None):
+            from fma_sim.core.profile import load_profile
+            load_profile(args.profile)                  # a bad name fails before any flight
         result = run_experiment(args.out, repo_root=Path.cwd(), duration=args.duration,
                                 progress=lambda line: print(line, flush=True),
                                 entry=getattr(args, 'entry', True), entry_grid=grid,
