@@ -6,8 +6,9 @@ v0 (IMU, mocap and radio noise differ). Reports the mean speed magnitude after 2
 emergency hover (at floor/net contact if earlier) beside the thesis's 0.3 / 0.6 / 1.1 / 2.0 m/s
 and 3.5 m/s at floor impact from 8 m/s; plus a command-radio loss run and a recovery run
 (mocap back after 1 s). Runs in one process (:mod:`.blind_hover_loop`); ``--graph`` also
-flies the given v0 once each on the real node graph. Above 5 m/s the run flies the arena
-diagonal (the straight run does not fit in the 10 m arena; see
+flies the given v0 once each on the real node graph. ``--profile fma_lab`` flies the realistic
+arena (config/profiles/, default: the world's profile, ideal) against the thesis's real
+flights. Above 5 m/s the run flies the arena diagonal (the straight run does not fit in the 10 m arena; see
 :class:`.blind_hover_scenarios.RunUp`, recorded per run as ``run_up`` in the JSON).
 Writes ``<output>.json`` and ``<output>.png``.
 """
@@ -53,6 +54,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument('--height', type=float, default=2.0, help='flight height (m, default 2)')
     p.add_argument('--world', default='config/worlds/single_p4.yaml', help='world file')
     p.add_argument('--params', default=PARAMS_FILE, help='watchdog parameter file')
+    p.add_argument('--profile', default=None,
+                   help="realism profile (config/profiles/<name>.yaml or a path): 'ideal' or "
+                        "'fma_lab'; default: the world's (ideal)")
     p.add_argument('--set', action='append', default=[], metavar='GROUP.NAME=VALUE',
                    help='override a watchdog parameter, e.g. estimator.delay_source=stamp')
     p.add_argument('--compare-delay', action='store_true',
@@ -74,12 +78,15 @@ def _table(results: list[dict], speeds: list[float]) -> list[dict]:
         ends = np.array([r['end_speed'] for r in rs])
         cut = np.array([r['speed_at_cut'] for r in rs])
         ke = [r['kinetic_energy_reduction'] for r in rs if r['kinetic_energy_reduction'] is not None]
+        impact = [r['floor_impact_speed'] for r in rs if r.get('floor_impact_speed') is not None]
         rows.append({'v0': v0, 'runs': len(rs),
                      'speed_at_cut_mean': round(float(cut.mean()), 3) if rs else None,
                      'end_speed_mean': round(float(ends.mean()), 3) if rs else None,
                      'end_speed_std': round(float(ends.std()), 3) if rs else None,
                      'thesis': THESIS_SPEED.get(v0),
                      'ended_by': sorted({r['ended_by'] for r in rs}),
+                     'floor_impact_speed_mean': round(float(np.mean(impact)), 3) if impact else None,
+                     'floor_impacts': len(impact),
                      'kinetic_energy_reduction_mean':
                          round(float(np.mean(ke)), 3) if ke else None})
     return rows
@@ -88,13 +95,15 @@ def _table(results: list[dict], speeds: list[float]) -> list[dict]:
 def _print_table(title: str, rows: list[dict]) -> None:
     print(f'\n{title}')
     print(f'{"v0 m/s":>7} {"at cut":>7} {"after 2 s":>10} {"std":>6} {"thesis":>7}  '
-          f'{"KE cut":>6}  ended by')
+          f'{"KE cut":>6}  ended by (floor impact speed, runs)')
     for r in rows:
         ke = '' if r['kinetic_energy_reduction_mean'] is None else \
             f'{100 * r["kinetic_energy_reduction_mean"]:.0f} %'
         print(f'{r["v0"]:7.1f} {r["speed_at_cut_mean"]:7.2f} {r["end_speed_mean"]:10.3f} '
               f'{r["end_speed_std"]:6.3f} {r["thesis"] if r["thesis"] is not None else "-":>7}  '
-              f'{ke:>6}  {", ".join(r["ended_by"])}')
+              f'{ke:>6}  {", ".join(r["ended_by"])}'
+              + (f' ({r["floor_impact_speed_mean"]:.2f} m/s, {r["floor_impacts"]})'
+                 if r.get('floor_impact_speed_mean') is not None else ''))
 
 
 def speed_run(trial) -> dict:
@@ -104,7 +113,8 @@ def speed_run(trial) -> dict:
     p = trial.params
     params = load_params(p['params_file'], p['set'])
     params = replace(params, estimator=replace(params.estimator, delay_source=p['delay_source']))
-    r = speed_trial(p['world'], p['v0'], p['seed'], params, height=p['height'])
+    r = speed_trial(p['world'], p['v0'], p['seed'], params, height=p['height'],
+                    profile=p.get('profile'))
     trace = r.pop('trace')
     return r | ({'trace': trace} if p['seed'] < 10 else {})
 
@@ -114,6 +124,7 @@ def _sweep(args, params: BlindHoverParams, label: str) -> tuple[list[dict], list
     specs = [{'v0': v0, 'seed': seed, 'world': str(Path(args.world).resolve()),
               'params_file': str(Path(args.params).resolve()), 'set': list(args.set),
               'height': args.height, 'delay_source': params.estimator.delay_source}
+             | ({'profile': args.profile} if args.profile else {})
              for v0 in args.speeds for seed in range(args.runs)]
     path = Path(args.output).with_name(f'{Path(args.output).name}.{label}.results.jsonl')
     rows = run_campaign(f'blind hover [{label}]', make_trials(0, specs), speed_run, path,
@@ -147,14 +158,19 @@ def _run(args: argparse.Namespace) -> int:
         raise SystemExit(f'error: world file {args.world!r} not found (run from the repository '
                          'root)')
     params = load_params(args.params, args.set)
+    from fma_msgs_py.config import load_world
+    from fma_sim.core.profile import load_profile
+    profile = load_profile(args.profile or load_world(args.world).profile)
     out = Path(args.output)
     out.parent.mkdir(parents=True, exist_ok=True)
     report: dict = {'experiment': 'blind_hover', 'paper': 'P4 §5', 'params': params.flat(),
-                    'world': args.world, 'height': args.height, 'runs': args.runs}
+                    'world': args.world, 'height': args.height, 'runs': args.runs,
+                    'profile': profile.name}
     results, traces = _sweep(args, params, params.estimator.delay_source)
     report['table'] = _table(results, args.speeds)
     report['results'] = results
-    _print_table(f'mean speed after 2 s of emergency hover (delay_source='
+    _print_table(f'mean speed after 2 s of emergency hover [profile {profile.name}; thesis = '
+                 f'real flights, P4 §5] (delay_source='
                  f'{params.estimator.delay_source}, N={params.estimator.delay_cycles})',
                  report['table'])
     if args.compare_delay:
@@ -166,10 +182,10 @@ def _run(args: argparse.Namespace) -> int:
         _print_table(f'same with delay_source={other.estimator.delay_source}',
                      report['table_' + other.estimator.delay_source])
     print('command-radio loss run ...', file=sys.stderr, flush=True)
-    loss = command_loss_trial(args.world, 0, params, height=args.height)
+    loss = command_loss_trial(args.world, 0, params, height=args.height, profile=profile)
     loss_trace = loss.pop('trace')
     print('recovery run ...', file=sys.stderr, flush=True)
-    rec = recovery_trial(args.world, 0, params, height=args.height)
+    rec = recovery_trial(args.world, 0, params, height=args.height, profile=profile)
     rec_trace = rec.pop('trace')
     report['command_loss'], report['recovery'] = loss, rec
     print(f'\ncommand radio down in hover: {" -> ".join(t[2] for t in loss["transitions"])}; '
@@ -196,6 +212,6 @@ def _run(args: argparse.Namespace) -> int:
     if not args.no_png:
         from fma_failsafe.experiments.blind_hover_plot import plot
         png = out.with_suffix('.png')
-        plot(png, traces, report['table'], loss_trace, rec_trace)
+        plot(png, traces, report['table'], loss_trace, rec_trace, profile=profile.name)
         print(f'plot: {png}')
     return 0

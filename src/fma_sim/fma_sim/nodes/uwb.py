@@ -30,6 +30,7 @@ from fma_msgs_py.node_process import (ParameterError, declare, run_node, runtime
                                       string_list)
 from fma_msgs_py.records import ArenaEvent
 from fma_sim.core.fault_windows import FaultSchedule, window_events
+from fma_sim.core.profile import equip_ranging, load_profile
 from fma_sim.core.uwb_ranging import P6_TIMING_NOISE, RangingSettings, TwoWayRanging
 
 _FAULTS = ('outage', 'nlos_probability', 'dropout_probability', 'anchor_dropout', 'outage_windows')
@@ -94,6 +95,10 @@ class UwbNode(Node):
         try:
             self.ranging = {v: TwoWayRanging(self.anchors, settings, np.random.default_rng(seed + i))
                             for i, v in enumerate(self.vehicles)}
+            profile = load_profile(declare(self, 'profile', '', "realism profile for systematic "
+                                           "range errors ('' = ideal)"))
+            for i, v in enumerate(self.vehicles):
+                equip_ranging(profile, self.ranging[v], np.random.default_rng(seed + 2000 + i))
             for v in self.vehicles:
                 topics.UWB_RANGE.name(vehicle=v)
         except ValueError as exc:
@@ -148,7 +153,7 @@ class UwbNode(Node):
         if windows.watching:
             for event in window_events('uwb', 'outage_windows', windows, state.stamp):
                 self.event_pub.publish(event_to_msg(event))
-        sample = ranging.exchange(state.stamp, state.position,
+        sample = ranging.exchange(state.stamp, state.position, state.quaternion,
                                   out=bool(windows) and windows.covers(vehicle, state.stamp))
         if sample is None:
             return
