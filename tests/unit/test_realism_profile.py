@@ -174,3 +174,20 @@ def test_vibration_only_with_spinning_rotors():
         accel_z.append(sim.imu('cf1').accel[2])
     assert np.std(accel_z) < 0.2                           # the IMU's own noise, no vibration
 
+
+def test_launch_file_profiles_reach_the_in_process_harness(tmp_path, monkeypatch):
+    from fma_sim.closed_loop.parts import harness_from_launch
+    monkeypatch.chdir(ROOT)
+    lab = tmp_path / 'hover_lab.yaml'
+    params = ', '.join(str(ROOT / 'config/params' / f) for f in ('sim.yaml', 'control.yaml',
+                                                                   'fma_lab.yaml'))
+    lab.write_text(f'params: [{params}]\nnodes:\n' + ''.join(
+        f'  - {{package: {p}, executable: {e}}}\n' for p, e in (
+            ('fma_sim', 'arena'), ('fma_sim', 'mocap'), ('fma_sim', 'radio'),
+            ('fma_estimator', 'mocap_estimator'), ('fma_planner', 'controller'))))
+    harness, _ = harness_from_launch(lab, seed=0, workdir=ROOT)
+    assert harness.sim.profile.name == 'fma_lab' and harness.sim.profile.aerodynamics.active
+    assert harness.mocap.artifacts is not None and harness.command_link.burst is not None
+    plain, _ = harness_from_launch(ROOT / 'config/launch/hover.yaml', seed=0, workdir=ROOT)
+    assert plain.sim.profile.name == 'ideal' and not plain.sim.profile.aerodynamics.active
+    assert plain.mocap.artifacts is None and plain.command_link.burst is None

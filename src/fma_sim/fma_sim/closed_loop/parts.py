@@ -18,6 +18,7 @@ from fma_msgs_py.config import WorldConfig, load_world
 from fma_sim.closed_loop.harness import ClosedLoopHarness
 from fma_sim.closed_loop.parameters import launch_parameters
 from fma_sim.core.mocap_model import MocapModel, MocapSettings
+from fma_sim.core.profile import equip_mocap, equip_radio, load_profile
 from fma_sim.core.radio_link import ChannelSettings, RadioChannel
 from fma_sim.core.simulation import ArenaSimulation
 
@@ -74,20 +75,27 @@ def harness_from_launch(launch_file: str | Path, seed: int, vehicle: str = 'cf1'
                         workdir: str | Path | None = None
                         ) -> tuple[ClosedLoopHarness, dict[str, dict]]:
     """The arena, mocap, radio, mocap_estimator and controller of ``launch_file`` in one
-    process; the simulation, mocap and radio noise drawn from ``seed``. Returns the harness
+    process; the simulation, mocap and radio noise drawn from ``seed``; the arena, mocap and
+    radio take their ``profile`` parameter (a realism profile, e.g. the
+    ``config/params/fma_lab.yaml`` overlay). Returns the harness
     and every node's parameters (for the parts a caller adds, e.g. the catcher)."""
     cached, world = launch_config(str(Path(launch_file).resolve()),
                                   str(Path.cwd() if workdir is None else Path(workdir)))
     params = copy.deepcopy(cached)
     mocap = params.get('mocap', {})
-    seeds = np.random.SeedSequence(seed).spawn(3)
-    sim = ArenaSimulation(world, seed=int(seeds[0].generate_state(1)[0]))
+    seeds = np.random.SeedSequence(seed).spawn(4)
+    radio = params.get('radio', {})
+    sim = ArenaSimulation(world, seed=int(seeds[0].generate_state(1)[0]),
+                          profile=params.get('arena', {}).get('profile') or None)
     harness = ClosedLoopHarness(
         sim, vehicle, mocap_model(mocap, np.random.default_rng(seeds[1])),
-        command_link(params.get('radio', {}), np.random.default_rng(seeds[2])),
+        command_link(radio, np.random.default_rng(seeds[2])),
         node_part('mocap_estimator', params.get('mocap_estimator', {})),
         node_part('controller', params.get('controller', {})),
         mocap_rate_hz=float(mocap.get('rate_hz', 200.0)),
         controller_rate_hz=float(params.get('controller', {}).get('rate_hz', 50.0)),
         points=tuple(mocap.get('points', [])))
+    lab_rng = np.random.default_rng(seeds[3])     # the nodes' realism profiles ('' = ideal)
+    equip_mocap(load_profile(mocap.get('profile')), harness.mocap, lab_rng)
+    equip_radio(load_profile(radio.get('profile')), harness.command_link, lab_rng)
     return harness, params
