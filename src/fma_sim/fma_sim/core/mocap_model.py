@@ -5,7 +5,8 @@ rotation (independent per axis), then travels through a latency delay line.
 Bodies can be occluded one by one, the whole system can be out, and single
 frames can drop at random; a lost frame is simply never published. Scheduled faults
 (:mod:`fma_sim.core.fault_windows`) hide a body or raise its dropout probability for the
-frames whose capture time lies inside a window.
+frames whose capture time lies inside a window. A realism profile adds occlusion bursts and
+marker swaps (:mod:`mocap_artifacts`, :attr:`MocapModel.artifacts`).
 """
 from __future__ import annotations
 
@@ -17,6 +18,7 @@ from numpy.typing import NDArray
 from fma_msgs_py.quaternion import from_rotvec_xyzw, multiply_xyzw
 from fma_sim.core.delay_line import DelayLine
 from fma_sim.core.fault_windows import FaultSchedule
+from fma_sim.core.mocap_artifacts import MocapArtifacts
 
 
 @dataclass(frozen=True)
@@ -59,6 +61,7 @@ class MocapModel:
         self.queue: DelayLine[MocapSample] = DelayLine()
         self.captured = 0
         self.lost = 0
+        self.artifacts: MocapArtifacts | None = None   # occlusion bursts, marker swaps
 
     def visible(self, body: str, stamp: float | None = None) -> bool:
         """Seen by the cameras (at capture time ``stamp``, for the scheduled outages)."""
@@ -78,6 +81,12 @@ class MocapModel:
         if not self.visible(body, stamp) or (dropout > 0 and self.rng.random() < dropout):
             self.lost += 1
             return False
+        if self.artifacts is not None:
+            seen = self.artifacts.apply(body, stamp, position, quaternion)
+            if seen is None:
+                self.lost += 1
+                return False
+            position, quaternion = seen
         noisy_p = position + s.position_std * self.rng.standard_normal(3)
         noisy_q = None
         if quaternion is not None:

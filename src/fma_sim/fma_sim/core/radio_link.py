@@ -8,7 +8,9 @@ carries the offboard state estimate to the vehicle (10 Hz in P4 §5.1). The sett
 shared by every vehicle's channel; one vehicle's channel can also be down on its own
 (:attr:`RadioChannel.down`) or lose packets at its own rate (:attr:`RadioChannel.loss_probability`),
 and scheduled fault windows (:mod:`fma_sim.core.fault_windows`) take it down or make it lossy
-for the slots inside a window, the slot's time decides.
+for the slots inside a window, the slot's time decides. A realism profile adds a Gilbert-Elliott
+burst channel (:attr:`RadioChannel.burst`, :mod:`burst_loss`) whose losses come on top of the
+independent ones.
 """
 from __future__ import annotations
 
@@ -17,6 +19,7 @@ from typing import Generic, TypeVar
 
 import numpy as np
 
+from fma_sim.core.burst_loss import GilbertElliott
 from fma_sim.core.delay_line import DelayLine
 from fma_sim.core.fault_windows import FaultSchedule
 
@@ -59,6 +62,8 @@ class RadioChannel(Generic[T]):
         self.loss_probability: float | None = None  # this channel's own; None = the settings'
         self.down_windows = FaultSchedule()
         self.loss_windows = FaultSchedule()
+        self.burst: GilbertElliott | None = None    # bursty losses on top (realism profile)
+        self.burst_lost = 0
 
     def offer(self, item: T) -> None:
         """The newest item to send; replaces an older one not sent yet."""
@@ -78,7 +83,10 @@ class RadioChannel(Generic[T]):
             down = self.settings.down or self.down or (
                 bool(self.down_windows) and self.down_windows.covers(self.target, now))
             if item is not None and not down:
-                if self.rng.random() < loss:
+                if self.burst is not None and self.burst.lost():
+                    self.lost += 1
+                    self.burst_lost += 1
+                elif self.rng.random() < loss:
                     self.lost += 1
                 else:
                     self.queue.push(now + self.settings.latency, item)

@@ -31,6 +31,7 @@ from fma_msgs_py.records import ArenaEvent
 from fma_msgs_py.validation import RefusalCounter
 from fma_sim.core.body_values import parse_body_probabilities
 from fma_sim.core.fault_windows import FaultSchedule, window_events
+from fma_sim.core.profile import equip_radio, load_profile
 from fma_sim.core.radio_link import ChannelSettings, RadioChannel, refusal_kind
 
 _CHANNELS = ('command', 'data')
@@ -64,11 +65,16 @@ class RadioNode(Node):
         self.refused = RefusalCounter()
         self._next_warning = 0.0
         rng = np.random.default_rng(seed)
+        profile = load_profile(declare(self, 'profile', '', "realism profile for burst losses "
+                                       "('' = ideal)"))
+        lab_rng = np.random.default_rng(seed + 2000)
         self.links: dict[str, dict[str, RadioChannel]] = {}
         self.out: dict[str, dict[str, object]] = {}
         for v in self.vehicles:
             self.links[v] = {ch: RadioChannel(f'{v} {ch}', self.settings[ch], rng, target=v)
                              for ch in _CHANNELS}
+            for link in self.links[v].values():
+                equip_radio(profile, link, lab_rng)
             self.out[v] = {
                 'command': topics.create_publisher(self, topics.RADIO_COMMAND, vehicle=v),
                 'data': topics.create_publisher(self, topics.RADIO_DATA, vehicle=v)}
