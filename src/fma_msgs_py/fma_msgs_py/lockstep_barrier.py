@@ -28,7 +28,6 @@ class MemberState:
     sent: dict[str, int] = field(default_factory=dict)           # topic -> messages sent
     delivered: dict[str, int] = field(default_factory=dict)      # topic -> total it was told
     next_due_ns: int | None = None                               # its earliest timer
-    matched: bool = False                                        # DDS discovery complete
     match: dict[str, list[int]] = field(default_factory=dict)    # topic -> [pubs seen, subs seen]
     local: set[str] = field(default_factory=set)   # topics only it publishes and subscribes
 

@@ -27,13 +27,15 @@ class LockstepCoordinator:
     def __init__(self, member: LockstepMember, *, expected_members: int,
                  advance: Callable[[], int], timeout_s: float, drop_stalled: bool,
                  on_stall: Callable[[list[str], bool], None], on_start: Callable[[], None],
-                 on_held: Callable[[], None] | None = None, rate: float = 0.0) -> None:
+                 on_held: Callable[[], None] | None = None, rate: float = 0.0,
+                 start_quiet_s: float = START_QUIET_S) -> None:
         from rclpy.clock import Clock, ClockType
         from std_msgs.msg import String
 
         self.member, self.advance = member, advance
         self.timeout_s, self.drop_stalled = timeout_s, drop_stalled
         self.on_stall, self.on_start, self.rate = on_stall, on_start, rate
+        self.start_quiet_s = start_quiet_s
         self.on_held = on_held           # sim time stands still: say the time again (/clock)
         self._next_held_call = 0.0
         member.local_coordinator = self
@@ -57,7 +59,6 @@ class LockstepCoordinator:
         self._round_started = time.monotonic()
         self._wall_start = 0.0
         self._sim_start_ns = 0
-        self.busy_s = 0.0                        # wall time inside the coordinator's own code
 
     # --- joining ----------------------------------------------------------------------------
     def _on_report(self, msg: Any) -> None:
@@ -109,7 +110,7 @@ class LockstepCoordinator:
             if readers != self._last_readers:     # a recorder, a viewer still subscribing
                 self._last_readers, self._last_join = readers, now
             if self.barrier.ready_to_start() and go_matched and not self._unreached(readers) \
-                    and now - self._last_join >= START_QUIET_S:
+                    and now - self._last_join >= self.start_quiet_s:
                 self._start()
             elif now >= self._next_status:
                 self._next_status = now + 5.0
@@ -180,25 +181,22 @@ class LockstepCoordinator:
     def _continue(self) -> None:
         """The round is complete: run rounds and quanta until a member must be waited for."""
         began = time.monotonic()
-        try:
-            while True:
-                gos = self.barrier.next_round()
+        while True:
+            gos = self.barrier.next_round()
+            if not gos:
+                if not self._may_advance():
+                    return
+                t_ns = self.advance()
+                # what the physics step published counts before any member is told
+                self.barrier.members[self.member.key].sent.update(self.member.sent)
+                gos = self.barrier.advance(t_ns)
                 if not gos:
-                    if not self._may_advance():
-                        return
-                    t_ns = self.advance()
-                    # what the physics step published counts before any member is told
-                    self.barrier.members[self.member.key].sent.update(self.member.sent)
-                    gos = self.barrier.advance(t_ns)
-                    if not gos:
-                        continue
-                if not self._send(gos):
-                    return
-                if time.monotonic() - began > YIELD_AFTER_S:
-                    self._resume_timer.reset()        # let the executor serve services
-                    return
-        finally:
-            self.busy_s += time.monotonic() - began
+                    continue
+            if not self._send(gos):
+                return
+            if time.monotonic() - began > YIELD_AFTER_S:
+                self._resume_timer.reset()        # let the executor serve services
+                return
 
     def _may_run(self) -> bool:
         return not self.holding and (self.hold_at_ns is None or self.barrier.t_ns < self.hold_at_ns)

@@ -17,7 +17,7 @@ from rcl_interfaces.msg import SetParametersResult
 
 from fma_msgs_py import lockstep_member, topics
 from fma_msgs_py.conversions import MessageError, msg_to_events
-from fma_msgs_py.lockstep_coordinator import LockstepCoordinator
+from fma_msgs_py.lockstep_coordinator import START_QUIET_S, LockstepCoordinator
 from fma_msgs_py.node_process import declare, runtime_parameters
 
 
@@ -39,10 +39,8 @@ class ArenaLockstep:
         self.coordinator = LockstepCoordinator(
             lockstep_member.current(), expected_members=members, advance=self._advance,
             timeout_s=timeout, drop_stalled=drop, on_stall=self._on_stall,
-            on_start=self._on_start, on_held=arena._publish_clock, rate=arena.rate)
-        if members == 0:
-            import fma_msgs_py.lockstep_coordinator as lc
-            lc.START_QUIET_S = 3.0
+            on_start=self._on_start, on_held=arena._publish_clock, rate=arena.rate,
+            start_quiet_s=3.0 if members == 0 else START_QUIET_S)
         self._set_hold()
         if self.hold_event:
             topics.create_subscription(arena, topics.EVENTS, self._on_events)
