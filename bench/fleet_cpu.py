@@ -28,6 +28,8 @@ from pathlib import Path
 
 import psutil
 
+from fma_sim.campaign.worker_domains import own_domain
+
 ROOT = Path(__file__).resolve().parent.parent
 PER_VEHICLE = ('mocap_estimator', 'controller', 'mission')
 
@@ -117,6 +119,7 @@ def main() -> int:
     ap.add_argument('--ready-timeout', type=float, default=300.0, help='wall s')
     ap.add_argument('--png', type=Path, help='plot RTF and CPU per sim second against N')
     args = ap.parse_args()
+    own_domain()
     results = []
     for n in args.vehicles:
         print(f'fleet_cpu: {n} vehicle(s) ...', file=sys.stderr, flush=True)

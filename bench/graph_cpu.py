@@ -43,6 +43,7 @@ from pathlib import Path
 
 import psutil
 
+from fma_sim.campaign.worker_domains import own_domain
 from fma_sim.graph import spinning_node
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -268,16 +269,20 @@ def main() -> int:
     ap.add_argument('--lockstep', action='store_true',
                     help='lockstep sim time (fma launch --lockstep): as fast as the graph goes; '
                     'the real-time factor is then its speed-up')
-    ap.add_argument('--domain', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', '90')),
-                    help='ROS domain of the first graph (each graph takes the next)')
+    ap.add_argument('--domain', type=int, default=None,
+                    help='ROS domain of the graphs (default: ROS_DOMAIN_ID, else a free, locked '
+                    'id above the test suite\'s 10..100)')
     args = ap.parse_args()
     if not args.duration > 0:
         ap.error('--duration must be > 0')
+    if args.domain is not None:
+        os.environ['ROS_DOMAIN_ID'] = str(args.domain)
+    domain = own_domain()
     results = []
     with tempfile.TemporaryDirectory(prefix='fma_graph_cpu_') as tmp:
         for i, name in enumerate(args.graphs):
             _say(f'{name} ({i + 1}/{len(args.graphs)}) ...')
-            r = run_graph(name, GRAPHS[name], args.duration, args.domain + i % 5,
+            r = run_graph(name, GRAPHS[name], args.duration, domain,
                           args.compose, Path(tmp), args.lockstep)
             results.append(r)
             _say(f'{name}: ' + (r.get('skipped') or r.get('error', '')[:200] or

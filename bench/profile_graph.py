@@ -27,6 +27,8 @@ from pathlib import Path
 
 import psutil
 
+from fma_sim.campaign.worker_domains import own_domain
+
 ROOT = Path(__file__).resolve().parent.parent
 LOOP_FRAMES = ('run_nodes', 'run_node')     # the executor loop of every fma process
 
@@ -71,8 +73,8 @@ def main() -> int:
     pyspy = shutil.which('py-spy') or str(Path(sys.executable).parent / 'py-spy')
     if not Path(pyspy).exists():
         ap.error('py-spy not found: pip install -r requirements-dev.txt')
-    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PYTHONUNBUFFERED='1')
-    env.setdefault('ROS_DOMAIN_ID', '91')
+    own_domain()
+    env = dict(os.environ, PYTHONUNBUFFERED='1')
     cmd = [sys.executable, '-m', 'fma_sim.cli.main', 'launch', args.launch, '--quiet',
            '--duration', f'{args.settle + args.seconds + 30:g}']
     cmd += (['--lockstep'] if args.lockstep else []) + (['--compose'] if args.compose else [])

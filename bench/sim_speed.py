@@ -26,6 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
+from fma_sim.campaign.worker_domains import own_domain
+
 ROOT = Path(__file__).resolve().parent.parent
 
 
@@ -179,9 +181,7 @@ def main() -> int:
                         help='wall seconds for each node-graph measurement')
     parser.add_argument('--skip-graph', action='store_true', help='core only (no DDS)')
     args = parser.parse_args()
-    os.environ.setdefault('ROS_DOMAIN_ID', str(90 + os.getpid() % 10))
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    os.environ.pop('ROS_LOCALHOST_ONLY', None)
+    own_domain()
     os.environ['PATH'] = f'{Path(sys.executable).parent}{os.pathsep}{os.environ["PATH"]}'
     os.environ.setdefault('AMENT_PREFIX_PATH', str(Path(sys.executable).parent.parent))
     result = {'benchmark': 'sim_speed', 'vehicles': 1, 'physics_rate_hz': 800}

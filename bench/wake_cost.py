@@ -29,6 +29,8 @@ import time
 
 import psutil
 
+from fma_sim.campaign.worker_domains import own_domain
+
 MODES = ('single', 'events', 'events_raw', 'polled', 'sim_time_idle', 'sim_time_lean')
 
 _SUBSCRIBER = r'''
@@ -160,9 +162,8 @@ def main() -> int:
     ap.add_argument('--type', choices=('clock', 'odometry'), default='clock')
     ap.add_argument('--modes', nargs='+', choices=MODES, default=list(MODES))
     args = ap.parse_args()
-    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    env.setdefault('ROS_DOMAIN_ID', '97')
-    env.pop('ROS_LOCALHOST_ONLY', None)
+    own_domain()
+    env = dict(os.environ)
     results = []
     for mode in args.modes:
         if mode.startswith('sim_time') and args.type != 'clock':

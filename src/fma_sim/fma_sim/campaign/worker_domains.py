@@ -34,3 +34,16 @@ def claim_domain(domains: tuple[int, int] | None) -> int:
         os.environ.pop('ROS_LOCALHOST_ONLY', None)
         return domain
     raise RuntimeError(f'no free ROS domain id in {lo}-{hi} for another graph worker')
+
+
+def own_domain() -> int:
+    """The ROS domain of a benchmark or tool that starts graphs: ROS_DOMAIN_ID if the user set one,
+    else a locked free id of the campaign range (never one of the test suite's 10..100).
+
+    Either way discovery stays on loopback.
+    """
+    if os.environ.get('ROS_DOMAIN_ID', '').strip():
+        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+        os.environ.pop('ROS_LOCALHOST_ONLY', None)
+        return int(os.environ['ROS_DOMAIN_ID'])
+    return claim_domain(None)
