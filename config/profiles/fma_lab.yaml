@@ -22,6 +22,11 @@ aerodynamics:                        # fma_sim/core/aerodynamics.py
                                      #   the real vehicle, already is its rotational drag, and P3
                                      #   §5.4 finds its two-opposing flight (24.5 rad/s) matching
                                      #   the simulation with K_d alone (share 1 spins it at 14)
+  lift_asymmetry: 0.0                # rolling moment of an edgewise propeller (1: rigid, blade
+                                     #   elements): off. One of the hub-translation torques P3 §5.4
+                                     #   suspects behind its one-lost flight; at 1 it moves that
+                                     #   flight by 0.01 m and 0.05 rad/s (docs/realism.md); it
+                                     #   cancels on symmetric vehicles, so no other row feels it
 
 air:                                 # fma_sim/core/air_motion.py: draughts at each vehicle
   horizontal_std: 0.45               # m/s per horizontal axis: chosen to match P6's hover

@@ -7,6 +7,7 @@ aerodynamics:
   rotor_drag_parallel: 0.0
   body_drag: 0.0
   thrust_inflow_gain: 0.0
+  lift_asymmetry: 0.0
 vehicle: {}                         # every vehicle exactly its model
 mocap: {}                           # independent frame drops only (mocap node parameters)
 radio: {}                           # independent packet loss only (radio node parameters)

@@ -63,6 +63,53 @@ def test_rotor_drag_rotation_share_leaves_the_spin_to_kd():
         Aerodynamics(dataclasses.replace(P6, rotor_drag_rotation_share=1.5), HUBS)
 
 
+def _blade_element_rolling_moment(thrust: float, spin: float, velocity: np.ndarray) -> np.ndarray:
+    """Rolling moment of a rigid propeller (one angle of attack, lift ~ local airspeed squared),
+    integrated numerically over azimuth and span: the reference for the closed form."""
+    psi = np.linspace(0.0, 2.0 * np.pi, 720, endpoint=False)
+    r = np.linspace(0.0, 1.0, 400)[1:]                    # radius R = 1 (the result scales out)
+    dirs = np.stack([np.cos(psi), np.sin(psi), np.zeros_like(psi)], axis=1)
+    tangent = np.sign(spin) * np.cross([0.0, 0.0, 1.0], dirs)      # blade motion direction
+    local = abs(spin) * r[None, :] + (tangent @ velocity)[:, None]  # airspeed over the blade
+    lift = local ** 2                                               # per unit span, scaled
+    arm = np.cross(dirs, [0.0, 0.0, 1.0])[:, None, :]             # r p x (L z) = L r (p x z)
+    moment = lift[:, :, None] * r[None, :, None] * arm
+    return moment.sum(axis=(0, 1)) * thrust / lift.sum()            # thrust ~ the lift's sum
+
+
+def test_lift_asymmetry_is_the_blade_element_rolling_moment():
+    aero = Aerodynamics(AeroParams(lift_asymmetry=1.0), HUBS[:1])
+    v = np.array([3.0, 0.0, 0.0])
+    for spin in (400.0, -400.0):
+        loads = aero.loads(np.eye(3), v, np.zeros(3), np.array([spin]), np.array([1.0]))
+        reference = _blade_element_rolling_moment(1.0, spin, v)
+        assert loads.torque_body == pytest.approx(reference, rel=0.02, abs=1e-6)
+        # the retreating side lifts less: spinning +z while moving +x rolls about -x
+        assert np.sign(loads.torque_body[0]) == -np.sign(spin)
+        assert loads.torque_body[0] == pytest.approx(-np.sign(spin) * 1.0 * 3.0 / 400.0)
+    assert np.allclose(aero.loads(np.eye(3), v, np.zeros(3), np.array([0.0]),
+                                  np.array([0.0])).torque_body, 0.0)      # a stopped propeller
+
+
+def test_lift_asymmetry_cancels_on_symmetric_vehicles_but_not_one_lost():
+    aero = Aerodynamics(AeroParams(lift_asymmetry=1.0), HUBS)
+    f = np.full(4, 1.2)
+    quad = np.array([450.0, -450.0, 450.0, -450.0])
+    translating = aero.loads(np.eye(3), np.array([4.0, -1.0, 0.0]), np.zeros(3), quad, f)
+    assert np.allclose(translating.torque_body, 0.0, atol=1e-12)
+    spin = np.array([0.0, 0.0, 24.5])
+    opposing = aero.loads(np.eye(3), np.zeros(3), spin, np.array([640.0, 0, 640.0, 0]),
+                          np.array([2.2, 0, 2.2, 0]))                    # two opposing lost
+    assert np.allclose(opposing.torque_body, 0.0, atol=1e-12)
+    one_lost = aero.loads(np.eye(3), np.zeros(3), np.array([0.0, 0.0, 19.4]),
+                          np.array([580.0, -360.0, 580.0, 0.0]), np.array([2.0, 0.8, 2.0, 0.0]))
+    tau = one_lost.torque_body        # the unpaired propeller 2: in the disk plane, steady
+    assert abs(tau[2]) < 1e-12 and np.hypot(tau[0], tau[1]) == pytest.approx(
+        0.8 * 19.4 * ARM / 360.0)
+    with pytest.raises(ValueError, match='lift_asymmetry'):
+        Aerodynamics(AeroParams(lift_asymmetry=1.5), HUBS)
+
+
 def test_air_motion_is_a_gauss_markov_draught():
     settings = AirMotionSettings(horizontal_std=0.4, vertical_std=0.1, time_constant=2.0)
     air = AirMotion(settings, 0.01, np.random.default_rng(5))

@@ -10,7 +10,7 @@ A world file names its profile with ``profile: <name>``; the arena node's ``prof
 parameter and the experiments' ``--profile`` override it. Sections and keys::
 
     aerodynamics: {rotor_drag_perpendicular, rotor_drag_parallel, body_drag, thrust_inflow_gain,
-                   rotor_drag_rotation_share}
+                   rotor_drag_rotation_share, lift_asymmetry}
     air: {horizontal_std, vertical_std, time_constant}       (draughts, :mod:`air_motion`)
     vehicle: {seed, thrust_coefficient_spread, torque_coefficient_spread,
               motor_time_constant_spread, com_offset_std, gyro_scale_std, accel_scale_std,
@@ -82,7 +82,8 @@ def parse_profile(data, origin: str, name: str) -> RealismProfile:
     top.string('name', name)
     a = top.section('aerodynamics', {})
     aero = AeroParams(**_numbers(a, {k: 0.0 for k in (
-        'rotor_drag_perpendicular', 'rotor_drag_parallel', 'body_drag', 'thrust_inflow_gain')}
+        'rotor_drag_perpendicular', 'rotor_drag_parallel', 'body_drag', 'thrust_inflow_gain',
+        'lift_asymmetry')}
         | {'rotor_drag_rotation_share': 1.0}))
     a.done()
     w = top.section('air', {})

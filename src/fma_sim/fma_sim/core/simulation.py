@@ -238,7 +238,7 @@ class ArenaSimulation:
         velocity = data.qvel[v.qvel.start:v.qvel.start + 3]
         if v.air is not None:                 # air-relative velocity (air_motion.py)
             velocity = velocity - v.air.step()
-        loads = v.aero.loads(rot, velocity, omega, p.air_speeds(float(omega[2])))
+        loads = v.aero.loads(rot, velocity, omega, p.air_speeds(float(omega[2])), p.thrusts)
         data.ctrl[v.thrust_ctrl] = p.thrusts * loads.thrust_factor
         data.ctrl[v.torque_ctrl] = p.torques * loads.thrust_factor
         data.xfrc_applied[v.body_id, :3] = rot @ loads.force_body + loads.force_world
