@@ -101,3 +101,14 @@ def test_bad_bytes_are_refused_with_the_reason():
     zero.pose.pose.orientation.y = zero.pose.pose.orientation.z = 0.0
     with pytest.raises(MessageError, match='invalid orientation'):
         odometry_bytes_to_state(serialize_message(zero))
+
+
+@pytest.mark.parametrize('t', [0.0, 0.005, 12.345678901, 1999.9999999996])
+def test_clock_bytes_are_what_rclpy_writes(t):
+    from rosgraph_msgs.msg import Clock
+
+    from fma_msgs_py.conversions import time_msg
+    from fma_msgs_py.sim_clock import clock_from_cdr
+    data = cdr_codec.clock_bytes(t)
+    assert data == serialize_message(Clock(clock=time_msg(t)))
+    assert clock_from_cdr(data) == cdr_codec.sec_nsec(t)

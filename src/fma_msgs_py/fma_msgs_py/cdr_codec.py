@@ -46,6 +46,12 @@ def sec_nsec(t: float) -> tuple[int, int]:
     return int(sec), nsec
 
 
+def clock_bytes(t: float) -> bytes:
+    """The CDR bytes of a ``rosgraph_msgs/Clock`` at ``t`` seconds (12 bytes: header, sec,
+    nanosec), what rmw_fastrtps would serialise from the message."""
+    return _CDR_LE + _STAMP.pack(*sec_nsec(t))
+
+
 def _pad(offset: int, align: int) -> int:
     """Padding before a field of ``align`` bytes at ``offset`` (alignment counts from the end of
     the encapsulation header)."""

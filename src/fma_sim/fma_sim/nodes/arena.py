@@ -21,15 +21,14 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Joy
 from std_srvs.srv import Trigger
 
 from fma_msgs_py import topics
 from fma_msgs_py.config import ConfigError, load_world
+from fma_msgs_py.cdr_codec import clock_bytes
 from fma_msgs_py.conversions import (MessageError, imu_to_bytes, imu_writer, joy_to_command,
-                                     odometry_writer, rotors_to_msg, state_to_odometry_bytes,
-                                     time_msg)
+                                     odometry_writer, rotors_to_msg, state_to_odometry_bytes)
 from fma_msgs_py.node_process import (ParameterError, declare, run_node, runtime_parameters,
                                       string_list)
 from fma_sim.core.balls import BallPhase
@@ -106,7 +105,6 @@ class ArenaNode(ArenaThrowing, ArenaPropellers, ArenaReports, Node):
         self.clock_pub = topics.create_publisher(self, topics.CLOCK)
         self.event_pub = topics.create_publisher(self, topics.EVENTS)
         self.diag_pub = topics.create_publisher(self, topics.DIAGNOSTICS)
-        self.clock_msg = ClockMsg()
         self.pubs: dict[str, tuple] = {}
         # serialised messages refilled in place (fma_msgs_py.cdr_codec): IMU every step,
         # truth at the truth rate
@@ -123,6 +121,7 @@ class ArenaNode(ArenaThrowing, ArenaPropellers, ArenaReports, Node):
                                        lambda msg, n=name: self._on_command(n, msg), vehicle=name)
         self.ball_pubs = {b: topics.create_publisher(self, topics.TRUTH_ODOM, body=b)
                           for b in self.sim.balls.names}
+        self._count_readers()
         self.create_service(Trigger, '~/throw', self._on_throw)
 
         self._declare_propellers(failures)
@@ -168,8 +167,7 @@ class ArenaNode(ArenaThrowing, ArenaPropellers, ArenaReports, Node):
         self.sim.send_command(name, command)
 
     def _publish_clock(self) -> None:
-        self.clock_msg.clock = time_msg(self.sim.time)
-        self.clock_pub.publish(self.clock_msg)
+        self.clock_pub.publish(clock_bytes(self.sim.time))      # as bytes: no message object
 
     def _tick(self) -> None:
         """Live mode: the steps that wall time x ``rate`` asks for (fma_sim.core.pacing)."""
@@ -207,17 +205,20 @@ class ArenaNode(ArenaThrowing, ArenaPropellers, ArenaReports, Node):
             self._scheduled_propellers()
         if sim.contacts.events:
             self._publish_collisions()
+        if (k - 1) % self.clock_every == 0:       # the first step of a /clock period
+            self._count_readers()
         truth_due = k % self.truth_every == 0
         # a volatile topic nobody subscribes to is not built at all: publishing it would
-        # deliver nothing to anyone (get_subscription_count costs ~1 us)
+        # deliver nothing to anyone (readers counted once per /clock period, _count_readers)
         for name, (odom, imu, rotors) in self.pubs.items():
-            if self.publish_imu and imu.get_subscription_count():
+            has_truth, has_imu, has_rotors = self._readers[name]
+            if has_imu:
                 imu.publish(imu_to_bytes(sim.imu(name), self.imu_writers[name]))
             if truth_due:
-                if odom.get_subscription_count():
+                if has_truth:
                     odom.publish(state_to_odometry_bytes(sim.truth(name),
                                                          self.truth_writers[name]))
-                if rotors.get_subscription_count():
+                if has_rotors:
                     rotors.publish(rotors_to_msg(sim.rotors(name), name))
         if self.ball_pubs:
             balls = sim.balls
@@ -225,11 +226,22 @@ class ArenaNode(ArenaThrowing, ArenaPropellers, ArenaReports, Node):
                 self._publish_ball_events()
             if truth_due:
                 for name, pub in self.ball_pubs.items():
-                    if balls.phase(name) is not BallPhase.PARKED and pub.get_subscription_count():
+                    if balls.phase(name) is not BallPhase.PARKED and self._ball_readers[name]:
                         pub.publish(state_to_odometry_bytes(balls.truth(name),
                                                             self.truth_writers[name]))
         if k % self.clock_every == 0:
             self._publish_clock()
+
+    def _count_readers(self) -> None:
+        """Which streams have a reader, for the /clock period that begins (counted at its first
+        step, in sim time: the same in every lockstep run): get_subscription_count (~1 us) once
+        per period and stream instead of at every 800 Hz step."""
+        self._readers = {name: (odom.get_subscription_count() > 0,
+                                self.publish_imu and imu.get_subscription_count() > 0,
+                                rotors.get_subscription_count() > 0)
+                         for name, (odom, imu, rotors) in self.pubs.items()}
+        self._ball_readers = {name: pub.get_subscription_count() > 0
+                              for name, pub in self.ball_pubs.items()}
 
 
 def main(args: list[str] | None = None) -> int:
