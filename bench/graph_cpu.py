@@ -24,9 +24,15 @@ Graphs (``--graphs``, default all):
 
 Prints one JSON object (per graph: nodes, total, real-time factor; for the fleet the slope of
 CPU per added vehicle) and a progress line per graph on stderr. Run it on a machine that is
-otherwise idle when the real-time factor matters. Usage::
+otherwise idle when the real-time factor matters. ``--repeat N`` runs every graph N times (in
+rounds over the graphs, so a slow spell of the machine hits them all) and adds per graph the
+minimum, median and maximum (``summary``): on a shared VM host the CPU time of the same work
+varies by tens of per cent from minute to minute, and the host's contention only ever adds to
+it. Every run also records ``reference_loop_cpu_s``, the CPU time of a fixed pure-Python loop
+just before it: the machine's speed at that moment, to compare runs and sessions by. Usage::
 
     python bench/graph_cpu.py [--graphs hover demo fleet4 ...] [--duration 20] [--compose]
+                              [--repeat 5]
 """
 from __future__ import annotations
 
@@ -37,6 +43,7 @@ import subprocess
 import sys
 import tempfile
 import threading
+import statistics
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -242,6 +249,34 @@ def _measure(name: str, graph: Graph, cmd: list[str], env: dict, driver: Driver,
     return result
 
 
+def reference_loop_cpu_s(n: int = 3_000_000) -> float:
+    """CPU seconds of a fixed pure-Python loop: how fast the machine is right now."""
+    t0 = time.process_time()
+    acc = 0
+    for i in range(n):
+        acc += i * i
+    return round(time.process_time() - t0, 4)
+
+
+def summarise(results: list[dict]) -> dict:
+    """Per graph over its repeated runs: min / median / max of the total cores at 1x, of the
+    real-time factor and of the reference loop."""
+    out: dict = {}
+    for name in dict.fromkeys(r['graph'] for r in results):
+        runs = [r for r in results if r['graph'] == name and 'total_cpu_per_sim_s' in r]
+        if not runs:
+            continue
+        entry: dict = {'runs': len(runs)}
+        for key in ('total_cpu_per_sim_s', 'real_time_factor', 'reference_loop_cpu_s'):
+            values = sorted(float(r[key]) for r in runs if key in r)
+            if values:
+                entry[key] = {'min': round(values[0], 4),
+                              'median': round(statistics.median(values), 4),
+                              'max': round(values[-1], 4)}
+        out[name] = entry
+    return out
+
+
 def _fleet_slope(results: list[dict]) -> dict | None:
     pts = [(r['vehicles'], r['total_cpu_per_sim_s']) for r in results
            if r.get('vehicles') and 'total_cpu_per_sim_s' in r]
@@ -269,29 +304,43 @@ def main() -> int:
     ap.add_argument('--lockstep', action='store_true',
                     help='lockstep sim time (fma launch --lockstep): as fast as the graph goes; '
                     'the real-time factor is then its speed-up')
+    ap.add_argument('--repeat', type=int, default=1, metavar='N',
+                    help='run every graph N times (in rounds) and add min/median/max per graph')
     ap.add_argument('--domain', type=int, default=None,
                     help='ROS domain of the graphs (default: ROS_DOMAIN_ID, else a free, locked '
                     'id above the test suite\'s 10..100)')
     args = ap.parse_args()
     if not args.duration > 0:
         ap.error('--duration must be > 0')
+    if args.repeat < 1:
+        ap.error('--repeat must be >= 1')
     if args.domain is not None:
         os.environ['ROS_DOMAIN_ID'] = str(args.domain)
     domain = own_domain()
     results = []
     with tempfile.TemporaryDirectory(prefix='fma_graph_cpu_') as tmp:
-        for i, name in enumerate(args.graphs):
-            _say(f'{name} ({i + 1}/{len(args.graphs)}) ...')
+        plan = [(k, name) for k in range(args.repeat) for name in args.graphs]
+        for i, (k, name) in enumerate(plan):
+            _say(f'{name} ({i + 1}/{len(plan)}) ...')
+            workdir = Path(tmp) / f'run{k}'
+            workdir.mkdir(exist_ok=True)
+            loop = reference_loop_cpu_s()
             r = run_graph(name, GRAPHS[name], args.duration, domain,
-                          args.compose, Path(tmp), args.lockstep)
+                          args.compose, workdir, args.lockstep)
+            r['reference_loop_cpu_s'] = loop
+            if args.repeat > 1:
+                r['run'] = k + 1
             results.append(r)
             _say(f'{name}: ' + (r.get('skipped') or r.get('error', '')[:200] or
                                 f"x{r['real_time_factor']:.3f} real time, "
-                                f"{r['total_cpu_per_sim_s']:.3f} cores at 1x"))
+                                f"{r['total_cpu_per_sim_s']:.3f} cores at 1x") +
+                 f' (reference loop {loop:.3f} s)')
     out = {'bench': 'graph_cpu', 'duration_sim_s': args.duration, 'composed': args.compose,
            'lockstep': args.lockstep,
            'cores': psutil.cpu_count(), 'load_average_1min_at_end': round(os.getloadavg()[0], 2),
            'graphs': results}
+    if args.repeat > 1:
+        out['summary'] = summarise(results)
     idle = next((r for r in results if r['graph'] == 'idle' and r.get('idle_window')), None)
     if idle:
         out['idle_controller_percent_of_core'] = round(

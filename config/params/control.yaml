@@ -63,3 +63,5 @@
     land: true                     # land after the last waypoint (false: keep hovering there)
     start_delay: 1.0               # s of sim time after the first estimate before take-off
     waypoints_from_start: false    # true: waypoint x, y are offsets from the start x, y (fleets)
+    phase_timeout: 60.0            # s a take-off, waypoint or landing may take, then mission/aborted
+                                   # (also when the controller cuts the motors mid-flight); 0 = never

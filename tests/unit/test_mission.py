@@ -176,3 +176,55 @@ def test_waypoints_from_start_are_offsets_of_the_start_xy():
     np.testing.assert_allclose(a.setpoint[0], [3.5, -1.0, 1.2])
     a = r.step(0.3, [3.5, -1.0, 1.2])
     np.testing.assert_allclose(a.setpoint[0], [3.5, -0.5, 1.0])
+
+
+def _fly_to_first_waypoint(mission: MissionRunner) -> None:
+    for t in (0.0, 1.0, 1.1):                                # estimate, takeoff, hover
+        mission.step(t, [0, 0, 1.0])
+    mission.on_controller_mode('FLYING')
+    mission.step(1.2, [0, 0, 1.0])                           # hover_time 0: waypoint 0
+    assert mission.phase is Phase.WAYPOINT
+
+
+def test_gives_up_when_the_controller_cuts_the_motors_mid_mission():
+    mission = MissionRunner(MissionParams(hover_time=0.0))
+    _fly_to_first_waypoint(mission)
+    mission.on_controller_mode('IDLE')                       # a failsafe cut the motors
+    acts = mission.step(1.3, [0.2, 0, 0.0])
+    assert [e.kind for e in acts.events] == ['aborted', 'done']
+    aborted, done = acts.events
+    assert 'IDLE' in aborted.values['reason'] and aborted.values['phase'] == 'waypoint'
+    assert done.values['outcome'] == 'aborted' and mission.outcome == 'aborted'
+    assert mission.done and not acts.request_land and acts.setpoint is None
+
+
+def test_idle_before_the_first_flight_is_not_a_failure():
+    mission = MissionRunner(MissionParams(hover_time=0.0))
+    mission.step(0.0, [0, 0, 0])
+    mission.on_controller_mode('IDLE')                       # still disarmed at take-off
+    assert [e.kind for e in mission.step(1.0, [0, 0, 0]).events] == ['takeoff']
+    assert not mission.step(1.5, [0, 0, 0.5]).events and not mission.done
+
+
+def test_gives_up_when_a_waypoint_is_not_reached_in_time_but_not_while_holding():
+    mission = MissionRunner(MissionParams(hover_time=0.0, phase_timeout=5.0, hold_time=10.0))
+    _fly_to_first_waypoint(mission)
+    assert not mission.step(6.0, [0, 0, 1.0]).events         # 4.8 s in: still trying
+    acts = mission.step(6.3, [0, 0, 1.0])                    # 5.1 s: give up
+    assert [e.kind for e in acts.events] == ['aborted', 'done']
+    assert acts.events[0].values['reason'] == 'waypoint 0 not finished within phase_timeout 5 s'
+    holding = MissionRunner(MissionParams(hover_time=0.0, phase_timeout=5.0, hold_time=10.0))
+    _fly_to_first_waypoint(holding)
+    holding.step(2.0, [1.0, 0, 1.0])                         # reached: holds 10 s
+    assert not holding.step(9.0, [1.0, 0, 1.0]).events and not holding.done
+    with pytest.raises(ValueError, match='phase_timeout'):
+        MissionParams(phase_timeout=-1.0)
+
+
+def test_a_completed_mission_says_so():
+    mission = MissionRunner(MissionParams(hover_time=0.0, waypoints=(), land=False))
+    for t in (0.0, 1.0, 1.1):
+        acts = mission.step(t, [0, 0, 1.0])
+    acts = mission.step(1.2, [0, 0, 1.0])
+    assert [e.kind for e in acts.events] == ['done']
+    assert acts.events[0].values['outcome'] == 'completed' and mission.outcome == 'completed'

@@ -18,6 +18,12 @@ Phases, in order::
 At the start of every phase the runner emits a :class:`PhaseEvent` whose ``kind`` is one of
 ``takeoff``, ``hover``, ``waypoint``, ``land``, ``done`` and whose values carry
 ``target = 'x,y,z'`` (and ``index`` for waypoints): the summary tool cuts recordings at them.
+
+A mission that cannot go on gives up instead of waiting for ever: when the controller reports
+IDLE (motors off: a failsafe landed or cut the vehicle) during take-off, hover or a waypoint,
+or when take-off, a waypoint (until reached) or the landing takes longer than
+``phase_timeout`` (0 = never), it emits ``aborted`` (values ``reason``, ``phase``) and goes to
+DONE. Every ``done`` event carries ``outcome``: ``completed`` or ``aborted``.
 """
 from __future__ import annotations
 
@@ -57,13 +63,14 @@ class MissionParams:
     start_delay: float = 1.0
     waypoints_from_start: bool = False    # waypoint x, y relative to the start x, y
     land_retry: float = 1.0         # s between land requests the controller has not accepted
+    phase_timeout: float = 60.0     # s a take-off, waypoint or landing may take (0 = no limit)
 
     def __post_init__(self) -> None:
         for name in ('takeoff_height', 'tolerance', 'land_retry'):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f'mission parameter {name} must be > 0, got {value}')
-        for name in ('hover_time', 'hold_time', 'start_delay'):
+        for name in ('hover_time', 'hold_time', 'start_delay', 'phase_timeout'):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f'mission parameter {name} must be >= 0, got {value}')
@@ -83,7 +90,7 @@ def waypoints_from_flat(values: Sequence[float]) -> tuple[Waypoint, ...]:
 
 @dataclass(frozen=True)
 class PhaseEvent:
-    kind: str                       # takeoff / hover / waypoint / land / done
+    kind: str                       # takeoff / hover / waypoint / land / done / aborted
     values: dict[str, str] = field(default_factory=dict)
 
 
@@ -116,6 +123,9 @@ class MissionRunner:
         self._land_accepted = False
         self._last_land_request = -math.inf
         self._controller_idle = False
+        self._controller_flew = False       # the controller reported FLYING at least once
+        self._abort_reason = ''
+        self.outcome = ''                   # 'completed' or 'aborted' once DONE
 
     @property
     def done(self) -> bool:
@@ -133,6 +143,11 @@ class MissionRunner:
         """A mode change of the controller (its ``controller/mode`` events, value ``to``)."""
         if self.phase is Phase.LAND and self._land_accepted and mode == 'IDLE':
             self._controller_idle = True
+        if mode == 'FLYING':
+            self._controller_flew = True
+        elif (mode == 'IDLE' and self._controller_flew and not self._abort_reason
+              and self.phase in (Phase.TAKEOFF, Phase.HOVER, Phase.WAYPOINT)):
+            self._abort_reason = f'the controller went IDLE (motors off) during {self.phase.value}'
 
     # --- the machine ----------------------------------------------------------------------
     def step(self, t: float, position: ArrayLike | None, yaw: float = 0.0) -> Actions:
@@ -150,6 +165,11 @@ class MissionRunner:
                 start = np.array([p[0], p[1], self.params.takeoff_height])
                 self._enter(t, Phase.TAKEOFF, start, yaw, actions)
             return actions
+        if self.phase not in (Phase.WAIT_START, Phase.DONE):
+            reason = self._abort_reason or self._overdue(t)
+            if reason:
+                self._abort(t, reason, p, actions)
+                return actions
         if self.phase in (Phase.TAKEOFF, Phase.HOVER, Phase.WAYPOINT):
             near = p is not None and float(np.linalg.norm(p - self.target)) <= self.params.tolerance
             if self.phase is Phase.TAKEOFF:
@@ -167,13 +187,33 @@ class MissionRunner:
             return actions
         if self.phase is Phase.LAND:
             if self._controller_idle:
+                self.outcome = 'completed'
                 self._enter(t, Phase.DONE, p if p is not None else self.target, self.target_yaw,
-                            actions)
+                            actions, extra={'outcome': 'completed'})
             elif (not self._land_accepted
                   and t - self._last_land_request >= self.params.land_retry):
                 self._last_land_request = t
                 actions.request_land = True
         return actions
+
+    def _overdue(self, t: float) -> str:
+        """Why the current phase has taken too long ('' if it has not)."""
+        limit = self.params.phase_timeout
+        if limit <= 0.0 or t - self._phase_start <= limit:
+            return ''
+        if self.phase is Phase.WAYPOINT and self._reached_at is not None:
+            return ''                       # reached: only the hold is left
+        if self.phase is Phase.HOVER:
+            return ''                       # ends by itself after hover_time
+        what = f'waypoint {self.index}' if self.phase is Phase.WAYPOINT else self.phase.value
+        return f'{what} not finished within phase_timeout {limit:g} s'
+
+    def _abort(self, t: float, reason: str, position, actions: Actions) -> None:
+        phase = self.phase.value
+        actions.events.append(PhaseEvent('aborted', {'reason': reason, 'phase': phase}))
+        self.outcome = 'aborted'
+        self._enter(t, Phase.DONE, position if position is not None else self.target,
+                    self.target_yaw, actions, extra={'outcome': 'aborted', 'reason': reason})
 
     def _next_waypoint(self, t: float, index: int, actions: Actions) -> None:
         waypoints = self.params.waypoints
@@ -191,7 +231,9 @@ class MissionRunner:
             self._last_land_request = t
             actions.request_land = True
         else:
-            self._enter(t, Phase.DONE, self.target, self.target_yaw, actions, publish=False)
+            self.outcome = 'completed'
+            self._enter(t, Phase.DONE, self.target, self.target_yaw, actions, publish=False,
+                        extra={'outcome': 'completed'})
 
     def _enter(self, t: float, phase: Phase, target: ArrayLike, yaw: float, actions: Actions,
                extra: dict[str, str] | None = None, publish: bool = True) -> None:

@@ -2,9 +2,10 @@
 
 Subscribes ``/<v>/estimate/odom`` and ``/fma/events`` (the controller's ``controller/mode``
 events for the vehicle); publishes ``/<v>/setpoint`` (at each phase start and again every
-second) and the phase events ``mission/<kind>`` (takeoff, hover, waypoint, land, done) on
-``/fma/events``; calls ``<controller_node>/land`` (std_srvs/Trigger, resolved in the node's
-namespace: ``/cf2/controller/land`` for ``/cf2/mission``) to land.
+second) and the phase events ``mission/<kind>`` (takeoff, hover, waypoint, land, done;
+``aborted`` when it gives up, see :mod:`fma_planner.core.mission`) on ``/fma/events``; calls
+``<controller_node>/land`` (std_srvs/Trigger, resolved in the node's namespace:
+``/cf2/controller/land`` for ``/cf2/mission``) to land.
 """
 from __future__ import annotations
 
@@ -58,7 +59,10 @@ class MissionNode(Node):
                                     'wait after the first estimate (s, sim time)', minimum=0.0),
                 waypoints_from_start=declare(self, 'waypoints_from_start', False,
                                              'waypoint x, y are offsets from the start x, y '
-                                             '(z stays a height)'))
+                                             '(z stays a height)'),
+                phase_timeout=declare(self, 'phase_timeout', 60.0,
+                                      'give up when a take-off, waypoint or landing takes longer '
+                                      '(s, sim time; 0 = never)', minimum=0.0))
             pose_topic = topics.ESTIMATE_ODOM.name(vehicle=self.vehicle)
             setpoint_topic = topics.SETPOINT.name(vehicle=self.vehicle)
             service = f'{controller.rstrip("/")}/land'
@@ -124,10 +128,14 @@ class MissionNode(Node):
         self._take_estimate()
         actions: Actions = self.runner.step(now, self.position, self.yaw)
         for ev in actions.events:
-            self.get_logger().info(f'phase {ev.kind} {ev.values}')
+            if ev.kind == 'aborted':
+                self.get_logger().error(f'mission aborted: {ev.values["reason"]}')
+            else:
+                self.get_logger().info(f'phase {ev.kind} {ev.values}')
             self.event_pub.publish(event_to_msg(ArenaEvent(
                 stamp=now, source='mission', kind=ev.kind, body=self.vehicle,
-                message=f'{ev.kind} {ev.values.get("target", "")}', values=ev.values)))
+                message=(f'aborted: {ev.values["reason"]}' if ev.kind == 'aborted' else
+                         f'{ev.kind} {ev.values.get("target", "")}'), values=ev.values)))
         setpoint = actions.setpoint
         if setpoint is None and now - self._last_repeat >= 1.0:
             setpoint = self.runner.current_setpoint()     # repeat for late subscribers
@@ -137,7 +145,7 @@ class MissionNode(Node):
         if actions.request_land:
             self._request_land()
         if self.runner.phase is Phase.DONE:
-            self.get_logger().info('mission done')
+            self.get_logger().info(f'mission done ({self.runner.outcome})')
             self._go_idle()
 
     def _go_idle(self) -> None:
