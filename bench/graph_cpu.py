@@ -51,6 +51,7 @@ from pathlib import Path
 import psutil
 
 from fma_sim.campaign.worker_domains import own_domain
+from fma_sim.cli.graph_usage import cpu_seconds
 from fma_sim.graph import spinning_node
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -126,9 +127,10 @@ class Driver:
         return None
 
 
-def _children_cpu(pid: int) -> dict[str, float]:
-    """CPU seconds of every node process below the launcher, by node label."""
-    out: dict[str, float] = {}
+def _node_pids(pid: int) -> dict[str, int]:
+    """Every node process below the launcher by label: ``<ns>/<node>`` of a node process, the
+    ``--name`` of a composed container (``root_nodes``, ``cf2_nodes``, ...)."""
+    out: dict[str, int] = {}
     try:
         kids = psutil.Process(pid).children(recursive=True)
     except psutil.Error:
@@ -136,17 +138,26 @@ def _children_cpu(pid: int) -> dict[str, float]:
     for c in kids:
         try:
             cmd = c.cmdline()
-            t = c.cpu_times()
             fallback = c.name()
         except psutil.Error:         # gone between the listing and the reading
             continue
         label = next((a.split(':=', 1)[1] for a in cmd if a.startswith('__node:=')), None)
         ns = next((a.split(':=', 1)[1] for a in cmd if a.startswith('__ns:=')), '')
+        if 'fma_msgs_py.container' in cmd and '--name' in cmd[:-1]:
+            label, ns = cmd[cmd.index('--name') + 1], ''
         if label is None:
             label = Path(cmd[1]).name if len(cmd) > 1 else fallback
         label = f'{ns.strip("/")}/{label}' if ns else label
-        out[label] = out.get(label, 0.0) + t.user + t.system
+        unique, k = label, 2
+        while unique in out:
+            unique, k = f'{label}#{k}', k + 1
+        out[unique] = c.pid
     return out
+
+
+def _children_cpu(pid: int) -> dict[str, float]:
+    """CPU seconds of every node process below the launcher, by label (:func:`_node_pids`)."""
+    return cpu_seconds(_node_pids(pid))
 
 
 def run_graph(name: str, graph: Graph, duration: float, domain: int, compose: bool,
