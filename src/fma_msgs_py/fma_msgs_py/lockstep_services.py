@@ -133,11 +133,11 @@ class LockstepClient(_Counted):
 
     def callback(self, token: bytes) -> None:
         header, response = self._held.pop(token)
+        self._pending = max(0, self._pending - 1)    # answered, whether still wanted or not
         try:
             future = self.client.get_pending_request(header.request_id.sequence_number)
         except KeyError:
             return                               # cancelled by the node
-        self._pending = max(0, self._pending - 1)
         future.set_result(response)              # no executor: its callbacks run now
 
     def destroy(self) -> None:
