@@ -127,6 +127,13 @@ class Driver:
         return None
 
 
+def _stopping(lines: list[str]) -> bool:
+    """The launcher has begun to stop the graph: a node's teardown (100-300 ms of CPU) is not
+    idle cost, so an idle window ends at the snapshot before it."""
+    return any(ln.startswith('[fma launch]') and ('shutting down' in ln or 'stopping' in ln
+                                                  or 'giving up' in ln) for ln in lines[-5:])
+
+
 def _node_pids(pid: int) -> dict[str, int]:
     """Every node process below the launcher by label: ``<ns>/<node>`` of a node process, the
     ``--name`` of a composed container (``root_nodes``, ``cf2_nodes``, ...)."""
@@ -230,8 +237,8 @@ def _measure(name: str, graph: Graph, cmd: list[str], env: dict, driver: Driver,
                     graph.idle_after_s is not None and ready_at is not None
                     and now - ready_at >= graph.idle_after_s):
                 idle_start = (now, snap)
-        elif set(idle_start[1]) <= set(snap):      # every node still running: window goes on
-            last = (now, snap)
+        elif set(idle_start[1]) <= set(snap) and not _stopping(lines):
+            last = (now, snap)      # every node still running, none shutting down: window on
     reader.join(timeout=5)
     result: dict = {'graph': name, 'launch': graph.launch, 'exit_status': proc.returncode,
                     'wall_total_s': round(time.monotonic() - t0, 1)}
