@@ -298,8 +298,8 @@ def summarise(results: list[dict]) -> dict:
 def _fleet_slope(results: list[dict]) -> dict | None:
     pts = [(r['vehicles'], r['total_cpu_per_sim_s']) for r in results
            if r.get('vehicles') and 'total_cpu_per_sim_s' in r]
-    if len(pts) < 2:
-        return None
+    if len({p[0] for p in pts}) < 2:
+        return None  # a slope needs two fleet sizes (repeats of one size give none)
     n = len(pts)
     mx = sum(p[0] for p in pts) / n
     my = sum(p[1] for p in pts) / n
