@@ -25,12 +25,12 @@ def test_composed_demo_flies_its_mission_and_records_everything(tmp_path, repo_r
         cwd=repo_root, env=os.environ, capture_output=True, text=True, timeout=230)
     text = out.stdout + out.stderr
     assert out.returncode == 0, text[-3000:]
-    assert '6 nodes in 2 processes (composed)' in text          # the arena keeps its own
+    assert '6 nodes in 1 process (composed)' in text          # the arena with the root nodes
     assert 'event mission/done (cf1) received' in text
     assert 'real-time factor' in text and 'CPU ' in text
     report = json.loads(usage.read_text())
     assert list(report['cpu_per_sim_s']) == [
-        '[arena]', '[mocap+radio+mocap_estimator+controller+mission]', 'recorder']
+        '[arena+mocap+radio+mocap_estimator+controller+mission]', 'recorder']
     assert report['sim_s'] > 10 and report['total_cpu_per_sim_s'] > 0
     info = bag_info(tmp_path / 'bag')
     assert info.custom_data['fma.time_base'] == 'sim'

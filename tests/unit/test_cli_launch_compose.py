@@ -23,11 +23,30 @@ def test_one_process_per_namespace_in_order() -> None:
              _node('catcher', 'fma_planner', '/cf1'), _node('controller', 'fma_planner', '/cf2')]
     groups = compose(nodes)
     assert [(g.namespace, [n.executable for n in g.nodes]) for g in groups] == [
-        (None, ['arena']), (None, ['mocap', 'radio']), ('/cf1', ['controller', 'mission']),
-        ('/cf1', ['catcher']), ('/cf2', ['controller'])]          # arena, planners: alone
-    assert [g.name for g in groups] == ['root_arena', 'root_nodes', 'cf1_nodes', 'cf1_catcher',
-                                        'cf2_nodes']
-    assert groups[2].label == 'cf1/[controller+mission]'
+        (None, ['arena', 'mocap', 'radio']), ('/cf1', ['controller', 'mission']),
+        ('/cf1', ['catcher']), ('/cf2', ['controller'])]          # planners: alone
+    assert [g.name for g in groups] == ['root_nodes', 'cf1_nodes', 'cf1_catcher', 'cf2_nodes']
+    assert groups[1].label == 'cf1/[controller+mission]'
+
+
+def test_own_process_keeps_a_node_apart() -> None:
+    nodes = [_node('arena', own_process=True), _node('mocap'), _node('radio')]
+    groups = compose(nodes)
+    assert [[n.executable for n in g.nodes] for g in groups] == [['arena'], ['mocap', 'radio']]
+    assert [g.name for g in groups] == ['root_arena', 'root_nodes']
+    assert groups[0].label == '[arena]'
+
+
+def test_own_process_is_read_from_the_launch_file(tmp_path) -> None:
+    from fma_sim.cli.launch_file import load_launch_file
+    f = tmp_path / 'l.yaml'
+    f.write_text('nodes:\n  - {package: fma_sim, executable: arena, own_process: true}\n'
+                 '  - {package: fma_sim, executable: mocap}\n')
+    nodes = load_launch_file(f).nodes
+    assert [n.own_process for n in nodes] == [True, False]
+    f.write_text('nodes:\n  - {package: fma_sim, executable: arena, own_process: maybe}\n')
+    with pytest.raises(ConfigError, match='own_process'):
+        load_launch_file(f)
 
 
 def test_node_arguments_are_aimed_at_their_node() -> None:

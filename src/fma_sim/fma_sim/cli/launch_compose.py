@@ -4,7 +4,15 @@ Every node stays the same rclpy node (name, namespace, parameters, topics, servi
 process is shared with the other nodes of its namespace: the arena, mocap, radio and the other
 root-namespace nodes in one process, each vehicle's ``/<vehicle>/...`` nodes in another. Inside
 a process Fast DDS delivers messages without the shared-memory transport and ``/clock`` arrives
-once per process instead of once per node process, which is what the graph saves.
+once per process instead of once per node process, which is what the graph saves (above all the
+200 Hz truth and the commands between the arena, mocap and radio: the hover graph costs a
+quarter less with the arena in the root process than beside it).
+
+The planners and the viewer (:data:`ALONE`) and any node with ``own_process: true`` in the
+launch file keep a process of their own. The arena shares its thread with the root nodes, so a
+long callback of theirs delays its next tick; it makes up such delays (up to its ``catch_up_s``,
+:mod:`fma_sim.core.pacing`). A graph whose root nodes take long callbacks (the controller
+decoding the catcher's trajectories) gives the arena ``own_process: true``.
 
 Node-specific ROS arguments are rewritten with the node-name prefix rcl understands
 (``-p x:=1`` of the controller becomes ``-p controller:x:=1``, ``-r /a:=/b`` becomes
@@ -24,11 +32,15 @@ from fma_msgs_py.config import ConfigError
 from fma_sim.cli.launch_file import NodeSpec
 
 _NODE_RULE_FLAGS = ('-p', '--param', '-r', '--remap')
-# nodes that keep a process of their own: the arena paces physics to the wall clock and is the
-# /clock source (a callback of another node in its thread would stall sim time), and the
-# planners and the viewer compute for milliseconds per cycle (in a shared thread that would
-# delay every other node's callbacks, the controller's command loop among them)
-ALONE = ('arena', 'catcher', 'mpc', 'viz')
+# nodes that keep a process of their own: the planners and the viewer compute for milliseconds
+# per cycle (in a shared thread that would delay every other node's callbacks, the controller's
+# command loop and the arena's physics among them)
+ALONE = ('catcher', 'mpc', 'viz')
+
+
+def alone(spec: NodeSpec) -> bool:
+    """Whether a composed launch gives the node a process of its own."""
+    return spec.own_process or spec.executable in ALONE
 
 
 def node_name(spec: NodeSpec) -> str:
@@ -71,9 +83,9 @@ class ContainerSpec:
     @property
     def name(self) -> str:
         """The container's ready name: ``cf2_nodes``, ``root_nodes`` (``root_arena`` for a
-        node of :data:`ALONE`)."""
+        node in a process of its own)."""
         base = (self.namespace or '/root').strip('/').replace('/', '_')
-        if len(self.nodes) == 1 and self.nodes[0].executable in ALONE:
+        if len(self.nodes) == 1 and alone(self.nodes[0]):
             return f'{base}_{node_name(self.nodes[0])}'
         return f'{base}_nodes'
 
@@ -133,7 +145,7 @@ def _shared_params(spec: NodeSpec, everyone: set[Path]) -> None:
 
 def compose(nodes: tuple[NodeSpec, ...] | list[NodeSpec]) -> list[ContainerSpec]:
     """One :class:`ContainerSpec` per namespace, in the order the namespaces first appear; a
-    node of :data:`ALONE` gets one of its own."""
+    node of :data:`ALONE` or with ``own_process`` gets one of its own."""
     nodes = list(nodes)
     if not nodes:
         return []
@@ -141,7 +153,7 @@ def compose(nodes: tuple[NodeSpec, ...] | list[NodeSpec]) -> list[ContainerSpec]
     groups: dict[object, list[NodeSpec]] = {}
     for spec in nodes:
         _shared_params(spec, everyone)
-        key = (spec.namespace, spec.label) if spec.executable in ALONE else spec.namespace
+        key = (spec.namespace, spec.label) if alone(spec) else spec.namespace
         groups.setdefault(key, []).append(spec)
     out = []
     for members in groups.values():

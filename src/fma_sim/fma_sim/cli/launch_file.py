@@ -21,7 +21,8 @@ Schema::
     compose: false                      # optional: the nodes of each namespace in one process
     lockstep: false                     # optional: lockstep sim time (docs/lockstep.md)
 
-A node entry may also give ``namespace: cf2`` (the node runs as ``/cf2/<name>``); the
+A node entry may also give ``namespace: cf2`` (the node runs as ``/cf2/<name>``) and
+``own_process: true`` (composed, it keeps a process of its own); the
 ``per_vehicle`` expansion and ``$(...)`` substitutions are in :mod:`fma_sim.cli.launch_vehicles`.
 """
 from __future__ import annotations
@@ -84,9 +85,10 @@ def _node_entry(n: Section, base: Path, common: list[Path], namespace_key: bool 
         raise n.error('parameters', f'must be a mapping of parameter names to values, '
                       f'got {parameters!r}')
     check_parameter_values(parameters, n.origin, f'{n.path}.parameters' if n.path else 'parameters')
+    own_process = n.boolean('own_process', False)
     n.done()
     return NodeSpec(package, executable, name, tuple(common + own), tuple(args), namespace,
-                    tuple(parameters.items()))
+                    tuple(parameters.items()), own_process)
 
 
 def _substituted(spec: NodeSpec, values: dict[str, str], where: str,

@@ -29,6 +29,7 @@ class NodeSpec:
     args: tuple[str, ...] = ()               # extra ROS arguments, after the params files
     namespace: str | None = None             # absolute ROS namespace ('/cf2'); None = '/'
     parameters: tuple[tuple[str, Any], ...] = ()   # values that win over every params file
+    own_process: bool = False                # composed: a process of its own all the same
 
     @property
     def parameter_key(self) -> str:

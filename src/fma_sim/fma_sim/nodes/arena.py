@@ -88,6 +88,10 @@ class ArenaNode(ArenaThrowing, ArenaPropellers, ArenaReports, Node):
         self.tick_period = declare(self, 'tick_period', 0.005,
                                    'wall-clock period of the stepping loop (s)',
                                    minimum=1e-4, maximum=0.1)
+        self.catch_up = declare(self, 'catch_up_s', 0.1,
+                                'live mode: sim seconds owed after a late tick that the arena '
+                                'makes up (at up to twice the rate) before sim time slips',
+                                minimum=0.0, maximum=10.0)
         failures = string_list(self, 'propeller_failures', [],
                                "lost propellers as '<vehicle>:<propeller>' (1 front, 2 left, "
                                "3 rear, 4 right); the whole set, [] restores all")
@@ -131,7 +135,7 @@ class ArenaNode(ArenaThrowing, ArenaPropellers, ArenaReports, Node):
         self.wall_clock = Clock(clock_type=ClockType.STEADY_TIME)
         self.started = False
         self.wall_start = time.monotonic() + self.start_delay
-        self.pacer = RealTimePacer(self.rate, self.tick_period, self.sim.dt)
+        self.pacer = RealTimePacer(self.rate, self.tick_period, self.sim.dt, self.catch_up)
         self._next_slip_warning = 0.0
         self._publish_clock()
         if self.lockstep:
