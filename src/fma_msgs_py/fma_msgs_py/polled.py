@@ -31,14 +31,12 @@ def _never_called(_msg: Any) -> None:   # pragma: no cover - nothing spins the t
     raise RuntimeError('a polled subscription was dispatched by an executor')
 
 
-def create_taps_node(owner: str, context: Any = None, namespace: str | None = None) -> Any:
-    """The hidden, never-spun node ``_<owner>_taps`` (in ``namespace``, e.g. its owner's) that
-    holds polled subscriptions."""
+def create_taps_node(owner: str, context: Any = None) -> Any:
+    """The hidden, never-spun node ``_<owner>_taps`` that holds polled subscriptions."""
     import rclpy
 
-    return rclpy.create_node(f'_{owner}_taps', context=context, namespace=namespace,
-                             start_parameter_services=False, enable_rosout=False,
-                             use_global_arguments=False)
+    return rclpy.create_node(f'_{owner}_taps', context=context, start_parameter_services=False,
+                             enable_rosout=False, use_global_arguments=False)
 
 
 class PolledSubscription:

@@ -4,6 +4,7 @@ nothing to fly, and wakes before an input that may arm (:class:`SleepWhenIdle`, 
 node; :class:`IdleTimer` is the decision, ROS-free)."""
 from __future__ import annotations
 
+from fma_msgs_py import topics
 from fma_msgs_py.sim_clock import pause_clock, resume_clock
 
 
@@ -25,8 +26,8 @@ class IdleTimer:
 
 
 class SleepWhenIdle:
-    """The node side (needs ``idle``, ``manager``, ``vehicle``,
-    ``_estimates`` (a :class:`~fma_msgs_py.newest_first.NewestReader`),
+    """The node side (needs ``idle``, ``manager``, ``vehicle``, ``_estimate_spec``,
+    ``_estimate_sub``, ``_estimates`` (a :class:`~fma_msgs_py.newest_first.NewestFirst`),
     ``_timer`` and ``_publish_diagnostics``)."""
 
     asleep = False
@@ -35,8 +36,9 @@ class SleepWhenIdle:
         if not self.idle.update(now, self.manager.has_nothing_to_do):
             return
         self.asleep = True
-        self._estimates.close()
+        self.destroy_subscription(self._estimate_sub)
         self.manager.forget_estimate()           # it would be stale when the node wakes
+        self._estimates.clear()
         self._timer.cancel()
         pause_clock(self)
         self._publish_diagnostics(now)           # says asleep: no more until it wakes
@@ -52,7 +54,9 @@ class SleepWhenIdle:
             return False
         self.asleep = False
         resume_clock(self)
-        self._estimates.open()
+        self._estimate_sub = topics.create_subscription(self, self._estimate_spec,
+                                                        self._estimates.keep, raw=True,
+                                                        vehicle=self.vehicle)
         self.idle.idle_since = None
         self._timer.reset()
         self.get_logger().info('awake')

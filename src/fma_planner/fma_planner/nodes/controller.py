@@ -32,7 +32,7 @@ from fma_msgs_py.conversions import (MessageError, command_to_joy, event_to_msg,
                                      setpoint_to_arrays, state_to_odometry_bytes)
 from fma_msgs_py.dataclass_params import declare_dataclass
 from fma_msgs_py.namespaces import declare_vehicle
-from fma_msgs_py.newest_first import NewestReader
+from fma_msgs_py.newest_first import NewestFirst
 from fma_msgs_py.node_process import (ParameterError, WarningThrottle, declare, run_node,
                                       runtime_parameters)
 from fma_msgs_py.records import ArenaEvent, RadioCommand, Trajectory
@@ -75,8 +75,9 @@ class ControllerNode(SleepWhenIdle, Node):
         if source not in ('mocap', 'uwb'):
             raise ParameterError(f"parameter estimate_source: {source!r} is not 'mocap' or 'uwb'")
         self._estimate_spec = topics.UWB_ESTIMATE if source == 'uwb' else topics.ESTIMATE_ODOM
-        # raw, taken and decoded at the next tick (live: no wake-up per 200 Hz estimate)
-        self._estimates = NewestReader(self, self._estimate_spec, self._now, vehicle=v)
+        self._estimates = NewestFirst(self._now)         # raw, decoded at the next tick
+        self._estimate_sub = topics.create_subscription(self, self._estimate_spec,
+                                                        self._estimates.keep, raw=True, vehicle=v)
         self.idle = IdleTimer(float(declare(
             self, 'sleep_when_idle', 1.0, 'sim seconds with motors off and nothing to fly after '
             'which the node sleeps (no commands, no /clock, no estimate: ~0 CPU) until '

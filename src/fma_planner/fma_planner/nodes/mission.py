@@ -13,6 +13,7 @@ import math
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from std_srvs.srv import Trigger
 
@@ -20,7 +21,6 @@ from fma_msgs_py import topics
 from fma_msgs_py.conversions import (MessageError, event_to_msg, msg_to_events,
                                      odometry_bytes_to_state, setpoint_msg)
 from fma_msgs_py.namespaces import declare_vehicle
-from fma_msgs_py.newest_first import NewestReader
 from fma_msgs_py.node_process import ParameterError, declare, run_node
 from fma_msgs_py.quaternion import yaw_from_quaternion_xyzw
 from fma_msgs_py.records import ArenaEvent
@@ -63,22 +63,23 @@ class MissionNode(Node):
                 phase_timeout=declare(self, 'phase_timeout', 60.0,
                                       'give up when a take-off, waypoint or landing takes longer '
                                       '(s, sim time; 0 = never)', minimum=0.0))
-            topics.ESTIMATE_ODOM.name(vehicle=self.vehicle)      # validates the vehicle name
+            pose_topic = topics.ESTIMATE_ODOM.name(vehicle=self.vehicle)
             setpoint_topic = topics.SETPOINT.name(vehicle=self.vehicle)
             service = f'{controller.rstrip("/")}/land'
         except ValueError as exc:
             raise ParameterError(str(exc)) from None
         self.runner = MissionRunner(params)
         self.position = None
+        self._estimate_raw: bytes | None = None
         self.yaw = 0.0
         self.setpoint_pub = self.create_publisher(PoseStamped, setpoint_topic,
                                                   topics.qos_profile(topics.SETPOINT.qos))
         self.event_pub = self.create_publisher(DiagnosticArray, topics.EVENTS.name(),
                                                topics.qos_profile(topics.EVENTS.qos))
-        # raw: the 20 Hz tick takes and decodes only the newest of the 200 Hz estimates
-        self._estimates = NewestReader(self, topics.ESTIMATE_ODOM, self._now, depth=1,
-                                       vehicle=self.vehicle)
         self._inputs = [
+            # raw: the 20 Hz tick decodes only the newest of the 200 Hz estimates
+            self.create_subscription(Odometry, pose_topic, self._on_estimate,
+                                     topics.qos_profile(topics.ESTIMATE_ODOM.qos), raw=True),
             self.create_subscription(DiagnosticArray, topics.EVENTS.name(), self._on_events,
                                      topics.qos_profile(topics.EVENTS.qos))]
         try:
@@ -97,11 +98,14 @@ class MissionNode(Node):
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
+    def _on_estimate(self, data: bytes) -> None:
+        self._estimate_raw = data
+
     def _take_estimate(self) -> None:
         """Decode the newest estimate received since the last tick (if any)."""
-        self._estimates.take(self._on_estimate)
-
-    def _on_estimate(self, data: bytes, _received: float) -> bool:
+        data, self._estimate_raw = self._estimate_raw, None
+        if data is None:
+            return
         try:
             state = odometry_bytes_to_state(data)
         except MessageError as exc:
@@ -109,9 +113,8 @@ class MissionNode(Node):
             if now - self._last_warn > 2.0 or now < self._last_warn:
                 self._last_warn = now
                 self.get_logger().warning(f'ignoring estimate: {exc}')
-            return True              # only the newest counts, as before: no older fallback
+            return
         self.position, self.yaw = state.position, yaw_from_quaternion_xyzw(state.quaternion)
-        return True
 
     def _on_events(self, msg: DiagnosticArray) -> None:
         for event in msg_to_events(msg):
@@ -149,7 +152,6 @@ class MissionNode(Node):
         """Nothing left to do: drop the inputs, the timer and the /clock subscription, so a
         finished mission costs no CPU (a land request still in flight completes: service
         replies do not need them)."""
-        self._estimates.close()
         for sub in self._inputs:
             self.destroy_subscription(sub)
         self._inputs = []

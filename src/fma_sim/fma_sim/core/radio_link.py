@@ -69,10 +69,6 @@ class RadioChannel(Generic[T]):
         """The newest item to send; replaces an older one not sent yet."""
         self._pending = item
 
-    def slot_due(self, now: float) -> bool:
-        """Whether :meth:`update` at ``now`` runs a slot (sends what was offered)."""
-        return now >= self._next_slot
-
     def update(self, now: float) -> list[T]:
         """Run the slots due by ``now``; return the items that arrive by ``now``."""
         if now >= self._next_slot:

@@ -25,7 +25,6 @@ from sensor_msgs.msg import Joy
 
 from fma_msgs_py import topics
 from fma_msgs_py.conversions import MessageError, diagnostic_array, event_to_msg, joy_to_command
-from fma_msgs_py.newest_first import NewestReader
 from fma_msgs_py.node_process import (ParameterError, declare, run_node, runtime_parameters,
                                       string_list)
 from fma_msgs_py.records import ArenaEvent
@@ -70,7 +69,6 @@ class RadioNode(Node):
                                        "('' = ideal)"))
         lab_rng = np.random.default_rng(seed + 2000)
         self.links: dict[str, dict[str, RadioChannel]] = {}
-        self.estimates: dict[str, NewestReader] = {}
         self.out: dict[str, dict[str, object]] = {}
         for v in self.vehicles:
             self.links[v] = {ch: RadioChannel(f'{v} {ch}', self.settings[ch], rng, target=v)
@@ -84,9 +82,10 @@ class RadioNode(Node):
                                      topics.COMMAND.name(vehicle=v),
                                      lambda msg, n=v: self._on_command(n, msg), command_qos)
             # the data channel forwards the newest estimate as it is (10 Hz of 200): raw
-            # bytes in, raw bytes out, taken only at a data slot (live: no wake-up per sample)
-            self.estimates[v] = NewestReader(self, topics.ESTIMATE_ODOM, self._now, depth=1,
-                                             vehicle=v)
+            # bytes in, raw bytes out, no Python message built per sample
+            topics.create_subscription(self, topics.ESTIMATE_ODOM,
+                                       lambda msg, n=v: self.links[n]['data'].offer(msg),
+                                       raw=True, vehicle=v)
         self.windows: dict[tuple[str, str], FaultSchedule] = {}   # (channel, down|loss)
         for ch in _CHANNELS:
             down = string_list(self, f'{ch}_down_vehicles', [],
@@ -128,11 +127,8 @@ class RadioNode(Node):
             return
         self.links[vehicle]['command'].offer(msg)
 
-    def _now(self) -> float:
-        return self.get_clock().now().nanoseconds * 1e-9
-
     def _update(self) -> None:
-        now = self._now()
+        now = self.get_clock().now().nanoseconds * 1e-9
         if now <= 0.0:
             return
         for (ch, kind), schedule in self.windows.items():
@@ -140,9 +136,6 @@ class RadioNode(Node):
                 for event in window_events('radio', f'{ch}_{kind}_windows', schedule, now):
                     self.event_pub.publish(event_to_msg(event))
         for v, links in self.links.items():
-            data = links['data']
-            if data.slot_due(now):
-                self.estimates[v].take(lambda raw, _received, link=data: _offered(link, raw))
             for ch, link in links.items():
                 for msg in link.update(now):
                     self.out[v][ch].publish(msg)
@@ -242,12 +235,6 @@ class RadioNode(Node):
             self._set_windows(ch, kind, schedule)
             self.get_logger().info(f'radio {ch}_{kind}_windows = {schedule.texts()}')
         return SetParametersResult(successful=True)
-
-
-def _offered(link: RadioChannel, item: object) -> bool:
-    """Offer the newest estimate to a data channel (a NewestReader accept: taken, done)."""
-    link.offer(item)
-    return True
 
 
 def main(args: list[str] | None = None) -> int:
