@@ -173,3 +173,70 @@ def read_imu(data: bytes) -> tuple[float, NDArray[np.float64]]:
     """(stamp, the 37 doubles: orientation + covariance, angular velocity + covariance, linear
     acceleration + covariance) of an Imu's bytes."""
     return _read(data, 1, IMU_DOUBLES, 'Imu')
+
+
+# trajectory_msgs/MultiDOFJointTrajectory as fma's planners send it: one transform, one velocity
+# and one acceleration per point. A point that starts 8-aligned takes 184 bytes and the next one
+# starts 8-aligned again; one that starts 4 mod 8 (after some joint names) takes 180.
+_POINT = np.dtype({'names': ['n_transforms', 'transform', 'n_velocities', 'velocity',
+                             'n_accelerations', 'acceleration', 'sec', 'nanosec'],
+                   'formats': ['<u4', ('<f8', 7), '<u4', ('<f8', 6), '<u4', ('<f8', 6), '<i4',
+                               '<u4'],
+                   'offsets': [0, 8, 64, 72, 120, 128, 176, 180], 'itemsize': 184})
+_POINT_AT_4 = struct.Struct('<I7dI4x6dI4x6diI')
+TRAJECTORY_POINT_DOUBLES = 19      # translation 3, rotation 4, velocity 3+3, acceleration 3+3
+
+
+def _skip_string(data: bytes, offset: int) -> int:
+    offset += _pad(offset, 4)
+    (length,) = _U32.unpack_from(data, offset)
+    return offset + 4 + length
+
+
+def read_trajectory(data: bytes) -> tuple[float, NDArray[np.float64], NDArray[np.float64]] | None:
+    """(start stamp, every point's time from start, every point's 19 doubles: translation,
+    rotation xyzw, linear + angular velocity, linear + angular acceleration) of a
+    MultiDOFJointTrajectory's bytes (little endian), or None when they do not hold exactly one
+    transform, velocity and acceleration per point (another layout, or too few bytes for the
+    points announced: rclpy's decoder then reads them or says what is wrong); :class:`CdrError`
+    when the bytes are too short for the header."""
+    what = 'MultiDOFJointTrajectory'
+    try:
+        sec, nsec = _STAMP.unpack_from(data, 4)
+        offset = _skip_string(data, 12)                       # header.frame_id
+        offset += _pad(offset, 4)
+        (names,) = _U32.unpack_from(data, offset)
+        offset += 4
+        for _ in range(names):
+            offset = _skip_string(data, offset)
+        offset += _pad(offset, 4)
+        (n,) = _U32.unpack_from(data, offset)
+        offset += 4
+    except struct.error:
+        raise CdrError(f'{what}: {len(data)} bytes, too short for its header') from None
+    if n > len(data) // _POINT_AT_4.size:
+        return None
+    values = np.empty((n, TRAJECTORY_POINT_DOUBLES))
+    times = np.empty(n)
+    first = 0
+    if n and _pad(offset, 8):
+        if len(data) < offset + _POINT_AT_4.size:
+            return None
+        f = _POINT_AT_4.unpack_from(data, offset)
+        if (f[0], f[8], f[15]) != (1, 1, 1):
+            return None
+        values[0] = f[1:8] + f[9:15] + f[16:22]
+        times[0] = f[22] + f[23] * 1e-9
+        offset += _POINT_AT_4.size
+        first = 1
+    if len(data) < offset + _POINT.itemsize * (n - first):
+        return None
+    points = np.frombuffer(data, dtype=_POINT, count=n - first, offset=offset)
+    if not (np.all(points['n_transforms'] == 1) and np.all(points['n_velocities'] == 1)
+            and np.all(points['n_accelerations'] == 1)):
+        return None
+    values[first:, 0:7] = points['transform']
+    values[first:, 7:13] = points['velocity']
+    values[first:, 13:19] = points['acceleration']
+    times[first:] = points['sec'] + points['nanosec'] * 1e-9
+    return sec + nsec * 1e-9, times, values

@@ -24,12 +24,12 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped
 from rclpy.node import Node
 from std_srvs.srv import SetBool, Trigger
-from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from fma_msgs_py import topics
 from fma_msgs_py.conversions import (MessageError, command_to_joy, event_to_msg,
-                                     msg_to_trajectory, odometry_bytes_to_state, odometry_writer,
-                                     setpoint_to_arrays, state_to_odometry_bytes)
+                                     odometry_bytes_to_state, odometry_writer,
+                                     setpoint_to_arrays, state_to_odometry_bytes,
+                                     trajectory_bytes_to_trajectory)
 from fma_msgs_py.dataclass_params import declare_dataclass
 from fma_msgs_py.namespaces import declare_vehicle
 from fma_msgs_py.newest_first import NewestFirst
@@ -87,7 +87,9 @@ class ControllerNode(SleepWhenIdle, Node):
         runtime_parameters(self, ('land_speed', 'sleep_when_idle'))
         self.add_post_set_parameters_callback(self._apply_parameters)
         topics.create_subscription(self, topics.SETPOINT, self._on_setpoint, vehicle=v)
-        topics.create_subscription(self, topics.TRAJECTORY, self._on_trajectory, vehicle=v)
+        # raw: a catcher's trajectory of a hundred points is read as arrays (~0.7 ms, not ~7)
+        topics.create_subscription(self, topics.TRAJECTORY, self._on_trajectory, raw=True,
+                                   vehicle=v)
         self.create_service(Trigger, '~/land', self._on_land)
         self.create_service(SetBool, '~/arm', self._on_arm)
         self._warnings = WarningThrottle(self)
@@ -137,8 +139,9 @@ class ControllerNode(SleepWhenIdle, Node):
                      lambda sp: self.envelope.check_setpoint(sp[0]),
                      lambda sp: self.manager.set_setpoint(self._now(), *sp))
 
-    def _on_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
-        self._accept('trajectory', lambda: msg_to_trajectory(msg), self._check_trajectory,
+    def _on_trajectory(self, data: bytes) -> None:
+        self._accept('trajectory', lambda: trajectory_bytes_to_trajectory(data),
+                     self._check_trajectory,
                      lambda traj: self.manager.set_trajectory(self._now(), traj))
 
     def _check_trajectory(self, traj: Trajectory) -> str | None:
