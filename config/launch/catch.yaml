@@ -4,9 +4,7 @@
 #   fma launch config/launch/catch.yaml [--record DIR] [--duration S]
 params: [../params/sim.yaml, ../params/catch_sim.yaml, ../params/control.yaml, ../params/catcher.yaml]
 nodes:
-  # composed (--compose), the arena keeps a process of its own: the controller decodes every
-  # catcher trajectory (~60 us a point, several ms a plan) and would delay the physics' ticks
-  - {package: fma_sim, executable: arena, own_process: true}
+  - {package: fma_sim, executable: arena}
   - {package: fma_sim, executable: mocap}
   - {package: fma_sim, executable: radio}
   - {package: fma_estimator, executable: mocap_estimator}

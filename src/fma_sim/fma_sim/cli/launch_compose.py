@@ -11,8 +11,8 @@ quarter less with the arena in the root process than beside it).
 The planners and the viewer (:data:`ALONE`) and any node with ``own_process: true`` in the
 launch file keep a process of their own. The arena shares its thread with the root nodes, so a
 long callback of theirs delays its next tick; it makes up such delays (up to its ``catch_up_s``,
-:mod:`fma_sim.core.pacing`). A graph whose root nodes take long callbacks (the controller
-decoding the catcher's trajectories) gives the arena ``own_process: true``.
+:mod:`fma_sim.core.pacing`). A graph whose root nodes take long callbacks gives the arena
+``own_process: true``.
 
 Node-specific ROS arguments are rewritten with the node-name prefix rcl understands
 (``-p x:=1`` of the controller becomes ``-p controller:x:=1``, ``-r /a:=/b`` becomes
