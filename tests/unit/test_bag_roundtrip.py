@@ -114,6 +114,18 @@ def test_bag_info_gives_topics_and_the_real_time_factor(tmp_path):
     assert info.real_time_factor == pytest.approx(0.5)
 
 
+def test_the_span_ends_at_the_last_sim_time_not_at_the_shutdown_tail():
+    from fma_sim.bag.writer import TimeSpan
+    span = TimeSpan()
+    span.add(5_000, None)                          # wall-time message: not part of the span
+    for i in range(11):                            # 10 ms of sim time in 20 ms of wall time
+        span.add(10_000_000 + 2_000_000 * i, 1_000_000 * i)
+    span.add(900_000_000, 10_000_000)              # shutdown: sim time stands, wall goes on
+    span.add(950_000_000, 4_000_000)               # a late message with an older sim time
+    assert (span.wall_start, span.wall_end) == (10_000_000, 30_000_000)
+    assert (span.sim_start, span.sim_end) == (0, 10_000_000)
+
+
 def test_writer_refuses_existing_output_and_reader_reports_bad_bags(tmp_path):
     (tmp_path / 'taken').mkdir()
     with pytest.raises(FileExistsError, match='exists already'):

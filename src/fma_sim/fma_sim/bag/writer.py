@@ -73,7 +73,10 @@ class QosSpec:
 
 @dataclass
 class TimeSpan:
-    """Wall-clock and sim-time span of a recording (ns), for the real-time factor."""
+    """Wall-clock and sim-time span of a recording (ns), for the real-time factor: from the
+    first message in sim time to the first one at the latest sim time. Messages that come
+    while sim time stands still at the end (the nodes' shutdown after the arena stopped) do
+    not stretch the wall time."""
 
     wall_start: int | None = None
     wall_end: int | None = None
@@ -86,7 +89,8 @@ class TimeSpan:
             return
         if self.sim_start is None:
             self.wall_start, self.sim_start = wall_ns, sim_ns
-        self.wall_end, self.sim_end = wall_ns, sim_ns
+        if self.sim_end is None or sim_ns > self.sim_end:
+            self.wall_end, self.sim_end = wall_ns, sim_ns
 
 
 class BagWriter:

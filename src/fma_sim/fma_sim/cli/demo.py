@@ -36,6 +36,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument('--timeout', type=float, metavar='S',
                    help='wall seconds before giving up (default: timeout: of the launch file)')
     p.add_argument('--quiet', action='store_true', help="don't echo the nodes' output")
+    p.add_argument('--compose', action='store_true',
+                   help='the nodes of each namespace in one process (as fma launch --compose)')
     p.set_defaults(func=run)
 
 
@@ -51,6 +53,8 @@ def run(args: argparse.Namespace) -> int:
     config = replace(config, record=replace(config.record or RecordSpec(), output=str(output)))
     if args.timeout is not None:
         config = replace(config, timeout=args.timeout)
+    if args.compose:
+        config = replace(config, compose=True)
     status = Launcher(config, quiet=args.quiet).run()
     if not (output / 'metadata.yaml').is_file():
         print(f'no bag written ({output}); launch exit status {status}')
