@@ -134,6 +134,13 @@ class ImuWriter(_Writer):
         return self._bytes(stamp)
 
 
+def _skip_string(data: bytes, offset: int) -> int:
+    """The offset after the CDR string (uint32 length, bytes) at ``offset``."""
+    offset += _pad(offset, 4)
+    (length,) = _U32.unpack_from(data, offset)
+    return offset + 4 + length
+
+
 def _read(data: bytes, strings: int, n: int, what: str) -> tuple[float, NDArray[np.float64]]:
     """(stamp, the ``n`` doubles) of a little-endian message whose head holds ``strings``
     strings; :class:`CdrError` when the bytes are too short for it."""
@@ -141,9 +148,7 @@ def _read(data: bytes, strings: int, n: int, what: str) -> tuple[float, NDArray[
         sec, nsec = _STAMP.unpack_from(data, 4)
         offset = 12
         for _ in range(strings):
-            offset += _pad(offset, 4)
-            (length,) = _U32.unpack_from(data, offset)
-            offset += 4 + length
+            offset = _skip_string(data, offset)
         offset += _pad(offset, 8)
     except struct.error:
         raise CdrError(f'{what}: {len(data)} bytes, too short for its header') from None
@@ -187,12 +192,6 @@ _POINT_AT_4 = struct.Struct('<I7dI4x6dI4x6diI')
 TRAJECTORY_POINT_DOUBLES = 19      # translation 3, rotation 4, velocity 3+3, acceleration 3+3
 
 
-def _skip_string(data: bytes, offset: int) -> int:
-    offset += _pad(offset, 4)
-    (length,) = _U32.unpack_from(data, offset)
-    return offset + 4 + length
-
-
 def read_trajectory(data: bytes) -> tuple[float, NDArray[np.float64], NDArray[np.float64]] | None:
     """(start stamp, every point's time from start, every point's 19 doubles: translation,
     rotation xyzw, linear + angular velocity, linear + angular acceleration) of a
@@ -200,7 +199,6 @@ def read_trajectory(data: bytes) -> tuple[float, NDArray[np.float64], NDArray[np
     transform, velocity and acceleration per point (another layout, or too few bytes for the
     points announced: rclpy's decoder then reads them or says what is wrong); :class:`CdrError`
     when the bytes are too short for the header."""
-    what = 'MultiDOFJointTrajectory'
     try:
         sec, nsec = _STAMP.unpack_from(data, 4)
         offset = _skip_string(data, 12)                       # header.frame_id
@@ -213,7 +211,8 @@ def read_trajectory(data: bytes) -> tuple[float, NDArray[np.float64], NDArray[np
         (n,) = _U32.unpack_from(data, offset)
         offset += 4
     except struct.error:
-        raise CdrError(f'{what}: {len(data)} bytes, too short for its header') from None
+        raise CdrError(f'MultiDOFJointTrajectory: {len(data)} bytes, too short for its header'
+                       ) from None
     if n > len(data) // _POINT_AT_4.size:
         return None
     values = np.empty((n, TRAJECTORY_POINT_DOUBLES))

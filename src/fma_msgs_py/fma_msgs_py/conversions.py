@@ -18,7 +18,8 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectory
 
 from fma_msgs_py import cdr_codec, frames
 from fma_msgs_py import validation as va
-from fma_msgs_py.quaternion import rotate_xyzw, yaw_from_quaternion_xyzw, yaw_quaternion_xyzw
+from fma_msgs_py.quaternion import (rotate_xyzw, yaw_from_quaternion_xyzw, yaw_quaternion_xyzw,
+                                    yaws_from_quaternions_xyzw)
 from fma_msgs_py.records import (ArenaEvent, BodyState, ImuSample, InterceptionTarget,
                                  RadioCommand, RelaxedHoverCommand, RotorState, Trajectory,
                                  TrajectoryPoint)
@@ -452,9 +453,7 @@ def trajectory_bytes_to_trajectory(data: bytes, limits: va.Limits = va.LIMITS) -
         if got is not None and _within_limits(*got, limits):
             start, times, v = got
             q = v[:, 3:7]
-            x, y, z, w = q.T
-            yaw = np.where(np.linalg.norm(q, axis=1) > 1e-6,
-                           np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)), 0.0)
+            yaw = np.where(np.linalg.norm(q, axis=1) > 1e-6, yaws_from_quaternions_xyzw(q), 0.0)
             try:
                 return Trajectory(start=start, points=tuple(
                     TrajectoryPoint(time=float(t), position=tuple(p[0:3]), velocity=tuple(p[7:10]),

@@ -39,8 +39,13 @@ def yaw_quaternion_xyzw(yaw: float) -> NDArray[np.float64]:
 
 def yaw_from_quaternion_xyzw(q: ArrayLike) -> float:
     """Yaw (ZYX Euler, rad) of a ROS-order quaternion."""
-    x, y, z, w = np.asarray(q, dtype=float)
-    return float(np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)))
+    return float(yaws_from_quaternions_xyzw(q))
+
+
+def yaws_from_quaternions_xyzw(q: ArrayLike) -> NDArray[np.float64]:
+    """Yaw (ZYX Euler, rad) of a ROS-order quaternion (4,) or of each of ``q`` (n, 4)."""
+    x, y, z, w = np.asarray(q, dtype=float).T
+    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 # --- fast paths for per-sample work ------------------------------------------------------------

@@ -29,7 +29,7 @@ class RealTimePacer:
                              f'got {self.tick_period_s}, {self.dt}, {self.catch_up_s}')
         rate = max(self.rate, 0.0)
         self.max_steps = max(1, int(round(2 * self.tick_period_s * rate / self.dt)))
-        # at least one tick's worth is always owed without slipping (the tick's own steps)
+        # never slip what one tick may run anyway (two ticks' worth)
         self.max_owed = max(self.max_steps, int(round(self.catch_up_s / self.dt)))
 
     def start(self, wall_now: float, sim_now: float) -> None:
