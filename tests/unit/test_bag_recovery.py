@@ -29,6 +29,34 @@ def killed_bag(tmp_path, flushed: int = 3000, unflushed: int = 200):
     return tmp_path / 'killed'
 
 
+def test_flushes_rewrite_the_checkpoint_for_a_new_topic_or_after_a_second(tmp_path, monkeypatch):
+    from fma_sim.bag import writer
+    clock = [100.0]
+    monkeypatch.setattr(writer.time, 'monotonic', lambda: clock[0])
+    bag = BagWriter(tmp_path / 'b')
+    bag.add_topic('/p', POSE, [QosSpec()])
+    write_poses(bag, 10)
+    bag.flush()
+
+    def checkpoint_count() -> int:
+        return BagSource(tmp_path / 'b').recovery.checkpoint_count
+
+    assert checkpoint_count() == 10
+    write_poses(bag, 10, 10)
+    clock[0] += 0.5
+    bag.flush()                                  # chunk flushed, checkpoint kept (0.5 s old)
+    assert checkpoint_count() == 10
+    bag.add_topic('/q', POSE, [QosSpec()])
+    bag.flush()                                  # a new topic: at once
+    assert checkpoint_count() == 20
+    write_poses(bag, 5, 20)
+    clock[0] += writer.CHECKPOINT_PERIOD_S
+    bag.flush()                                  # a second later
+    assert checkpoint_count() == 25
+    bag.close()
+    assert bag_info(tmp_path / 'b').message_count == 25
+
+
 def test_a_killed_recorder_leaves_a_bag_that_info_recovers(tmp_path, capsys):
     path = killed_bag(tmp_path)
     info = bag_info(path)

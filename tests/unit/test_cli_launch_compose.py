@@ -6,8 +6,8 @@ from pathlib import Path
 import pytest
 
 from fma_msgs_py.config import ConfigError
-from fma_sim.cli.launch_compose import compose, targeted_args
-from fma_sim.cli.launch_file import NodeSpec
+from fma_sim.cli.launch_compose import compose, recorder_joins, targeted_args
+from fma_sim.cli.launch_file import NodeSpec, RecordSpec
 
 SIM = Path('config/params/sim.yaml').resolve()
 CONTROL = Path('config/params/control.yaml').resolve()
@@ -46,6 +46,28 @@ def test_own_process_is_read_from_the_launch_file(tmp_path) -> None:
     assert [n.own_process for n in nodes] == [True, False]
     f.write_text('nodes:\n  - {package: fma_sim, executable: arena, own_process: maybe}\n')
     with pytest.raises(ConfigError, match='own_process'):
+        load_launch_file(f)
+
+
+def test_the_recorder_joins_the_root_process_first_unless_told_or_in_lockstep(tmp_path) -> None:
+    from fma_sim.cli.launch_file import load_launch_file
+    record = RecordSpec('out/x')
+    assert recorder_joins(record, lockstep=False)
+    assert not recorder_joins(record, lockstep=True)
+    assert not recorder_joins(RecordSpec('out/x', own_process=True), lockstep=False)
+    assert not recorder_joins(None, lockstep=False)
+    nodes = [record.node((SIM,)), _node('arena'), _node('controller', 'fma_planner', '/cf1')]
+    groups = compose(nodes)
+    assert [[n.executable for n in g.nodes] for g in groups] == [['recorder', 'arena'],
+                                                                  ['controller']]
+    assert 'recorder:output:=out/x' in groups[0].command({})
+    f = tmp_path / 'l.yaml'
+    f.write_text('nodes:\n  - {package: fma_sim, executable: arena}\n'
+                 'record: {output: out/y, own_process: true}\n')
+    assert load_launch_file(f).record == RecordSpec('out/y', own_process=True)
+    f.write_text('nodes:\n  - {package: fma_sim, executable: arena}\n'
+                 'record: {own_process: 1}\n')
+    with pytest.raises(ConfigError, match='record.own_process'):
         load_launch_file(f)
 
 

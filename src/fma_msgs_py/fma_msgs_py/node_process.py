@@ -75,6 +75,7 @@ def run_nodes(factories: Sequence[Callable[[], Any]], args: Sequence[str] | None
             nodes.append(factory())
     except (ConfigError, ParameterError) as exc:
         print(f'error: {exc}', file=sys.stderr)
+        _close(nodes)
         _destroy(nodes)
         rclpy.try_shutdown()
         return EXIT_BAD_CONFIG
@@ -82,6 +83,7 @@ def run_nodes(factories: Sequence[Callable[[], Any]], args: Sequence[str] | None
         from rclpy.exceptions import ParameterException
         if isinstance(exc, ParameterException) or type(exc).__name__.startswith('Parameter'):
             print(f'error: bad parameter: {exc}', file=sys.stderr)
+            _close(nodes)
             _destroy(nodes)
             rclpy.try_shutdown()
             return EXIT_BAD_CONFIG
@@ -112,11 +114,7 @@ def run_nodes(factories: Sequence[Callable[[], Any]], args: Sequence[str] | None
         pass
     finally:
         try:
-            for node in nodes:
-                node.get_logger().info('shutting down')
-                closer = getattr(node, 'close', None)
-                if callable(closer):
-                    closer()
+            _close(nodes)
         finally:
             watchdog = threading.Timer(shutdown_grace_s, lambda: os._exit(0))
             watchdog.daemon = True
@@ -126,6 +124,16 @@ def run_nodes(factories: Sequence[Callable[[], Any]], args: Sequence[str] | None
             rclpy.try_shutdown()
             watchdog.cancel()
     return 0
+
+
+def _close(nodes: list[Any]) -> None:
+    """Call ``close()`` of the nodes that have one (a recorder finishes its bag), the first
+    built last, so a recorder built first outlives what it records."""
+    for node in reversed(nodes):
+        node.get_logger().info('shutting down')
+        closer = getattr(node, 'close', None)
+        if callable(closer):
+            closer()
 
 
 def _destroy(nodes: list[Any]) -> None:

@@ -55,7 +55,7 @@ class Recovery:
             return text + '; no checkpoint metadata: the number lost is unknown'
         text += (f'; the last checkpoint counted {self.checkpoint_count}: '
                  f'{self.lost} of those lost')
-        return text + ', plus whatever arrived after that checkpoint (< 1 s of recording)'
+        return text + ', plus whatever arrived after that checkpoint (about a second of recording at most)'
 
 
 def _one_line(exc: Exception) -> str:

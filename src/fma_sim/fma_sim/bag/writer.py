@@ -6,13 +6,15 @@ QoS and time information are plain values here so this module never imports rclp
 Storage goes through the ``mcap`` library (profile ``ros2``, schemas ``ros2msg``, channels
 with ``offered_qos_profiles`` metadata, ``cdr`` messages, chunked and indexed). Crash safety:
 :meth:`BagWriter.flush` (the recorder calls it a few times a second) writes the open chunk to
-the file and a checkpoint ``metadata.yaml`` marked ``fma.incomplete``; a recorder killed with
+the file, and a checkpoint ``metadata.yaml`` marked ``fma.incomplete`` when a topic or a file
+was added since the last one or a second has passed; a recorder killed with
 SIGKILL therefore leaves complete chunks up to its last flush, which
 :mod:`fma_sim.bag.recovery` finds by scanning. Splitting: a new ``<name>_<i>.mcap`` file
 when the current one exceeds ``max_bytes`` or spans more than ``max_duration_ns``.
 """
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -28,6 +30,9 @@ from fma_sim.bag.types import ensure_type, typestore
 BAG_VERSION = 9
 INFINITE_NS = 2**63 - 1
 CHUNK_BYTES = 256 * 1024
+# flush() rewrites the checkpoint metadata.yaml at most this often (at once for a new topic or
+# file): its YAML took a fifth of the recorder's Python time when written at every flush
+CHECKPOINT_PERIOD_S = 1.0
 
 # custom_data keys written by the recorder (values are decimal integer strings, ns)
 WALL_START, WALL_END = 'fma.wall_start_ns', 'fma.wall_end_ns'
@@ -117,6 +122,8 @@ class BagWriter:
         self.time_base = 'sim'
         self.custom_data: dict[str, str] = {}     # more custom_data (e.g. the recorder's loss)
         self._closed = False
+        self._checkpoint: tuple[int, int] | None = None     # (topics, files) it listed
+        self._checkpoint_at = 0.0                           # time.monotonic() of it
         self._open_file()
 
     # -- storage files --------------------------------------------------------------------
@@ -202,10 +209,15 @@ class BagWriter:
         return data
 
     def flush(self) -> None:
-        """Put everything written so far in the file, and a checkpoint ``metadata.yaml``."""
+        """Put everything written so far in the file; a checkpoint ``metadata.yaml`` too when a
+        topic or file is new since the last one or :data:`CHECKPOINT_PERIOD_S` has passed."""
         if self._closed:
             return
         self._mcap.flush()
+        shape, now = (len(self._topics), len(self._files)), time.monotonic()
+        if shape == self._checkpoint and now - self._checkpoint_at < CHECKPOINT_PERIOD_S:
+            return
+        self._checkpoint, self._checkpoint_at = shape, now
         write_metadata(self.path, metadata_dict(list(self._topics.values()), self._files,
                                                 {**self._custom_data(), INCOMPLETE: 'true'}))
 

@@ -20,6 +20,7 @@ import tempfile
 import threading
 import time
 from dataclasses import replace
+from datetime import datetime
 from pathlib import Path
 
 import yaml
@@ -28,7 +29,7 @@ from fma_msgs_py.config import ConfigError
 from fma_sim.cli.ament import find_executable
 from fma_sim.cli.errors import CliError
 from fma_sim.cli.graph_usage import GraphUsage, cpu_seconds, usage_lines
-from fma_sim.cli.launch_compose import compose
+from fma_sim.cli.launch_compose import compose, recorder_joins
 from fma_sim.cli.launch_file import RECORDER_NAME, LaunchConfig, RecordSpec, load_launch_file
 from fma_sim.cli.launch_lockstep import STALLED_EVENT, lockstep_config, member_env
 from fma_sim.cli.ros_launch_file import resolve_launch_command
@@ -64,9 +65,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help='write the real-time factor and the CPU seconds per sim second of every '
                    'node to FILE (JSON) at the end (bench/graph_cpu.py reads it)')
     p.add_argument('--compose', action='store_true',
-                   help='run the nodes of each namespace in one process (the arena, catcher, mpc and viz alone; the other root nodes in one, '
-                   'each vehicle\'s in another): same nodes and topics, less CPU '
-                   '(see fma_sim/cli/launch_compose.py)')
+                   help='run the nodes of each namespace in one process (the arena, the other '
+                   'root nodes and the recorder in one; each vehicle\'s in another; catcher, '
+                   'mpc, viz and own_process: true nodes alone): same nodes and topics, less '
+                   'CPU (see fma_sim/cli/launch_compose.py)')
     p.add_argument('--lockstep', action='store_true',
                    help='lockstep sim time: the graph runs as fast as its slowest node allows, '
                    'deterministically; --duration ends it at that exact sim time '
@@ -138,6 +140,7 @@ class Launcher:
         self._stop_wait = threading.Event()
         self._cpu_start: dict[str, float] | None = None
         self.usage: GraphUsage | None = None     # what the graph cost, once it has run
+        self._recording: Child | None = None     # the recorder's process (its own or shared)
         self._tmp: tempfile.TemporaryDirectory | None = None
 
     # --- setup ----------------------------------------------------------------------------
@@ -148,12 +151,20 @@ class Launcher:
             return Child(spec.label, f'{spec.package}/{spec.executable}',
                          spec.command(exe.path, self._parameters_file(spec)), spec.name)
 
-        recorder = None
+        recorder = record_spec = None
         if self.config.record is not None:
-            if self.config.record.output and Path(self.config.record.output).exists():
+            if not self.config.record.output:      # the recorder's default, named here
+                stamp = datetime.now().strftime('%Y%m%d-%H%M%S')
+                self.config = replace(self.config, record=replace(
+                    self.config.record, output=f'out/bag-{stamp}'))
+            if Path(self.config.record.output).exists():
                 raise CliError(f'record output {self.config.record.output} exists already '
                                f'(bags are never overwritten)')
-            recorder = child(self.config.record.node(self.config.params))
+            record_spec = self.config.record.node(self.config.params)
+            if not (self.config.compose and recorder_joins(self.config.record,
+                                                           self.config.lockstep)):
+                recorder = self._recording = child(record_spec)
+                record_spec = None
         if self.config.lockstep:
             processes = len(compose(self.config.nodes)) if self.config.compose \
                 else len(self.config.nodes)
@@ -161,14 +172,20 @@ class Launcher:
                                           self.drop_stalled, self.rate)
         if not self.config.compose:
             return recorder, [child(n) for n in self.config.nodes]
-        for spec in self.config.nodes:               # every executable resolves first
+        # a joining recorder comes first: built (subscribed to what exists) before the nodes
+        # of its process, closed after them, and its process started before the others
+        specs = self.config.nodes if record_spec is None else (record_spec, *self.config.nodes)
+        for spec in specs:                           # every executable resolves first
             find_executable(spec.package, spec.executable)
         try:
-            containers = compose(self.config.nodes)
+            containers = compose(specs)
         except ConfigError as exc:
             raise CliError(str(exc)) from None
-        files = {n.label: self._parameters_file(n) for n in self.config.nodes}
-        return recorder, [Child(c.label, c.what, c.command(files), c.name) for c in containers]
+        files = {n.label: self._parameters_file(n) for n in specs}
+        children = [Child(c.label, c.what, c.command(files), c.name) for c in containers]
+        if record_spec is not None:
+            self._recording = children[0]
+        return recorder, children
 
     def _parameters_file(self, spec) -> Path | None:
         """A node's ``parameters:`` as a params file of its own (None when it has none)."""
@@ -219,8 +236,8 @@ class Launcher:
             self.sup.say(f'{n} node{"s" if n != 1 else ""} down after '
                          f'{time.monotonic() - started:.1f} s; shutdown '
                          f'{"clean" if clean else "NOT clean (see above)"}')
-            if recorder is not None and recorder.proc is not None:
-                self.sup.say(f'bag: {self._bag_path(recorder)}')
+            if self._recording is not None and self._recording.proc is not None:
+                self.sup.say(f'bag: {self.config.record.output}')
             if status == EXIT_OK and not clean:
                 status = EXIT_FAILED
         if self.signals and status == EXIT_OK:
@@ -248,14 +265,6 @@ class Launcher:
         self.usage = GraphUsage.between(self._cpu_start, cpu_seconds(self._pids()), sim, wall)
         for line in usage_lines(self.usage):
             self.sup.say(line)
-
-    def _bag_path(self, recorder: Child) -> str:
-        if self.config.record and self.config.record.output:
-            return self.config.record.output
-        for line in recorder.stderr_tail:
-            if 'recording to ' in line:
-                return line.split('recording to ', 1)[1].split(' (')[0]
-        return '(see the recorder output)'
 
     def _startup(self, children: list[Child]) -> int | None:
         """Start and wait for ready; None = all ready, else the exit status."""
@@ -287,9 +296,13 @@ class Launcher:
         if self.config.compose:
             what = (f'{len(self.config.nodes)} nodes in {len(nodes)} '
                     f'process{"es" if len(nodes) != 1 else ""} (composed)')
-        self.sup.say(f'{self.config.path}: starting {what}'
-                     + (' and the recorder' if recorder else ''))
-        for group in ([recorder] if recorder else [], nodes):
+        if self._recording is not None:
+            what += (' and the recorder' if recorder is not None
+                     else ", the recorder in the root nodes' process")
+        self.sup.say(f'{self.config.path}: starting {what}')
+        # the recorder's process first, so that it subscribes before the others publish
+        first = [self._recording] if self._recording is not None else []
+        for group in (first, [n for n in nodes if n is not self._recording]):
             if group:
                 failed = self._startup(group)
                 if failed is not None:

@@ -14,6 +14,16 @@ long callback of theirs delays its next tick; it makes up such delays (up to its
 :mod:`fma_sim.core.pacing`). A graph whose root nodes take long callbacks gives the arena
 ``own_process: true``.
 
+The recorder of ``--record`` / ``record:`` joins the root nodes' process too
+(:func:`recorder_joins`), as rosbag2's recorder component does in a component container. It
+comes first: it is built, and subscribes to what exists, before them, and closes after them.
+The 200-800 Hz streams then reach it in-process instead of through shared memory (the demo
+graph with its recorder: 0.45-0.47 cores instead of 0.53). It takes what has arrived every
+10 ms (polled, no wake-up per message), which delays the arena's ticks by about a millisecond.
+``record: {own_process: true}`` keeps it apart (a graph whose root thread is busy already, a
+fleet of 16), and so does lockstep, where the graph runs many times faster than real time and
+the recorder's work is better done on the other core.
+
 Node-specific ROS arguments are rewritten with the node-name prefix rcl understands
 (``-p x:=1`` of the controller becomes ``-p controller:x:=1``, ``-r /a:=/b`` becomes
 ``-r controller:/a:=/b``), so they reach only that node, as in a process of its own. A
@@ -30,6 +40,7 @@ import yaml
 
 from fma_msgs_py.config import ConfigError
 from fma_sim.cli.launch_file import NodeSpec
+from fma_sim.cli.launch_spec import RecordSpec
 
 _NODE_RULE_FLAGS = ('-p', '--param', '-r', '--remap')
 # nodes that keep a process of their own: the planners and the viewer compute for milliseconds
@@ -41,6 +52,11 @@ ALONE = ('catcher', 'mpc', 'viz')
 def alone(spec: NodeSpec) -> bool:
     """Whether a composed launch gives the node a process of its own."""
     return spec.own_process or spec.executable in ALONE
+
+
+def recorder_joins(record: RecordSpec | None, lockstep: bool) -> bool:
+    """Whether a composed launch runs its recorder in the root nodes' process."""
+    return record is not None and not record.own_process and not lockstep
 
 
 def node_name(spec: NodeSpec) -> str:

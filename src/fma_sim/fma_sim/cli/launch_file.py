@@ -14,7 +14,7 @@ Schema::
     vehicles: [cf1, cf3]                # optional: only these of the world get per_vehicle nodes
     per_vehicle:                        # optional: started once per vehicle in /<vehicle>
       - {package: fma_planner, executable: controller}
-    record: {output: out/demo, topics: all, exclude: ''}    # optional
+    record: {output: out/demo, topics: all, exclude: '', own_process: false}  # optional
     stop_on_event: mission/done         # optional, a status name on /fma/events
     timeout: 120                        # optional, wall seconds before giving up
     ready_timeout: 30                   # optional, wall seconds for each "<name> ready"
@@ -22,7 +22,8 @@ Schema::
     lockstep: false                     # optional: lockstep sim time (docs/lockstep.md)
 
 A node entry may also give ``namespace: cf2`` (the node runs as ``/cf2/<name>``) and
-``own_process: true`` (composed, it keeps a process of its own); the
+``own_process: true`` (composed, it keeps a process of its own; composed, the recorder joins
+the root nodes' process unless ``record: {own_process: true}``); the
 ``per_vehicle`` expansion and ``$(...)`` substitutions are in :mod:`fma_sim.cli.launch_vehicles`.
 """
 from __future__ import annotations
@@ -217,5 +218,6 @@ def _record(r: Section) -> RecordSpec:
         re.compile(exclude)
     except re.error as exc:
         raise r.error('exclude', f'invalid regular expression {exclude!r}: {exc}') from None
+    own_process = r.boolean('own_process', False)
     r.done()
-    return RecordSpec(output, tuple(topics), exclude)
+    return RecordSpec(output, tuple(topics), exclude, own_process)

@@ -66,6 +66,7 @@ class RecordSpec:
     output: str | None = None                # None = out/bag-<timestamp> (the recorder's default)
     topics: tuple[str, ...] = ()             # empty = all
     exclude: str = ''
+    own_process: bool = False                # composed: keep the recorder out of the root process
 
     def node(self, params: tuple[Path, ...] = ()) -> NodeSpec:
         """The recorder child: launch-wide params, then node-specific ``-p`` overrides."""

@@ -16,7 +16,9 @@ wake-up per message.
 * **Loss**: the publication sequence numbers of every writer (:mod:`fma_sim.bag.loss`) count
   what the bag misses, per topic; the stop line and ``fma bag info`` print ``lost N``, the
   bag's ``custom_data`` keeps them (``fma.lost``).
-* **Shutdown** drains what is queued before it closes the bag.
+* **Shutdown** drains what is queued before it closes the bag (until nothing has arrived for
+  0.1 s). Composed (``fma launch --compose``), the recorder runs in the root nodes' process
+  (:mod:`fma_sim.cli.launch_compose`), built before them and closed after them.
 
 The bag is flushed every ``flush_period`` (with a checkpoint ``metadata.yaml``), so a recorder
 killed with SIGKILL loses at most that much; ``max_bag_size`` / ``max_bag_duration`` split
@@ -47,6 +49,7 @@ from fma_sim.nodes.recording_qos import RECORD_DEPTH, matching_qos, offered_qos
 
 LOST_KEY = 'fma.lost'    # custom_data: JSON {topic: messages lost}
 PUBLISHERS_KEY = 'fma.publishers'   # custom_data: JSON {topic: [publisher nodes seen]}
+DRAIN_QUIET_S, DRAIN_MAX_S = 0.1, 2.0   # shutdown: stop when quiet this long, or after max
 
 
 class Recorder(Node):
@@ -202,10 +205,16 @@ class Recorder(Node):
         return len(batch)
 
     def close(self) -> None:
-        """Drain what is queued, finish the bag, print the count and loss per topic."""
-        deadline = time.monotonic() + 2.0
-        while self._poll() and time.monotonic() < deadline:
-            pass
+        """Drain what is queued (until nothing has come for :data:`DRAIN_QUIET_S`: composed,
+        the other processes' last messages may still be on their way), finish the bag, print
+        the count and loss per topic."""
+        now = time.monotonic()
+        deadline, quiet_since = now + DRAIN_MAX_S, now
+        while (now := time.monotonic()) < deadline and now - quiet_since < DRAIN_QUIET_S:
+            if self._poll():
+                quiet_since = time.monotonic()
+            else:
+                time.sleep(0.01)
         if self._held:                                   # never saw /clock
             self.get_logger().warning(f'no /clock (sim time > 0) while recording: '
                                       f'{len(self._held)} messages written in WALL time')
