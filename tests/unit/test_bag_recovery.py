@@ -53,7 +53,10 @@ def test_flushes_rewrite_the_checkpoint_for_a_new_topic_or_after_a_second(tmp_pa
     clock[0] += writer.CHECKPOINT_PERIOD_S
     bag.flush()                                  # a second later
     assert checkpoint_count() == 25
+    assert (tmp_path / 'b' / 'metadata.yaml').read_text().startswith('{')   # JSON: YAML too
     bag.close()
+    assert (tmp_path / 'b' / 'metadata.yaml').read_text().startswith(
+        'rosbag2_bagfile_information:\n')                                    # as ros2 bag writes
     assert bag_info(tmp_path / 'b').message_count == 25
 
 

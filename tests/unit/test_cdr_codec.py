@@ -6,15 +6,15 @@ import pytest
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
-from sensor_msgs.msg import Imu
+from sensor_msgs.msg import Imu, JointState
 
 from fma_msgs_py import cdr_codec
 from fma_msgs_py.conversions import (MessageError, imu_bytes_to_sample, imu_to_bytes, imu_to_msg,
                                      imu_writer, msg_to_imu, odometry_bytes_to_state,
                                      odometry_to_state, odometry_writer, pose_bytes_to_arrays,
-                                     pose_stamped, pose_to_arrays, state_to_odometry,
-                                     state_to_odometry_bytes)
-from fma_msgs_py.records import BodyState, ImuSample
+                                     pose_stamped, pose_to_arrays, rotors_to_bytes, rotors_to_msg,
+                                     rotors_writer, state_to_odometry, state_to_odometry_bytes)
+from fma_msgs_py.records import BodyState, ImuSample, RotorState
 
 # names of every length modulo 8: the padding before the doubles changes with them
 BODIES = ['c', 'cf', 'cf1', 'cf12', 'ball1', 'ball12', 'vehicle', 'vehicle8', 'a_longer_name']
@@ -59,6 +59,26 @@ def test_a_writer_refills_the_same_buffer_for_each_sample():
     b = state_to_odometry_bytes(second, writer)
     _same_state(odometry_bytes_to_state(a), odometry_to_state(state_to_odometry(first, 'cf1')))
     _same_state(odometry_bytes_to_state(b), odometry_to_state(state_to_odometry(second, 'cf1')))
+
+
+@pytest.mark.parametrize('vehicle', BODIES)
+@pytest.mark.parametrize('rotors', [1, 3, 4, 6])
+def test_rotors_writer_is_what_rclpy_writes(vehicle, rotors):
+    rng = np.random.default_rng(rotors + len(vehicle))
+    writer = rotors_writer(vehicle, rotors)
+    for stamp in (0.005, 123.456789):
+        state = RotorState(stamp, tuple(rng.normal(0, 600, rotors)),
+                           tuple(rng.uniform(0, 4, rotors)))
+        ours = rotors_to_bytes(state, writer)
+        reference = serialize_message(rotors_to_msg(state, vehicle))
+        # for some name lengths rclpy's buffer runs 8 unset bytes past the last field
+        assert len(reference) - len(ours) in (0, 8)
+        assert deserialize_message(ours, JointState) == rotors_to_msg(state, vehicle)
+
+
+def test_a_joint_state_writer_needs_joints():
+    with pytest.raises(ValueError, match='at least one joint'):
+        cdr_codec.JointStateWriter('', ())
 
 
 @pytest.mark.parametrize('frame', ['map', 'mapx', 'world_frame', 'm'])

@@ -58,12 +58,21 @@ def _pad(offset: int, align: int) -> int:
     return -(offset - 4) % align
 
 
+def _append_u32(out: bytearray, value: int) -> None:
+    out += bytes(_pad(len(out), 4)) + _U32.pack(value)
+
+
+def _append_string(out: bytearray, text: str) -> None:
+    data = text.encode() + b'\0'
+    _append_u32(out, len(data))
+    out += data
+
+
 def _head(strings: tuple[str, ...]) -> bytearray:
     """Encapsulation, a zero stamp and the strings (header.frame_id, ...), padded to 8."""
     out = bytearray(_CDR_LE + _STAMP.pack(0, 0))
     for s in strings:
-        data = s.encode() + b'\0'
-        out += bytes(_pad(len(out), 4)) + _U32.pack(len(data)) + data
+        _append_string(out, s)
     out += bytes(_pad(len(out), 8))
     return out
 
@@ -132,6 +141,37 @@ class ImuWriter(_Writer):
         v[25:28] = accel
         v[28:37:4] = accel_variance
         return self._bytes(stamp)
+
+
+class JointStateWriter:
+    """sensor_msgs/JointState of fixed joints: names, no positions, velocity and effort (the
+    arena's rotor speeds and thrusts)."""
+
+    def __init__(self, frame_id: str, names: tuple[str, ...]) -> None:
+        n = len(names)
+        if n == 0:
+            raise ValueError('a JointStateWriter needs at least one joint')
+        out = bytearray(_CDR_LE + _STAMP.pack(0, 0))
+        _append_string(out, frame_id)
+        _append_u32(out, n)                                          # name[]
+        for text in names:
+            _append_string(out, text)
+        _append_u32(out, 0)                                          # position[]: empty
+        offsets = []
+        for _ in ('velocity', 'effort'):
+            _append_u32(out, n)
+            out += bytes(_pad(len(out), 8))
+            offsets.append(len(out))
+            out += bytes(8 * n)
+        self._buf = out
+        self.velocity, self.effort = (np.frombuffer(out, dtype='<f8', count=n, offset=o)
+                                      for o in offsets)
+
+    def encode(self, stamp: float, velocity: Any, effort: Any) -> bytes:
+        self.velocity[:] = velocity
+        self.effort[:] = effort
+        _STAMP.pack_into(self._buf, 4, *sec_nsec(stamp))
+        return bytes(self._buf)
 
 
 def _skip_string(data: bytes, offset: int) -> int:

@@ -384,6 +384,16 @@ def _imu_sample(stamp: float, accel: NDArray[np.float64], gyro: NDArray[np.float
                      accel_variance=accel_variance, gyro_variance=gyro_variance)
 
 
+def rotors_writer(vehicle: str, count: int) -> cdr_codec.JointStateWriter:
+    return cdr_codec.JointStateWriter('', tuple(frames.rotor_joint(vehicle, i + 1)
+                                                for i in range(count)))
+
+
+def rotors_to_bytes(state: RotorState, writer: cdr_codec.JointStateWriter) -> bytes:
+    """:func:`rotors_to_msg` as the bytes a publisher sends (``writer``: :func:`rotors_writer`)."""
+    return writer.encode(state.stamp, state.speeds, state.thrusts)
+
+
 def rotors_to_msg(state: RotorState, vehicle: str) -> JointState:
     msg = JointState()
     msg.header.stamp = time_msg(state.stamp)

@@ -219,7 +219,8 @@ class BagWriter:
             return
         self._checkpoint, self._checkpoint_at = shape, now
         write_metadata(self.path, metadata_dict(list(self._topics.values()), self._files,
-                                                {**self._custom_data(), INCOMPLETE: 'true'}))
+                                                {**self._custom_data(), INCOMPLETE: 'true'}),
+                       checkpoint=True)
 
     def close(self) -> dict[str, int]:
         """Write index and ``metadata.yaml`` (with the time span in custom_data); idempotent."""

@@ -28,7 +28,8 @@ from fma_msgs_py import topics
 from fma_msgs_py.config import ConfigError, load_world
 from fma_msgs_py.cdr_codec import clock_bytes
 from fma_msgs_py.conversions import (MessageError, imu_to_bytes, imu_writer, joy_to_command,
-                                     odometry_writer, rotors_to_msg, state_to_odometry_bytes)
+                                     odometry_writer, rotors_to_bytes, rotors_writer,
+                                     state_to_odometry_bytes)
 from fma_msgs_py.node_process import (ParameterError, declare, run_node, runtime_parameters,
                                       string_list)
 from fma_sim.core.balls import BallPhase
@@ -113,6 +114,8 @@ class ArenaNode(ArenaThrowing, ArenaPropellers, ArenaReports, Node):
         # serialised messages refilled in place (fma_msgs_py.cdr_codec): IMU every step,
         # truth at the truth rate
         self.imu_writers = {name: imu_writer(name) for name in self.sim.vehicle_names}
+        self.rotors_writers = {name: rotors_writer(name, len(self.sim.rotors(name).speeds))
+                               for name in self.sim.vehicle_names}
         self.truth_writers = {name: odometry_writer(name)
                               for name in (*self.sim.vehicle_names, *self.sim.balls.names)}
         self.bad_commands = {name: 0 for name in self.sim.vehicle_names}
@@ -223,7 +226,7 @@ class ArenaNode(ArenaThrowing, ArenaPropellers, ArenaReports, Node):
                     odom.publish(state_to_odometry_bytes(sim.truth(name),
                                                          self.truth_writers[name]))
                 if has_rotors:
-                    rotors.publish(rotors_to_msg(sim.rotors(name), name))
+                    rotors.publish(rotors_to_bytes(sim.rotors(name), self.rotors_writers[name]))
         if self.ball_pubs:
             balls = sim.balls
             if balls.events:

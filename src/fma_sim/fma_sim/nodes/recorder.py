@@ -106,6 +106,7 @@ class Recorder(Node):
         self._recorded: dict[str, PolledSubscription] = {}
         self._skipped: set[str] = set()
         self._publishers_seen: dict[str, set[str]] = {}     # topic -> publisher nodes seen
+        self._publisher_counts: dict[str, int] = {}         # topic -> publishers at last look
         self.loss = LossCounter()
         self._discover()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -124,6 +125,12 @@ class Recorder(Node):
         for topic, types in self.get_topic_names_and_types():
             if topic in self._skipped or not self._wanted(topic):
                 continue
+            # rclpy builds a Python object per endpoint and QoS: ask again only when the
+            # number of publishers changed (count_publishers is one rmw call)
+            count = self.count_publishers(topic)
+            if topic in self._recorded and self._publisher_counts.get(topic) == count:
+                continue
+            self._publisher_counts[topic] = count
             publishers = [p for p in self.get_publishers_info_by_topic(topic)
                           if not p.node_name.startswith('_')]   # hidden nodes: taps only
             names = self._publishers_seen.setdefault(topic, set())
