@@ -19,7 +19,7 @@ from fma_sim.core.air_motion import AirMotion, AirMotionSettings
 from fma_sim.core.burst_loss import (BurstProcess, BurstSettings, GilbertElliott,
                                      GilbertElliottSettings)
 from fma_sim.core.mocap_artifacts import MocapArtifacts, MocapArtifactSettings
-from fma_sim.core.profile import IDEAL, load_profile, parse_profile
+from fma_sim.core.profile import IDEAL, load_profile, parse_profile, vehicle_draw
 from fma_sim.core.simulation import ArenaSimulation
 from fma_sim.core.uwb_bias import UwbBiasModel, UwbBiasSettings
 from fma_sim.core.vehicle_imperfections import ImperfectionSpread
@@ -160,6 +160,32 @@ def test_imperfections_are_seeded_per_vehicle_and_settable_by_hand():
     assert ImperfectionSpread().for_vehicle('cf1').neutral
     with pytest.raises(ValueError, match='unknown key'):
         ImperfectionSpread(by_vehicle={'cf1': {'thrust': 1}}).for_vehicle('cf1')
+
+
+def test_vehicle_draws_are_other_vehicles_of_the_same_profile():
+    lab = load_profile('fma_lab')
+    assert vehicle_draw(lab, 0) == lab
+    other = vehicle_draw(lab, 3)
+    assert other.vehicles.seed == lab.vehicles.seed + 3
+    assert dataclasses.replace(other, vehicles=lab.vehicles) == lab    # nothing else changes
+    mine, theirs = (p.vehicle('cf1', model='hummingbird_p4') for p in (lab, other))
+    assert mine.com_offset != theirs.com_offset and mine.torque_scale != theirs.torque_scale
+    assert theirs.gyro_scale == (0.87, 0.87, 1.0)                        # the model's, by hand
+    assert theirs.thrust_scale[1] == 0.98                                # cf1's by hand: kept
+    with pytest.raises(ValueError, match='>= 0'):
+        vehicle_draw(lab, -1)
+
+
+def test_blind_hover_table_gives_the_means_per_vehicle_draw():
+    from fma_failsafe.experiments.blind_hover import _table
+    runs = [{'v0': 1.0, 'end_speed': s, 'speed_at_cut': 1.0, 'kinetic_energy_reduction': None,
+             'ended_by': 'hover_duration', 'vehicle_draw': d,
+             'floor_impact_speed': 3.0 if d == 1 else None}
+            for d, s in ((0, 0.4), (0, 0.6), (1, 1.0), (1, 1.2), (2, 0.3))]
+    (row,) = _table(runs, [1.0])
+    assert row['end_speed_mean'] == 0.7 and row['runs'] == 5
+    assert row['end_speed_by_draw'] == [0.5, 1.1, 0.3]
+    assert row['floor_impact_speed_by_draw'] == [3.0]
 
 
 def test_gilbert_elliott_bursts_and_mean_loss():

@@ -8,8 +8,11 @@ and 3.5 m/s at floor impact from 8 m/s; plus a command-radio loss run and a reco
 (mocap back after 1 s). Runs in one process (:mod:`.blind_hover_loop`); ``--graph`` also
 flies the given v0 once each on the real node graph. ``--profile fma_lab`` flies the realistic
 arena (config/profiles/, default: the world's profile, ideal) against the thesis's real
-flights. Above 5 m/s the run flies the arena diagonal (the straight run does not fit in the 10 m arena; see
-:class:`.blind_hover_scenarios.RunUp`, recorded per run as ``run_up`` in the JSON).
+flights; ``--vehicle-draws K`` flies every run on K draws of the profile's vehicle imperfections
+and averages over them (one draw is one vehicle; the thesis's rows are one real vehicle whose
+imperfections nobody knows, docs/realism.md). Above 5 m/s the run flies the arena diagonal
+(the straight run does not fit in the 10 m arena; see :class:`.blind_hover_scenarios.RunUp`,
+recorded per run as ``run_up`` in the JSON).
 Writes ``<output>.json`` and ``<output>.png``.
 """
 from __future__ import annotations
@@ -57,6 +60,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument('--profile', default=None,
                    help="realism profile (config/profiles/<name>.yaml or a path): 'ideal' or "
                         "'fma_lab'; default: the world's (ideal)")
+    p.add_argument('--vehicle-draws', type=int, default=1, metavar='K',
+                   help="fly every run on K draws of the profile's vehicle imperfections "
+                        '(vehicle seeds seed .. seed+K-1) and average over them (default 1: '
+                        "the profile's own vehicle)")
     p.add_argument('--set', action='append', default=[], metavar='GROUP.NAME=VALUE',
                    help='override a watchdog parameter, e.g. estimator.delay_source=stamp')
     p.add_argument('--compare-delay', action='store_true',
@@ -69,6 +76,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     from fma_sim.campaign import add_campaign_arguments
     add_campaign_arguments(p)
     p.set_defaults(func=run)
+
+
+def _by_draw(rs: list[dict], key: str) -> list[float]:
+    """Mean of ``key`` per vehicle draw (draws without a value left out)."""
+    draws = sorted({r.get('vehicle_draw', 0) for r in rs})
+    means = [[r[key] for r in rs if r.get('vehicle_draw', 0) == d and r.get(key) is not None]
+             for d in draws]
+    return [round(float(np.mean(m)), 3) for m in means if m]
 
 
 def _table(results: list[dict], speeds: list[float]) -> list[dict]:
@@ -88,7 +103,9 @@ def _table(results: list[dict], speeds: list[float]) -> list[dict]:
                      'floor_impact_speed_mean': round(float(np.mean(impact)), 3) if impact else None,
                      'floor_impacts': len(impact),
                      'kinetic_energy_reduction_mean':
-                         round(float(np.mean(ke)), 3) if ke else None})
+                         round(float(np.mean(ke)), 3) if ke else None,
+                     'end_speed_by_draw': _by_draw(rs, 'end_speed'),
+                     'floor_impact_speed_by_draw': _by_draw(rs, 'floor_impact_speed')})
     return rows
 
 
@@ -104,6 +121,14 @@ def _print_table(title: str, rows: list[dict]) -> None:
               f'{ke:>6}  {", ".join(r["ended_by"])}'
               + (f' ({r["floor_impact_speed_mean"]:.2f} m/s, {r["floor_impacts"]})'
                  if r.get('floor_impact_speed_mean') is not None else ''))
+    draws = [r for r in rows if len(r.get('end_speed_by_draw', ())) > 1]
+    if draws:
+        print(f'per vehicle draw ({len(draws[0]["end_speed_by_draw"])}), min .. max of the '
+              f'draws\' means:')
+    for r in draws:
+        ends, hits = r['end_speed_by_draw'], r['floor_impact_speed_by_draw']
+        print(f'{r["v0"]:7.1f}  after 2 s {min(ends):.2f} .. {max(ends):.2f}'
+              + (f'; floor impact {min(hits):.2f} .. {max(hits):.2f} m/s' if hits else ''))
 
 
 def speed_run(trial) -> dict:
@@ -113,10 +138,16 @@ def speed_run(trial) -> dict:
     p = trial.params
     params = load_params(p['params_file'], p['set'])
     params = replace(params, estimator=replace(params.estimator, delay_source=p['delay_source']))
+    profile = p.get('profile')
+    draw = p.get('vehicle_draw', 0)
+    if draw:
+        from fma_msgs_py.config import load_world
+        from fma_sim.core.profile import load_profile, vehicle_draw
+        profile = vehicle_draw(load_profile(profile or load_world(p['world']).profile), draw)
     r = speed_trial(p['world'], p['v0'], p['seed'], params, height=p['height'],
-                    profile=p.get('profile'))
+                    profile=profile)
     trace = r.pop('trace')
-    return r | ({'trace': trace} if p['seed'] < 10 else {})
+    return r | {'vehicle_draw': draw} | ({'trace': trace} if p['seed'] < 10 and not draw else {})
 
 
 def _sweep(args, params: BlindHoverParams, label: str) -> tuple[list[dict], list[dict]]:
@@ -125,7 +156,9 @@ def _sweep(args, params: BlindHoverParams, label: str) -> tuple[list[dict], list
               'params_file': str(Path(args.params).resolve()), 'set': list(args.set),
               'height': args.height, 'delay_source': params.estimator.delay_source}
              | ({'profile': args.profile} if args.profile else {})
-             for v0 in args.speeds for seed in range(args.runs)]
+             | ({'vehicle_draw': draw} if draw else {})
+             for draw in range(args.vehicle_draws) for v0 in args.speeds
+             for seed in range(args.runs)]
     path = Path(args.output).with_name(f'{Path(args.output).name}.{label}.results.jsonl')
     rows = run_campaign(f'blind hover [{label}]', make_trials(0, specs), speed_run, path,
                         options_from_args(args), {'label': label})
@@ -152,8 +185,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     from fma_failsafe.experiments.blind_hover_scenarios import command_loss_trial, recovery_trial
-    if args.runs < 1 or not args.speeds:
-        raise SystemExit('error: --runs must be >= 1 and --speeds non-empty')
+    if args.runs < 1 or not args.speeds or args.vehicle_draws < 1:
+        raise SystemExit('error: --runs and --vehicle-draws must be >= 1 and --speeds non-empty')
     if not Path(args.world).is_file():
         raise SystemExit(f'error: world file {args.world!r} not found (run from the repository '
                          'root)')
@@ -165,7 +198,7 @@ def _run(args: argparse.Namespace) -> int:
     out.parent.mkdir(parents=True, exist_ok=True)
     report: dict = {'experiment': 'blind_hover', 'paper': 'P4 §5', 'params': params.flat(),
                     'world': args.world, 'height': args.height, 'runs': args.runs,
-                    'profile': profile.name}
+                    'vehicle_draws': args.vehicle_draws, 'profile': profile.name}
     results, traces = _sweep(args, params, params.estimator.delay_source)
     report['table'] = _table(results, args.speeds)
     report['results'] = results
@@ -212,6 +245,8 @@ def _run(args: argparse.Namespace) -> int:
     if not args.no_png:
         from fma_failsafe.experiments.blind_hover_plot import plot
         png = out.with_suffix('.png')
-        plot(png, traces, report['table'], loss_trace, rec_trace, profile=profile.name)
+        label = profile.name + (f', {args.vehicle_draws} vehicle draws (traces: draw 0)'
+                                if args.vehicle_draws > 1 else '')
+        plot(png, traces, report['table'], loss_trace, rec_trace, profile=label)
         print(f'plot: {png}')
     return 0

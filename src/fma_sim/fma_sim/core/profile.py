@@ -25,7 +25,7 @@ parameter and the experiments' ``--profile`` override it. Sections and keys::
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from fma_msgs_py.config import ConfigError, Section, load_yaml
@@ -70,6 +70,15 @@ class RealismProfile:
 
 
 IDEAL = RealismProfile()
+
+
+def vehicle_draw(profile: RealismProfile, draw: int) -> RealismProfile:
+    """The profile with its vehicles drawn afresh: draw ``k`` uses the vehicle seed ``seed + k``
+    (draw 0 is the profile itself). One draw is one vehicle of the lab's kind."""
+    if draw < 0:
+        raise ValueError(f'vehicle draw must be >= 0, got {draw}')
+    return replace(profile, vehicles=replace(profile.vehicles, seed=profile.vehicles.seed + draw))
+
 
 
 def _numbers(s: Section, spec: dict[str, float]) -> dict[str, float]:
