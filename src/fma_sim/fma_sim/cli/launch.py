@@ -233,7 +233,8 @@ class Launcher:
             if self._tmp is not None:
                 self._tmp.cleanup()
             n = len(self.sup.children)
-            self.sup.say(f'{n} node{"s" if n != 1 else ""} down after '
+            noun = ('process', 'processes') if self.config.compose else ('node', 'nodes')
+            self.sup.say(f'{n} {noun[n != 1]} down after '
                          f'{time.monotonic() - started:.1f} s; shutdown '
                          f'{"clean" if clean else "NOT clean (see above)"}')
             if self._recording is not None and self._recording.proc is not None:
