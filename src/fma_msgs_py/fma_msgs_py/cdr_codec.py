@@ -68,13 +68,25 @@ def _append_string(out: bytearray, text: str) -> None:
     out += data
 
 
-def _head(strings: tuple[str, ...]) -> bytearray:
-    """Encapsulation, a zero stamp and the strings (header.frame_id, ...), padded to 8."""
+def _header(strings: tuple[str, ...]) -> bytearray:
+    """Encapsulation, a zero stamp and the strings (header.frame_id, ...)."""
     out = bytearray(_CDR_LE + _STAMP.pack(0, 0))
     for s in strings:
         _append_string(out, s)
+    return out
+
+
+def _head(strings: tuple[str, ...]) -> bytearray:
+    """:func:`_header`, padded to 8 for the doubles that follow."""
+    out = _header(strings)
     out += bytes(_pad(len(out), 8))
     return out
+
+
+def _stamped(buf: bytearray, stamp: float) -> bytes:
+    """The bytes of ``buf`` with its header stamp set to ``stamp``."""
+    _STAMP.pack_into(buf, 4, *sec_nsec(stamp))
+    return bytes(buf)
 
 
 class _Writer:
@@ -88,8 +100,7 @@ class _Writer:
                                                          offset=self._offset)
 
     def _bytes(self, stamp: float) -> bytes:
-        _STAMP.pack_into(self._buf, 4, *sec_nsec(stamp))
-        return bytes(self._buf)
+        return _stamped(self._buf, stamp)
 
 
 class OdometryWriter(_Writer):
@@ -151,8 +162,7 @@ class JointStateWriter:
         n = len(names)
         if n == 0:
             raise ValueError('a JointStateWriter needs at least one joint')
-        out = bytearray(_CDR_LE + _STAMP.pack(0, 0))
-        _append_string(out, frame_id)
+        out = _header((frame_id,))
         _append_u32(out, n)                                          # name[]
         for text in names:
             _append_string(out, text)
@@ -170,8 +180,7 @@ class JointStateWriter:
     def encode(self, stamp: float, velocity: Any, effort: Any) -> bytes:
         self.velocity[:] = velocity
         self.effort[:] = effort
-        _STAMP.pack_into(self._buf, 4, *sec_nsec(stamp))
-        return bytes(self._buf)
+        return _stamped(self._buf, stamp)
 
 
 def _skip_string(data: bytes, offset: int) -> int:

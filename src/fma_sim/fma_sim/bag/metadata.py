@@ -3,8 +3,9 @@
 QoS profiles are dumped with rosbags' v9 dumper (list of dicts), type hashes are RIHS01 from
 the typestore. The file is replaced atomically, so a reader never sees half of it. The
 recorder's checkpoints (rewritten while it records) are written as JSON, which is YAML too (one
-flow mapping, read by PyYAML, yaml-cpp and rosbags alike): PyYAML's representer took 7 ms for a
-bag of 15 topics, ``json`` 0.1 ms; the final file is block-style YAML as ``ros2 bag`` writes it.
+flow mapping, read by PyYAML, yaml-cpp and rosbags alike): writing one for a bag of 15 topics
+took 7 ms through PyYAML's representer, 0.5 ms as JSON; the final file is block-style YAML as
+``ros2 bag`` writes it.
 """
 from __future__ import annotations
 

@@ -80,7 +80,6 @@ def vehicle_draw(profile: RealismProfile, draw: int) -> RealismProfile:
     return replace(profile, vehicles=replace(profile.vehicles, seed=profile.vehicles.seed + draw))
 
 
-
 def _numbers(s: Section, spec: dict[str, float]) -> dict[str, float]:
     return {k: s.number(k, d) for k, d in spec.items()}
 

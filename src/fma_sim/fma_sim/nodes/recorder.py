@@ -20,8 +20,9 @@ wake-up per message.
   0.1 s). Composed (``fma launch --compose``), the recorder runs in the root nodes' process
   (:mod:`fma_sim.cli.launch_compose`), built before them and closed after them.
 
-The bag is flushed every ``flush_period`` (with a checkpoint ``metadata.yaml``), so a recorder
-killed with SIGKILL loses at most that much; ``max_bag_size`` / ``max_bag_duration`` split
+The bag is flushed every ``flush_period`` (with a checkpoint ``metadata.yaml`` at most once a
+second, :class:`~fma_sim.bag.writer.BagWriter`), so a recorder killed with SIGKILL loses at most
+that much; ``max_bag_size`` / ``max_bag_duration`` split
 it into several files. The bag's ``custom_data`` keeps the wall and sim time span
 (``fma.wall_start_ns`` ... ``fma.sim_end_ns``) so ``fma summary`` can give a real-time factor.
 """
